@@ -1,0 +1,170 @@
+#include "core/adaptive.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "core/posterior.h"
+
+namespace aquapath::core {
+
+bool ConvergenceRule::update(int iteration, double objective) {
+  if (has_best_ && objective >= best_ - params_.tolerance) {
+    ++quiet_;  // no progress: an oscillation between two layouts counts as no progress too
+  } else {
+    quiet_ = 0;
+  }
+  if (!has_best_ || objective < best_) best_ = objective;
+  has_best_ = true;
+  return iteration >= params_.min_iterations && quiet_ >= params_.patience;
+}
+
+Normalization make_normalization(const SensingObjective& objective, const Layout& layout) {
+  // Erratum 10. References from the scenario itself, not a polynomial fit over network sizes.
+  //  H_max = H of every node on the straight line at mid-depth. §4.4.7 puts H's maximum at a
+  //         straight layout; mid-depth is the least extreme one, so the gain does not depend on
+  //         where the nodes start: k = 1000-4000 then gives capped steps while H falls by orders
+  //         of magnitude from a start at 10 m, and fractions of a metre near the optimum. (The
+  //         line at z = 0 would freeze every node after one step; H of the initial layout makes
+  //         the gain collapse with H, which freezes a network drawn to a region of interest.)
+  //  H_min = H of the nodes alternating between a quarter and three quarters of the depth, the
+  //         evenly spread zigzag (0 if that is not below H_max).
+  //  P_min = the waypoints on a straight line; P_max = the waypoints zigzagging between the
+  //         surface and the bottom (§4.4.7: the longest path).
+  const double depth = objective.column().depth_m;
+  auto with_depths = [&](auto depth_of) {
+    std::vector<Point> nodes = layout.nodes();
+    for (size_t i = 0; i < nodes.size(); ++i) nodes[i].z_m = depth_of(i);
+    return nodes;
+  };
+  std::vector<Point> xs_sorted = layout.nodes();
+  std::vector<size_t> order(xs_sorted.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return xs_sorted[a].x_m < xs_sorted[b].x_m; });
+  std::vector<size_t> rank(order.size());
+  for (size_t r = 0; r < order.size(); ++r) rank[order[r]] = r;
+
+  // The references use the base water's σs, σd only: a region of interest with a small σd makes
+  // H of a far layout astronomically large (e^28 for σd = 2 m across 15 m), which would freeze
+  // every node; its own weight in the gradient still draws the nodes in.
+  const CovarianceModel& cov = objective.covariance();
+  const SensingObjective base(objective.column(), CovarianceModel(cov.scales(0), {}, cov.amplitude()));
+  Normalization n;
+  n.h_max = base.value(with_depths([&](size_t) { return 0.5 * depth; }));
+  n.h_min = base.value(with_depths([&](size_t i) { return rank[i] % 2 ? 0.75 * depth : 0.25 * depth; }));
+  if (!(n.h_max > n.h_min)) n.h_min = 0.0;
+  if (!(n.h_max > n.h_min)) n.h_max = n.h_min + 1.0;  // no nodes: any positive range
+  std::vector<Point> straight = layout.waypoints;
+  std::vector<Point> zigzag = layout.waypoints;
+  for (size_t i = 0; i < straight.size(); ++i) {
+    straight[i].z_m = 0.5 * depth;
+    zigzag[i].z_m = i % 2 ? depth : 0.0;
+  }
+  n.p_min = path_cost(straight);
+  n.p_max = path_cost(zigzag);
+  return n;
+}
+
+double combined_objective(const SensingObjective& objective, const Normalization& norm, double alpha,
+                          const Layout& layout, double* sensing, double* path_m) {
+  const double h = objective.value(layout.nodes());
+  const double p = path_cost(layout.waypoints);
+  if (sensing) *sensing = h;
+  if (path_m) *path_m = p;
+  const double h_bar = (h - norm.h_min) * norm.h_scale();                        // eq. 4.20
+  const double p_bar = norm.p_scale() > 0.0 ? (p - norm.p_min) * norm.p_scale() : 0.0;  // eq. 4.21
+  return (1.0 - alpha) * h_bar + alpha * p_bar;                                   // eq. 4.23
+}
+
+double combined_gradient_z(const SensingObjective& objective, const AdaptiveParams& params, const Normalization& norm,
+                           const std::vector<Point>& known, size_t self, double x_lo_m, double x_hi_m, bool is_waypoint,
+                           const std::vector<Point>& chain) {
+  const double dh = objective.gradient_z(known, self, x_lo_m, x_hi_m) * norm.h_scale();  // eq. 4.24
+  double dp = 0.0;
+  if (is_waypoint && params.alpha > 0.0) {
+    const Point me = known[self];
+    for (const Point& n : chain) {
+      const double d = distance_m(me, n);
+      if (d > 0.0) dp += (me.z_m - n.z_m) / d;  // eq. 4.12
+    }
+    dp *= norm.p_scale();  // eq. 4.25
+  }
+  return (1.0 - params.alpha) * dh + params.alpha * dp;  // eq. 4.26
+}
+
+double depth_step(const SensingObjective& objective, const AdaptiveParams& params, const Normalization& norm,
+                  const std::vector<Point>& known, size_t self, double x_lo_m, double x_hi_m, bool is_waypoint,
+                  const std::vector<Point>& chain) {
+  const double grad = combined_gradient_z(objective, params, norm, known, self, x_lo_m, x_hi_m, is_waypoint, chain);
+  const double step = -params.k * grad;  // eq. 3.9
+  // NaN cannot reach here (the gradient is finite by construction); clamp bounds the rest.
+  return std::clamp(step, -params.max_step_m, params.max_step_m);
+}
+
+AdaptiveController::AdaptiveController(const SensingObjective& objective, const Layout& initial,
+                                       const AdaptiveParams& params, const Normalization& norm)
+    : objective_(objective),
+      params_(params),
+      norm_(norm),
+      layout_(initial),
+      hoods_(make_neighbourhoods(initial, params.hops, objective.column().x_min_m, objective.column().x_max_m)) {
+  for (size_t k = 0; k < layout_.node_count(); ++k) layout_.node(k).z_m = objective.column().clamp_depth(layout_.node(k).z_m);
+}
+
+double AdaptiveController::iterate() {
+  const size_t n = layout_.sensors.size();
+  const bool sequential = params_.schedule == Schedule::kSequential;
+  if (!sequential) before_ = layout_;
+  double largest = 0.0;
+  for (size_t k = 0; k < layout_.node_count(); ++k) {
+    // Sequential: each node sees the moves made before it; synchronous: the previous state.
+    const Layout& view = sequential ? layout_ : before_;
+    const Neighbourhood& nb = hoods_[k];
+    known_.clear();
+    for (size_t j : nb.known) known_.push_back(view.node(j));
+    chain_.clear();
+    for (size_t w : nb.chain_prev_next) chain_.push_back(view.waypoints[w]);
+    const double step =
+        depth_step(objective_, params_, norm_, known_, nb.self_position, nb.x_lo_m, nb.x_hi_m, k >= n, chain_);
+    const double z_old = layout_.node(k).z_m;
+    layout_.node(k).z_m = objective_.column().clamp_depth(view.node(k).z_m + step);  // changeDepth: a hard limit
+    largest = std::max(largest, std::abs(layout_.node(k).z_m - z_old));
+  }
+  return largest;
+}
+
+AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& initial, const AdaptiveParams& params,
+                            const Normalization& norm, const std::function<void(const IterationRecord&)>& progress,
+                            bool record_posterior) {
+  std::optional<PosteriorError> posterior;
+  if (record_posterior) posterior.emplace(objective.column(), objective.covariance());
+  AdaptiveController controller(objective, initial, params, norm);
+
+  AdaptiveResult result;
+  result.initial = initial;
+  result.normalization = norm;
+  auto record = [&](int iteration, double largest) {
+    IterationRecord r;
+    r.iteration = iteration;
+    r.objective = combined_objective(objective, norm, params.alpha, controller.layout(), &r.sensing, &r.path_cost_m);
+    r.largest_move_m = largest;
+    if (posterior) r.posterior = posterior->mean(controller.layout().nodes());
+    result.history.push_back(r);
+    if (progress) progress(r);
+    return r.objective;
+  };
+  ConvergenceRule rule(params);
+  rule.update(0, record(0, 0.0));
+  for (int it = 1; it <= params.max_iterations; ++it) {
+    const double largest = controller.iterate();
+    result.iterations = it;
+    if (rule.update(it, record(it, largest))) {
+      result.converged = true;
+      break;
+    }
+  }
+  result.final = controller.layout();
+  return result;
+}
+
+}  // namespace aquapath::core

@@ -1,0 +1,28 @@
+#pragma once
+/// Plane geometry of the (x, z) slice: x along the sensor line, z depth (0 at the surface, down +).
+
+#include <cmath>
+#include <vector>
+
+namespace aquapath::core {
+
+/// A position in the vertical slice, metres.
+struct Point {
+  double x_m = 0.0;
+  double z_m = 0.0;
+};
+
+inline bool operator==(const Point& a, const Point& b) { return a.x_m == b.x_m && a.z_m == b.z_m; }
+inline bool operator!=(const Point& a, const Point& b) { return !(a == b); }
+
+/// Euclidean distance, metres.
+inline double distance_m(const Point& a, const Point& b) { return std::hypot(a.x_m - b.x_m, a.z_m - b.z_m); }
+
+/// Length of the polyline through `points`, metres.
+inline double polyline_length_m(const std::vector<Point>& points) {
+  double total = 0.0;
+  for (size_t i = 1; i < points.size(); ++i) total += distance_m(points[i - 1], points[i]);
+  return total;
+}
+
+}  // namespace aquapath::core

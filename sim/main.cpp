@@ -1,0 +1,94 @@
+/// aquapath-sim: runs a scenario's algorithms in one process and writes the report.
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "core/posterior.h"
+#include "core/runner.h"
+#include "core/scenario.h"
+
+namespace {
+
+namespace core = aquapath::core;
+
+int run_command(const std::string& scenario_path, const std::string& algorithm, const std::string& mode,
+                const std::string& out_dir, bool quiet) {
+  const core::Scenario scenario = core::load_scenario(scenario_path);
+  const core::Algorithm alg = algorithm.empty() ? scenario.algorithm : core::parse_algorithm(algorithm, "--algorithm");
+  if (mode == "network") {
+    throw std::runtime_error("--mode network: the in-process network simulator is not part of this build yet; use --mode reference");
+  }
+  auto log = spdlog::get("aquapath-sim");
+  const core::ProgressFn progress = [&](const std::string& name, const core::IterationRecord& r) {
+    if (!quiet) {
+      log->info("{} iteration {:4d}  objective {:.6g}  largest move {:.3f} m  posterior {:.4f}", name, r.iteration, r.objective,
+                r.largest_move_m, r.posterior);
+    }
+  };
+  const core::Report report = core::run_reference(scenario, alg, progress);
+  std::filesystem::create_directories(out_dir);
+  const std::string json = core::to_json(report);  // throws before anything is written if a value is not finite
+  core::write_file_atomically((std::filesystem::path(out_dir) / "report.md").string(), core::to_markdown(report));
+  core::write_file_atomically((std::filesystem::path(out_dir) / "report.json").string(), json);
+  std::cout << core::to_markdown(report);
+  std::cout << "report: " << (std::filesystem::path(out_dir) / "report.json").string() << "\n";
+  bool ok = true;
+  for (const auto& r : report.runs) ok = ok && r.status == "ok";
+  return ok ? 0 : 3;
+}
+
+int posterior_command(const std::string& scenario_path, bool as_json) {
+  const core::Scenario scenario = core::load_scenario(scenario_path);
+  const core::PosteriorError posterior(scenario.column, scenario.covariance);
+  const double with_robot = posterior.mean(scenario.layout.nodes());
+  const double sensors_only = posterior.mean(scenario.layout.sensors);
+  if (as_json) {
+    std::cout << nlohmann::json{{"with_robot", with_robot}, {"sensors_only", sensors_only}}.dump() << "\n";
+  } else {
+    std::printf("posterior error: %.6f with the robot's waypoints, %.6f sensors only\n", with_robot, sensors_only);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  auto log = spdlog::stderr_color_mt("aquapath-sim");
+  log->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
+
+  CLI::App app{"aquapath-sim: underwater robot path planning through a network of depth-adjustable sensors"};
+  app.require_subcommand(1);
+
+  std::string scenario_path, algorithm, mode = "reference", out_dir = "out";
+  bool quiet = false, as_json = false;
+  auto* run = app.add_subcommand("run", "run a scenario's algorithms and write DIR/report.json");
+  run->add_option("scenario", scenario_path, "scenario YAML (see docs/scenario.md)")->required()->check(CLI::ExistingFile);
+  run->add_option("--algorithm", algorithm, "depth | adaptive | voronoi | tanbug | all (default: the scenario's `algorithm`)")
+      ->check(CLI::IsMember({"depth", "adaptive", "voronoi", "tanbug", "all"}));
+  run->add_option("--mode", mode, "reference: the algorithms on the model, no channel")->check(CLI::IsMember({"reference", "network"}));
+  run->add_option("--out", out_dir, "output folder (default: out)");
+  run->add_flag("--quiet", quiet, "no progress on stderr");
+
+  auto* post = app.add_subcommand("posterior", "posterior error of the scenario's initial layout");
+  post->add_option("scenario", scenario_path, "scenario YAML")->required()->check(CLI::ExistingFile);
+  post->add_flag("--json", as_json, R"(print {"with_robot": …, "sensors_only": …})");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) return run_command(scenario_path, algorithm, mode, out_dir, quiet);
+    if (*post) return posterior_command(scenario_path, as_json);
+  } catch (const core::ScenarioError& e) {
+    log->error("bad scenario: {}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    log->error("{}", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,10 @@
+include(GoogleTest)
+# One executable per test file keeps rebuilds small; ctest discovers every TEST.
+file(GLOB AQUAPATH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${AQUAPATH_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE aquapath_core GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE AQUAPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endforeach()
