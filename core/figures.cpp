@@ -41,6 +41,14 @@ std::string num(double v, int decimals = 2) {
   return s;
 }
 
+/// A number with exactly `decimals` decimals, for values read side by side in a title.
+std::string fixed(double v, int decimals) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
 struct Rgb {
   double r, g, b;
 };
@@ -258,7 +266,7 @@ void draw_colour_bar(Svg& svg, const ColumnFrame& f, double amplitude) {
   for (double v : ticks_in(0.0, a, step)) {
     const double y = top + h * (1.0 - v / a);
     svg.line(x + w, y, x + w + 4, y, "stroke=\"#222222\"");
-    svg.text(x + w + 7, y + 4, num(v, decimals_for(step)), "fill=\"#222222\"");
+    svg.text(x + w + 7, y + 4, fixed(v, decimals_for(step)), "fill=\"#222222\"");
   }
   const double lx = x + w + 52;
   const double ly = top + h / 2;
@@ -341,13 +349,13 @@ std::string layout_svg(const RunRecord& run, const WaterColumn& column, const Co
   Svg svg(kLayoutWidthPx, height_px);
 
   std::string title = run.algorithm.empty() ? "run" : run.algorithm;
-  title += ": posterior error " + num(run.posterior_final, 4) + " (initial " + num(run.posterior_initial, 4) +
-           ", without robot " + num(run.posterior_final_without_robot, 4) + "), robot path " +
-           num(run.path_length_m, 1) + " m";
+  title += ": posterior error " + fixed(run.posterior_final, 3) + " (initial " + fixed(run.posterior_initial, 3) +
+           "), robot path " + fixed(run.path_length_m, 1) + " m";
   if (run.status != "ok") title += " [" + run.status + "]";
   svg.text(f.left_px, 26, title, "class=\"title\" font-size=\"15\" font-weight=\"bold\" fill=\"#111111\"");
   svg.text(f.left_px, 44,
-           "colour: posterior variance of the final layout (sensors + sensing points); depth axis stretched ×" +
+           "posterior error without the robot " + fixed(run.posterior_final_without_robot, 3) +
+               "; colour: posterior variance of the final layout (sensors + sensing points); depth axis ×" +
                num(f.height_px / f.width_px * (column.x_max_m - column.x_min_m) / column.depth_m, 1),
            "class=\"subtitle\" font-size=\"11\" fill=\"#555555\"");
 
@@ -418,9 +426,10 @@ std::string layout_svg(const RunRecord& run, const WaterColumn& column, const Co
     const Point& p = run.sensors[i];
     if (!finite_point(p)) continue;
     const int id = i < run.sensor_ids.size() ? run.sensor_ids[i] : static_cast<int>(i + 1);
-    // Below the marker near the surface, above it elsewhere: the label stays inside the plot.
-    const double dy = p.z_m < 0.15 * column.depth_m ? 19.0 : -9.0;
-    svg.text(f.x_px(p.x_m), f.y_px(p.z_m) + dy, std::to_string(id), "text-anchor=\"middle\"");
+    // Right of the marker, clear of the vertical move line; left of it at the right edge.
+    const bool at_right_edge = p.x_m > column.x_max_m - 0.05 * (column.x_max_m - column.x_min_m);
+    svg.text(f.x_px(p.x_m) + (at_right_edge ? -9.0 : 9.0), f.y_px(p.z_m) + 4, std::to_string(id),
+             at_right_edge ? "text-anchor=\"end\"" : "");
   }
   svg.close_group();
   svg.close_group();  // data
@@ -468,7 +477,7 @@ void draw_panel(Svg& svg, const Panel& p, double y_step, double x_step, bool x_l
     for (double x : ticks_in(p.x_lo, p.x_hi, x_step))
       svg.text(p.x_px(x), bottom + 18, num(x, decimals_for(x_step)), "text-anchor=\"middle\"");
   for (double y : ticks_in(p.y_lo, p.y_hi, y_step))
-    svg.text(p.left_px - 8, p.y_px(y) + 4, num(y, decimals_for(y_step) + 1), "text-anchor=\"end\"");
+    svg.text(p.left_px - 8, p.y_px(y) + 4, fixed(y, decimals_for(y_step)), "text-anchor=\"end\"");
   svg.close_group();
   const double lx = p.left_px - 62;
   const double ly = p.top_px + p.height_px / 2;
@@ -518,8 +527,8 @@ std::string history_svg(const RunRecord& run) {
                       ": objective and posterior error per iteration";
   svg.text(kLeft, 26, title, "class=\"title\" font-size=\"15\" font-weight=\"bold\" fill=\"#111111\"");
   svg.text(kLeft, 43,
-           "objective " + num(run.objective_initial, 4) + " → " + num(run.objective_final, 4) + ", posterior error " +
-               num(run.posterior_initial, 4) + " → " + num(run.posterior_final, 4) + ", " +
+           "objective " + fixed(run.objective_initial, 4) + " → " + fixed(run.objective_final, 4) +
+               ", posterior error " + fixed(run.posterior_initial, 4) + " → " + fixed(run.posterior_final, 4) + ", " +
                std::to_string(run.iterations) + " iterations" + (run.converged ? ", converged" : ", not converged"),
            "class=\"subtitle\" font-size=\"11\" fill=\"#555555\"");
 

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -43,6 +44,7 @@ json run_json(const RunRecord& r) {
   json j = {
       {"algorithm", r.algorithm},
       {"mode", r.mode},
+      {"waypoints_per_gap", r.waypoints_per_gap},
       {"status", r.status},
       {"converged", r.converged},
       {"iterations", r.iterations},
@@ -82,14 +84,48 @@ std::string to_json(const Report& report) {
 
 std::string to_markdown(const Report& report) {
   std::ostringstream out;
-  out << "| algorithm | status | iterations | posterior initial | posterior final | final w/o robot | path length (m) | sensing path (m) | bytes sent | sim time (s) |\n";
-  out << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  out << "| algorithm | V | status | iterations | posterior initial | posterior final | final w/o robot | path length (m) | sensing path (m) | bytes sent | sim time (s) |\n";
+  out << "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   out << std::fixed;
   for (const RunRecord& r : report.runs) {
-    out << "| " << r.algorithm << " | " << r.status << (r.converged ? "" : (r.iterations ? " (not converged)" : "")) << " | "
+    out << "| " << r.algorithm << " | " << r.waypoints_per_gap << " | " << r.status << (r.converged ? "" : (r.iterations ? " (not converged)" : "")) << " | "
         << r.iterations << " | " << std::setprecision(4) << r.posterior_initial << " | " << r.posterior_final << " | "
         << r.posterior_final_without_robot << " | " << std::setprecision(2) << r.path_length_m << " | "
         << r.sensing_path_length_m << " | " << r.ledger.bytes_sent << " | " << std::setprecision(1) << r.sim_time_s << " |\n";
+  }
+  return out.str();
+}
+
+std::string comparison_markdown(const Report& report) {
+  std::vector<int> vs;
+  for (const RunRecord& r : report.runs) {
+    if (r.algorithm == "depth") continue;  // sensors only: no robot, no row
+    if (std::find(vs.begin(), vs.end(), r.waypoints_per_gap) == vs.end()) vs.push_back(r.waypoints_per_gap);
+  }
+  auto find = [&](int v, const std::string& alg) -> const RunRecord* {
+    for (const RunRecord& r : report.runs) {
+      if (r.waypoints_per_gap == v && r.algorithm == alg) return &r;
+    }
+    return nullptr;
+  };
+  const std::vector<std::string> algs{"voronoi", "tanbug", "adaptive"};
+  std::ostringstream out;
+  out << std::fixed;
+  out << "Path length through the sensing points (m, thesis Table 5.13) and posterior error (final, with the robot)\n\n";
+  out << "| V | Voronoi path (m) | Tangent Bug path (m) | Adaptive path (m) | Voronoi posterior | Tangent Bug posterior | Adaptive posterior | Adaptive w/o robot |\n";
+  out << "|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (int v : vs) {
+    out << "| " << v;
+    for (const auto& a : algs) {
+      const RunRecord* r = find(v, a);
+      out << " | " << std::setprecision(2) << (r ? r->sensing_path_length_m : 0.0);
+    }
+    for (const auto& a : algs) {
+      const RunRecord* r = find(v, a);
+      out << " | " << std::setprecision(4) << (r ? r->posterior_final : 0.0);
+    }
+    const RunRecord* ad = find(v, "adaptive");
+    out << " | " << std::setprecision(4) << (ad ? ad->posterior_final_without_robot : 0.0) << " |\n";
   }
   return out.str();
 }

@@ -43,6 +43,7 @@ struct RunRecord {
   LedgerTotals ledger;
   double sim_time_s = 0.0;
   std::string mode = "reference";
+  int waypoints_per_gap = 0;            ///< V of the run (the §5.10 sweep runs several)
 };
 
 /// A whole run of a scenario.
@@ -53,6 +54,9 @@ struct Report {
 
 /// report.json text; throws std::domain_error if any number is not finite (never NaN or Infinity).
 std::string to_json(const Report& report);
+/// Table 5.13 of the thesis with the posterior errors beside it: one row per V, for the runs of
+/// a §5.10 sweep (voronoi, tanbug and adaptive at each V).
+std::string comparison_markdown(const Report& report);
 /// A Markdown table of the runs, one row per algorithm.
 std::string to_markdown(const Report& report);
 /// Writes `text` to `path` atomically (a temporary in the same folder, then rename), so a

@@ -1,6 +1,9 @@
 #include "core/runner.h"
 
+#include "core/path_sampling.h"
 #include "core/posterior.h"
+#include "core/tanbug_path.h"
+#include "core/voronoi_path.h"
 
 namespace aquapath::core {
 
@@ -64,25 +67,128 @@ RunRecord run_adaptive_path(const Scenario& scenario, const ProgressFn& progress
   return controller_run(scenario, scenario.layout, scenario.adaptive, "adaptive", progress);
 }
 
+namespace {
+
+/// Fills the posterior, path and time fields of a planner's record (sensors do not move).
+void finish_planner_record(const Scenario& scenario, const std::vector<Point>& sensors, const std::vector<int>& ids,
+                           const std::vector<Point>& path, std::vector<Point> sensing, RunRecord& rec) {
+  const PosteriorError posterior(scenario.column, scenario.covariance);
+  rec.sensor_ids = ids;
+  rec.sensors_initial = sensors;
+  rec.sensors = sensors;
+  rec.robot_path = path;
+  rec.sensing_points = std::move(sensing);
+  rec.path_length_m = polyline_length_m(path);
+  rec.sensing_path_length_m = polyline_length_m(rec.sensing_points);
+  rec.travel_time_s = rec.path_length_m / scenario.robot.speed_mps;
+  rec.posterior_initial = posterior.mean(sensors);
+  rec.posterior_final_without_robot = rec.posterior_initial;
+  std::vector<Point> all(sensors);
+  all.insert(all.end(), rec.sensing_points.begin(), rec.sensing_points.end());
+  rec.posterior_final = posterior.mean(all);
+  rec.converged = true;
+}
+
+/// Start and end of the robot: the scenario's, else the column's ends at the first and last
+/// sensor's depth.
+std::pair<Point, Point> robot_ends(const Scenario& scenario, const std::vector<Point>& sensors) {
+  const Point start = scenario.robot.start.value_or(Point{scenario.column.x_min_m, sensors.front().z_m});
+  const Point end = scenario.robot.end.value_or(Point{scenario.column.x_max_m, sensors.back().z_m});
+  return {start, end};
+}
+
+}  // namespace
+
+RunRecord run_voronoi(const Scenario& scenario, const std::vector<Point>& sensors, const std::vector<int>& ids,
+                      const std::vector<double>& sense_at_x) {
+  RunRecord rec;
+  rec.algorithm = "voronoi";
+  VoronoiOptions opt;
+  opt.start = scenario.robot.start;
+  opt.end = scenario.robot.end;
+  opt.points_per_edge = scenario.voronoi.points_per_edge;
+  opt.spacing_m = scenario.voronoi.spacing_m;
+  const VoronoiPathResult res = voronoi_path(sensors, scenario.column, opt);
+  if (!res.ok) {
+    rec.status = "no_path";
+    rec.message = res.message;
+    rec.sensor_ids = ids;
+    rec.sensors = rec.sensors_initial = sensors;
+    return rec;
+  }
+  finish_planner_record(scenario, sensors, ids, res.path,
+                        sense_at_x.empty() ? res.sensing_points : points_at_x(res.path, sense_at_x), rec);
+  return rec;
+}
+
+RunRecord run_tanbug(const Scenario& scenario, const std::vector<Point>& sensors, const std::vector<int>& ids,
+                     const std::vector<double>& sense_at_x) {
+  RunRecord rec;
+  rec.algorithm = "tanbug";
+  TanBugParams params;
+  params.r_s_m = scenario.tanbug.r_s_m;
+  params.r_r_m = scenario.tanbug.r_r_m;
+  params.interval_m = scenario.tanbug.interval_m;
+  std::tie(params.start, params.end) = robot_ends(scenario, sensors);
+  if (auto bad = validate_tanbug_params(params, scenario.column)) {
+    rec.status = "failed";
+    rec.message = *bad;
+    return rec;
+  }
+  const TanBugResult res = tanbug_path(sensors, params, scenario.column);
+  if (!res.ok) {
+    rec.status = "no_path";
+    rec.message = res.message;
+    rec.sensor_ids = ids;
+    rec.sensors = rec.sensors_initial = sensors;
+    return rec;
+  }
+  finish_planner_record(scenario, sensors, ids, res.path,
+                        sense_at_x.empty() ? tanbug_sensing_points(res.path, scenario.tanbug.n_sense)
+                                           : points_at_x(res.path, sense_at_x),
+                        rec);
+  return rec;
+}
+
+std::vector<RunRecord> run_comparison(const Scenario& scenario, const ProgressFn& progress) {
+  std::vector<RunRecord> runs;
+  runs.push_back(run_depth(scenario, progress));
+  const RunRecord depth = runs.back();  // a copy: push_back below reallocates
+  std::vector<double> xs;
+  for (const Point& w : scenario.layout.waypoints) xs.push_back(w.x_m);
+  runs.push_back(run_voronoi(scenario, depth.sensors, depth.sensor_ids, xs));
+  runs.push_back(run_tanbug(scenario, depth.sensors, depth.sensor_ids, xs));
+  Scenario adapted = scenario;
+  adapted.layout.sensors = depth.sensors;
+  runs.push_back(run_adaptive_path(adapted, progress));
+  for (RunRecord& r : runs) r.waypoints_per_gap = scenario.waypoints_per_gap;
+  runs.front().waypoints_per_gap = 0;
+  return runs;
+}
+
 Report run_reference(const Scenario& scenario, Algorithm algorithm, const ProgressFn& progress) {
   Report report;
   report.scenario = scenario.source;
+  const auto& l = scenario.layout;
   switch (algorithm) {
     case Algorithm::kDepth: report.runs.push_back(run_depth(scenario, progress)); break;
     case Algorithm::kAdaptive: report.runs.push_back(run_adaptive_path(scenario, progress)); break;
+    case Algorithm::kVoronoi: report.runs.push_back(run_voronoi(scenario, l.sensors, l.sensor_ids)); break;
+    case Algorithm::kTanBug: report.runs.push_back(run_tanbug(scenario, l.sensors, l.sensor_ids)); break;
     case Algorithm::kAll:
-      report.runs.push_back(run_depth(scenario, progress));
-      report.runs.push_back(run_adaptive_path(scenario, progress));
+      if (scenario.comparison_per_gap.empty()) {
+        report.runs = run_comparison(scenario, progress);
+      } else {
+        // §5.10: the same Alg. 1 layout for every V; depth is reported once.
+        for (size_t i = 0; i < scenario.comparison_per_gap.size(); ++i) {
+          auto runs = run_comparison(with_waypoints_per_gap(scenario, scenario.comparison_per_gap[i]), progress);
+          report.runs.insert(report.runs.end(), runs.begin() + (i == 0 ? 0 : 1), runs.end());
+        }
+      }
       break;
-    case Algorithm::kVoronoi:
-    case Algorithm::kTanBug: {
-      RunRecord r;
-      r.algorithm = to_string(algorithm);
-      r.status = "failed";
-      r.message = "not available in this build";
-      report.runs.push_back(r);
-      break;
-    }
+  }
+  for (RunRecord& r : report.runs) {
+    if (r.algorithm != "depth" && algorithm != Algorithm::kAll) r.waypoints_per_gap = scenario.waypoints_per_gap;
   }
   return report;
 }

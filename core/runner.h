@@ -15,9 +15,20 @@ using ProgressFn = std::function<void(const std::string& algorithm, const Iterat
 /// Runs `algorithm` (kAll: depth, voronoi, tanbug, adaptive) in reference mode.
 Report run_reference(const Scenario& scenario, Algorithm algorithm, const ProgressFn& progress = {});
 
-/// One algorithm in reference mode.
+/// One algorithm in reference mode, on the scenario's initial layout.
 RunRecord run_depth(const Scenario& scenario, const ProgressFn& progress = {});
 RunRecord run_adaptive_path(const Scenario& scenario, const ProgressFn& progress = {});
+/// VORONOI_PATH / TANBUG_PATH for `sensors`; when `sense_at_x` is not empty the robot senses at
+/// those x positions along its path (§5.10), otherwise by the algorithm's own rule.
+RunRecord run_voronoi(const Scenario& scenario, const std::vector<Point>& sensors, const std::vector<int>& ids,
+                      const std::vector<double>& sense_at_x = {});
+RunRecord run_tanbug(const Scenario& scenario, const std::vector<Point>& sensors, const std::vector<int>& ids,
+                     const std::vector<double>& sense_at_x = {});
+
+/// The thesis' comparison protocol (§5.10) behind `--algorithm all`: Algorithm 1 lays the sensors
+/// out from the scenario's depths; VORONOI and TANBUG plan on that layout and sense at the x of
+/// the robot waypoints; ADAPTIVE starts from that layout with the scenario's waypoints.
+std::vector<RunRecord> run_comparison(const Scenario& scenario, const ProgressFn& progress = {});
 
 /// The robot's route through the waypoints: start, the waypoints in x order, end.
 std::vector<Point> route_through(const Scenario& scenario, const std::vector<Point>& waypoints);

@@ -282,6 +282,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   const YAML::Node wdepth = rw.raw("depths_m");
   if (!present(wdepth)) {
     for (Point& w : waypoints) w.z_m = std::min(10.0, sc.column.depth_m);
+    sc.waypoint_start_depth_m = std::min(10.0, sc.column.depth_m);
   } else if (wdepth.IsSequence()) {
     if (wdepth.size() != waypoints.size()) {
       rw.fail(rw.key("depths_m"), "has " + std::to_string(wdepth.size()) + " depths for " + std::to_string(waypoints.size()) +
@@ -291,6 +292,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   } else {
     const double z = rw.as_number(wdepth, rw.key("depths_m"));
     for (Point& w : waypoints) w.z_m = z;
+    sc.waypoint_start_depth_m = z;
   }
   for (size_t i = 0; i < waypoints.size(); ++i) {
     require(waypoints[i].z_m >= 0.0 && waypoints[i].z_m <= sc.column.depth_m, rw, rw.key("depths_m[" + std::to_string(i) + "]"),
@@ -305,6 +307,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
     sc.layout.sensor_ids.push_back(id);
   }
   sc.layout.waypoints = waypoints;
+  for (const Point& p : all_sensors) sc.deployment_x_m.push_back(p.x_m);
 
   sc.algorithm = parse_algorithm(top.string("algorithm", "adaptive"), source + ": algorithm");
 
@@ -409,8 +412,35 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   } else {
     top.raw("channel");
   }
+  // comparison: the thesis' §5.10 sweep over V for `--algorithm all`
+  Section cmp = top.section("comparison");
+  const YAML::Node per = cmp.raw("per_gap");
+  if (present(per)) {
+    if (!per.IsSequence() || per.size() == 0) cmp.fail(cmp.key("per_gap"), "must be a non-empty list of waypoints-per-gap values");
+    for (size_t i = 0; i < per.size(); ++i) {
+      const std::string k = cmp.key("per_gap[" + std::to_string(i) + "]");
+      const long long v = cmp.as_integer(per[i], k);
+      require(v >= 1 && v <= 1000, cmp, k, static_cast<double>(v), "must be in [1, 1000]");
+      sc.comparison_per_gap.push_back(static_cast<int>(v));
+    }
+  }
+  cmp.finish();
   top.finish();
   return sc;
+}
+
+Scenario with_waypoints_per_gap(const Scenario& scenario, int per_gap) {
+  Scenario out = scenario;
+  out.waypoints_per_gap = per_gap;
+  out.layout.waypoints.clear();
+  const auto& xs = scenario.deployment_x_m;
+  for (size_t i = 0; i + 1 < xs.size(); ++i) {
+    for (int v = 1; v <= per_gap; ++v) {
+      const double t = static_cast<double>(v) / static_cast<double>(per_gap + 1);
+      out.layout.waypoints.push_back({xs[i] + t * (xs[i + 1] - xs[i]), scenario.waypoint_start_depth_m});
+    }
+  }
+  return out;
 }
 
 Scenario load_scenario(const std::string& path) {

@@ -78,7 +78,13 @@ struct Scenario {
   VoronoiConfig voronoi;
   RobotConfig robot;
   std::optional<ChannelConfig> channel;
+  std::vector<int> comparison_per_gap;  ///< `comparison.per_gap`: the V values of the §5.10 sweep
+  std::vector<double> deployment_x_m;   ///< x of every deployed sensor, missing ones included
+  double waypoint_start_depth_m = 10.0; ///< the single start depth of the waypoints (when one was given)
 };
+
+/// The scenario with V waypoints per gap at `waypoint_start_depth_m` (the §5.10 sweep).
+Scenario with_waypoints_per_gap(const Scenario& scenario, int per_gap);
 
 /// Parses and validates a scenario file; throws ScenarioError naming the key on any bad value,
 /// unknown key or wrong type.

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "core/figures.h"
 #include "core/posterior.h"
 #include "core/runner.h"
 #include "core/scenario.h"
@@ -36,7 +37,22 @@ int run_command(const std::string& scenario_path, const std::string& algorithm, 
   const std::string json = core::to_json(report);  // throws before anything is written if a value is not finite
   core::write_file_atomically((std::filesystem::path(out_dir) / "report.md").string(), core::to_markdown(report));
   core::write_file_atomically((std::filesystem::path(out_dir) / "report.json").string(), json);
+  const std::filesystem::path out(out_dir);
+  for (const auto& r : report.runs) {
+    const std::string stem = r.algorithm + (alg == core::Algorithm::kAll && !scenario.comparison_per_gap.empty() && r.algorithm != "depth"
+                                                ? "_V" + std::to_string(r.waypoints_per_gap)
+                                                : "");
+    if (r.status != "ok") continue;
+    core::write_file_atomically((out / (stem + ".svg")).string(), core::layout_svg(r, scenario.column, scenario.covariance));
+    const std::string history = core::history_svg(r);
+    if (!history.empty()) core::write_file_atomically((out / (stem + "_history.svg")).string(), history);
+  }
   std::cout << core::to_markdown(report);
+  if (alg == core::Algorithm::kAll) {
+    const std::string table = core::comparison_markdown(report);
+    core::write_file_atomically((out / "comparison.md").string(), table);
+    std::cout << "\n" << table;
+  }
   std::cout << "report: " << (std::filesystem::path(out_dir) / "report.json").string() << "\n";
   bool ok = true;
   for (const auto& r : report.runs) ok = ok && r.status == "ok";
