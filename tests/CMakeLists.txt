@@ -8,3 +8,10 @@ foreach(src ${AQUAPATH_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE AQUAPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
+
+# The command line as a user meets it.
+foreach(case posterior_json bad_scenario run_all)
+  add_test(NAME cli.${case}
+           COMMAND ${CMAKE_COMMAND} -D SIM=$<TARGET_FILE:aquapath-sim> -D SRC=${PROJECT_SOURCE_DIR}
+                   -D OUT=${CMAKE_CURRENT_BINARY_DIR}/cli_${case} -D CASE=${case} -P ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cmake)
+endforeach()
