@@ -59,6 +59,25 @@ void SensingObjective::fill_factors(const std::vector<Point>& nodes, size_t c0, 
   }
 }
 
+void SensingObjective::column_sums(const Factors& f, size_t node_count, size_t ix, std::vector<double>& sum) const {
+  // Σ_j f(p_j, q) for every cell of grid column ix, in node order (the order fixes the bits).
+  const size_t nz = grid_.nz();
+  const double amp = covariance_.amplitude();
+  std::fill(sum.begin(), sum.end(), 0.0);
+  for (size_t j = 0; j < node_count; ++j) {
+    if (f.scales == 1) {
+      const double a = amp * f.x(j, 0, ix);
+      const double* pz = &f.ez[j * nz];
+      for (size_t iz = 0; iz < nz; ++iz) sum[iz] += a * pz[iz];
+    } else {
+      for (size_t iz = 0; iz < nz; ++iz) {
+        const size_t s = cell_region_[ix * nz + iz];
+        sum[iz] += amp * f.x(j, s, ix) * f.z(j, s, iz);
+      }
+    }
+  }
+}
+
 double SensingObjective::cell_log_sum(const std::vector<Point>& nodes, const Point& q, int region) const {
   // log Σ_j f(p_j, q) by log-sum-exp: exact where the linear sum underflows.
   const Sigmas& sg = covariance_.scales(region);
@@ -101,21 +120,8 @@ double SensingObjective::value(const std::vector<Point>& nodes) const {
     window.clear();
     for (size_t i = first; i < order.size() && nodes[order[i]].x_m <= hi; ++i) window.push_back(nodes[order[i]]);
     if (!window.empty()) fill_factors(window, b0, b1, f);
-    const double amp = covariance_.amplitude();
     for (size_t ix = b0; ix < b1; ++ix) {
-      std::fill(sum.begin(), sum.end(), 0.0);
-      for (size_t j = 0; j < window.size(); ++j) {
-        if (f.scales == 1) {
-          const double a = amp * f.x(j, 0, ix);
-          const double* pz = &f.ez[j * nz];
-          for (size_t iz = 0; iz < nz; ++iz) sum[iz] += a * pz[iz];
-        } else {
-          for (size_t iz = 0; iz < nz; ++iz) {
-            const size_t s = cell_region_[ix * nz + iz];
-            sum[iz] += amp * f.x(j, s, ix) * f.z(j, s, iz);
-          }
-        }
-      }
+      column_sums(f, window.size(), ix, sum);
       for (size_t iz = 0; iz < nz; ++iz) {
         if (sum[iz] > kTinySum) {
           total += 1.0 / sum[iz];
@@ -154,19 +160,7 @@ double SensingObjective::gradient_z(const std::vector<Point>& nodes, size_t self
   std::vector<double> sum(nz);
   double grad = 0.0;
   for (size_t ix = c0; ix < c1; ++ix) {
-    std::fill(sum.begin(), sum.end(), 0.0);
-    for (size_t j = 0; j < nodes.size(); ++j) {
-      if (f.scales == 1) {
-        const double a = amp * f.x(j, 0, ix);
-        const double* pz = &f.ez[j * nz];
-        for (size_t iz = 0; iz < nz; ++iz) sum[iz] += a * pz[iz];
-      } else {
-        for (size_t iz = 0; iz < nz; ++iz) {
-          const size_t s = cell_region_[ix * nz + iz];
-          sum[iz] += amp * f.x(j, s, ix) * f.z(j, s, iz);
-        }
-      }
-    }
+    column_sums(f, nodes.size(), ix, sum);
     for (size_t iz = 0; iz < nz; ++iz) {
       const size_t s = f.scales == 1 ? 0 : cell_region_[ix * nz + iz];
       const double sd = covariance_.scales(static_cast<int>(s)).sigma_d;

@@ -45,6 +45,7 @@ class SensingObjective {
  private:
   struct Factors;  // per-node separable exponentials over a column range
   void fill_factors(const std::vector<Point>& nodes, size_t c0, size_t c1, Factors& out) const;
+  void column_sums(const Factors& f, size_t node_count, size_t ix, std::vector<double>& sum) const;
   double cell_log_sum(const std::vector<Point>& nodes, const Point& q, int region) const;
 
   WaterColumn column_;

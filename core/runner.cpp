@@ -89,6 +89,15 @@ void finish_planner_record(const Scenario& scenario, const std::vector<Point>& s
   rec.converged = true;
 }
 
+/// A planner that found no path: the sensors as they are, the reason in the message.
+RunRecord no_path(RunRecord rec, const std::string& why, const std::vector<Point>& sensors, const std::vector<int>& ids) {
+  rec.status = "no_path";
+  rec.message = why;
+  rec.sensor_ids = ids;
+  rec.sensors = rec.sensors_initial = sensors;
+  return rec;
+}
+
 /// Start and end of the robot: the scenario's, else the column's ends at the first and last
 /// sensor's depth.
 std::pair<Point, Point> robot_ends(const Scenario& scenario, const std::vector<Point>& sensors) {
@@ -109,13 +118,7 @@ RunRecord run_voronoi(const Scenario& scenario, const std::vector<Point>& sensor
   opt.points_per_edge = scenario.voronoi.points_per_edge;
   opt.spacing_m = scenario.voronoi.spacing_m;
   const VoronoiPathResult res = voronoi_path(sensors, scenario.column, opt);
-  if (!res.ok) {
-    rec.status = "no_path";
-    rec.message = res.message;
-    rec.sensor_ids = ids;
-    rec.sensors = rec.sensors_initial = sensors;
-    return rec;
-  }
+  if (!res.ok) return no_path(rec, res.message, sensors, ids);
   finish_planner_record(scenario, sensors, ids, res.path,
                         sense_at_x.empty() ? res.sensing_points : points_at_x(res.path, sense_at_x), rec);
   return rec;
@@ -136,13 +139,7 @@ RunRecord run_tanbug(const Scenario& scenario, const std::vector<Point>& sensors
     return rec;
   }
   const TanBugResult res = tanbug_path(sensors, params, scenario.column);
-  if (!res.ok) {
-    rec.status = "no_path";
-    rec.message = res.message;
-    rec.sensor_ids = ids;
-    rec.sensors = rec.sensors_initial = sensors;
-    return rec;
-  }
+  if (!res.ok) return no_path(rec, res.message, sensors, ids);
   finish_planner_record(scenario, sensors, ids, res.path,
                         sense_at_x.empty() ? tanbug_sensing_points(res.path, scenario.tanbug.n_sense)
                                            : points_at_x(res.path, sense_at_x),
