@@ -44,10 +44,9 @@ std::vector<Neighbourhood> make_neighbourhoods(const Layout& layout, int hops, d
     for (size_t k = lo; k <= hi; ++k) nb.known.push_back(k);
     // owners ascend with w, so the owned lists of lo..hi concatenate in ascending node index
     for (size_t k = lo; k <= hi; ++k) nb.known.insert(nb.known.end(), owned[k].begin(), owned[k].end());
-    nb.x_lo_m = lo == 0 ? x_min_m : layout.sensors[lo].x_m;
-    // The last column's right edge: past x_max so that the grid's last column is included.
+    // At the network's ends the range runs a metre past the column so that its edge columns count.
+    nb.x_lo_m = lo == 0 ? x_min_m - 1.0 : layout.sensors[lo].x_m;
     nb.x_hi_m = hi == n - 1 ? x_max_m + 1.0 : layout.sensors[hi].x_m;
-    if (lo == 0) nb.x_lo_m = x_min_m - 1.0;
   }
 
   std::vector<Neighbourhood> out(n + m);

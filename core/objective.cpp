@@ -135,18 +135,6 @@ double SensingObjective::value(const std::vector<Point>& nodes) const {
   return total * grid_.cell_area_m2();
 }
 
-std::vector<double> SensingObjective::cost_map(const std::vector<Point>& nodes) const {
-  std::vector<double> map(grid_.size());
-  for (size_t ix = 0; ix < grid_.nx(); ++ix) {
-    for (size_t iz = 0; iz < grid_.nz(); ++iz) {
-      const double log_g = nodes.empty() ? kLogGCap
-                                         : -cell_log_sum(nodes, grid_.point(ix, iz), cell_region_[ix * grid_.nz() + iz]);
-      map[ix * grid_.nz() + iz] = std::exp(std::min(log_g, kLogGCap));
-    }
-  }
-  return map;
-}
-
 double SensingObjective::gradient_z(const std::vector<Point>& nodes, size_t self, double x_lo_m,
                                     double x_hi_m) const {
   const auto [c0, c1] = grid_.columns_in(x_lo_m, x_hi_m);

@@ -39,9 +39,6 @@ class SensingObjective {
   /// The exact gradient of value() for every node (whole grid, every node known).
   std::vector<double> gradient_all(const std::vector<Point>& nodes) const;
 
-  /// g(q) on every grid cell (index ix * nz + iz), for maps and diagnostics.
-  std::vector<double> cost_map(const std::vector<Point>& nodes) const;
-
  private:
   struct Factors;  // per-node separable exponentials over a column range
   void fill_factors(const std::vector<Point>& nodes, size_t c0, size_t c1, Factors& out) const;

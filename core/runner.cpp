@@ -41,6 +41,7 @@ RunRecord controller_run(const Scenario& scenario, const Layout& initial, Adapti
   rec.objective_initial = res.history.front().objective;
   rec.objective_final = res.history.back().objective;
   rec.history = res.history;
+  rec.waypoints_per_gap = initial.waypoints.empty() ? 0 : scenario.waypoints_per_gap;
   if (!res.final.waypoints.empty()) {
     rec.sensing_points = res.final.waypoints;
     rec.robot_path = route_through(scenario, res.final.waypoints);
@@ -112,6 +113,7 @@ RunRecord run_voronoi(const Scenario& scenario, const std::vector<Point>& sensor
                       const std::vector<double>& sense_at_x) {
   RunRecord rec;
   rec.algorithm = "voronoi";
+  rec.waypoints_per_gap = sense_at_x.empty() ? 0 : scenario.waypoints_per_gap;
   VoronoiOptions opt;
   opt.start = scenario.robot.start;
   opt.end = scenario.robot.end;
@@ -128,6 +130,7 @@ RunRecord run_tanbug(const Scenario& scenario, const std::vector<Point>& sensors
                      const std::vector<double>& sense_at_x) {
   RunRecord rec;
   rec.algorithm = "tanbug";
+  rec.waypoints_per_gap = sense_at_x.empty() ? 0 : scenario.waypoints_per_gap;
   TanBugParams params;
   params.r_s_m = scenario.tanbug.r_s_m;
   params.r_r_m = scenario.tanbug.r_r_m;
@@ -158,8 +161,6 @@ std::vector<RunRecord> run_comparison(const Scenario& scenario, const ProgressFn
   Scenario adapted = scenario;
   adapted.layout.sensors = depth.sensors;
   runs.push_back(run_adaptive_path(adapted, progress));
-  for (RunRecord& r : runs) r.waypoints_per_gap = scenario.waypoints_per_gap;
-  runs.front().waypoints_per_gap = 0;
   return runs;
 }
 
@@ -183,9 +184,6 @@ Report run_reference(const Scenario& scenario, Algorithm algorithm, const Progre
         }
       }
       break;
-  }
-  for (RunRecord& r : report.runs) {
-    if (r.algorithm != "depth" && algorithm != Algorithm::kAll) r.waypoints_per_gap = scenario.waypoints_per_gap;
   }
   return report;
 }
