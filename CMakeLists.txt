@@ -25,9 +25,12 @@ find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(sim)
+add_subdirectory(idl)
 
 if(AQUAPATH_BUILD_TESTS)
   enable_testing()

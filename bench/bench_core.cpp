@@ -35,7 +35,7 @@ void BM_AdaptiveIteration(benchmark::State& state) {
   norm.p_min = 127.5 * n / 10.0;
   AdaptiveParams params;
   AdaptiveController controller(objective, layout, params, norm);
-  for (auto _ : state) benchmark::DoNotOptimize(controller.iterate());
+  for (auto _ : state) benchmark::DoNotOptimize(controller.iterate().largest_move_m);
   state.counters["nodes"] = static_cast<double>(layout.node_count());
   state.SetComplexityN(n);
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <optional>
 
+#include "core/messages.h"
 #include "core/posterior.h"
 
 namespace aquapath::core {
@@ -101,36 +102,74 @@ double depth_step(const SensingObjective& objective, const AdaptiveParams& param
   return std::clamp(step, -params.max_step_m, params.max_step_m);
 }
 
+double local_objective(const SensingObjective& objective, const AdaptiveParams& params, const Normalization& norm,
+                       const std::vector<Point>& known, double slab_lo_m, double slab_hi_m,
+                       const std::vector<std::pair<Point, Point>>& pairs) {
+  double p = 0.0;
+  for (const auto& [a, b] : pairs) p += distance_m(a, b);
+  return (1.0 - params.alpha) * objective.value_in(known, slab_lo_m, slab_hi_m) * norm.h_scale() +
+         params.alpha * p * norm.p_scale();
+}
+
+double finish_objective(float partial, const AdaptiveParams& params, const Normalization& norm) {
+  return static_cast<double>(partial) - (1.0 - params.alpha) * norm.h_min * norm.h_scale() -
+         params.alpha * norm.p_min * norm.p_scale();
+}
+
 AdaptiveController::AdaptiveController(const SensingObjective& objective, const Layout& initial,
                                        const AdaptiveParams& params, const Normalization& norm)
     : objective_(objective),
       params_(params),
       norm_(norm),
       layout_(initial),
-      hoods_(make_neighbourhoods(initial, params.hops, objective.column().x_min_m, objective.column().x_max_m)) {
-  for (size_t k = 0; k < layout_.node_count(); ++k) layout_.node(k).z_m = objective.column().clamp_depth(layout_.node(k).z_m);
+      hoods_(make_neighbourhoods(initial, params.hops, objective.column().x_min_m, objective.column().x_max_m)),
+      shares_(make_shares(initial, objective.column().x_min_m, objective.column().x_max_m)) {
+  for (size_t k = 0; k < layout_.node_count(); ++k) {
+    layout_.node(k).z_m = quantize_depth(objective.column().clamp_depth(layout_.node(k).z_m));
+  }
 }
 
-double AdaptiveController::iterate() {
-  const size_t n = layout_.sensors.size();
-  const bool sequential = params_.schedule == Schedule::kSequential;
-  if (!sequential) before_ = layout_;
-  double largest = 0.0;
-  for (size_t k = 0; k < layout_.node_count(); ++k) {
-    // Sequential: each node sees the moves made before it; synchronous: the previous state.
-    const Layout& view = sequential ? layout_ : before_;
-    const Neighbourhood& nb = hoods_[k];
-    known_.clear();
-    for (size_t j : nb.known) known_.push_back(view.node(j));
-    chain_.clear();
-    for (size_t w : nb.chain_prev_next) chain_.push_back(view.waypoints[w]);
-    const double step =
-        depth_step(objective_, params_, norm_, known_, nb.self_position, nb.x_lo_m, nb.x_hi_m, k >= n, chain_);
-    const double z_old = layout_.node(k).z_m;
-    layout_.node(k).z_m = objective_.column().clamp_depth(view.node(k).z_m + step);  // changeDepth: a hard limit
-    largest = std::max(largest, std::abs(layout_.node(k).z_m - z_old));
+double AdaptiveController::move(size_t k) {
+  // Sequential: each node sees the moves made before it; synchronous: the previous state.
+  const Layout& view = params_.schedule == Schedule::kSequential ? layout_ : before_;
+  const Neighbourhood& nb = hoods_[k];
+  known_.clear();
+  for (size_t j : nb.known) known_.push_back(view.node(j));
+  chain_.clear();
+  for (size_t w : nb.chain_prev_next) chain_.push_back(view.waypoints[w]);
+  const double step = depth_step(objective_, params_, norm_, known_, nb.self_position, nb.x_lo_m, nb.x_hi_m,
+                                 !layout_.is_sensor(k), chain_);
+  const double z_old = layout_.node(k).z_m;
+  // changeDepth: a hard limit at the column, and the wire's 1 cm resolution.
+  layout_.node(k).z_m = quantize_depth(objective_.column().clamp_depth(view.node(k).z_m + step));
+  return std::abs(layout_.node(k).z_m - z_old);
+}
+
+double AdaptiveController::share_term(size_t s) {
+  // What sensor s knows now (its neighbours' latest broadcasts), as the network computes it.
+  known_.clear();
+  for (size_t j : hoods_[s].known) known_.push_back(layout_.node(j));
+  std::vector<std::pair<Point, Point>> pairs;
+  for (size_t w : shares_[s].owned) {
+    if (w + 1 < layout_.waypoints.size()) pairs.emplace_back(layout_.waypoints[w], layout_.waypoints[w + 1]);
   }
-  return largest;
+  return local_objective(objective_, params_, norm_, known_, shares_[s].slab_lo_m, shares_[s].slab_hi_m, pairs);
+}
+
+AdaptiveController::Step AdaptiveController::iterate() {
+  if (params_.schedule == Schedule::kSynchronous) before_ = layout_;
+  Step step;
+  const size_t n = layout_.sensors.size();
+  for (size_t k = 0; k < n; ++k) step.largest_move_m = std::max(step.largest_move_m, move(k));
+  // The token sweeps back: the last sensor's waypoints first (see the header).
+  float partial = 0.0f;
+  for (size_t s = n; s-- > 0;) {
+    const auto& owned = shares_[s].owned;
+    for (auto w = owned.rbegin(); w != owned.rend(); ++w) step.largest_move_m = std::max(step.largest_move_m, move(n + *w));
+    partial = accumulate_objective(partial, share_term(s));
+  }
+  step.sweep_objective = finish_objective(partial, params_, norm_);
+  return step;
 }
 
 AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& initial, const AdaptiveParams& params,
@@ -153,12 +192,14 @@ AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& ini
     if (progress) progress(r);
     return r.objective;
   };
+  // The rule reads the sweep objective, the one a network can sum along its token.
   ConvergenceRule rule(params);
-  rule.update(0, record(0, 0.0));
+  record(0, 0.0);
   for (int it = 1; it <= params.max_iterations; ++it) {
-    const double largest = controller.iterate();
+    const AdaptiveController::Step step = controller.iterate();
+    record(it, step.largest_move_m);
     result.iterations = it;
-    if (rule.update(it, record(it, largest))) {
+    if (rule.update(it, step.sweep_objective)) {
       result.converged = true;
       break;
     }

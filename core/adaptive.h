@@ -89,14 +89,34 @@ double depth_step(const SensingObjective& objective, const AdaptiveParams& param
                   const std::vector<Point>& known, size_t self, double x_lo_m, double x_hi_m, bool is_waypoint,
                   const std::vector<Point>& chain);
 
+/// One sensor's term of the sweep objective: (1 − α) H̄ over its slab with what it knows, plus
+/// α P̄ of the chain segments starting at its waypoints (`pairs`: (waypoint, next waypoint)).
+double local_objective(const SensingObjective& objective, const AdaptiveParams& params, const Normalization& norm,
+                       const std::vector<Point>& known, double slab_lo_m, double slab_hi_m,
+                       const std::vector<std::pair<Point, Point>>& pairs);
+/// Adds a sensor's term to the sum the token carries (float32 on the wire, rounded at every hop).
+inline float accumulate_objective(float partial, double term) { return static_cast<float>(static_cast<double>(partial) + term); }
+/// The sweep objective from the sum the last sensor holds: H^R with the constant offsets.
+double finish_objective(float partial, const AdaptiveParams& params, const Normalization& norm);
+
 /// Alg. 4 in-process, one iteration at a time: every node moves once (UPDATEDEPTH), in the
 /// schedule's order, each with its own neighbourhood's knowledge.
 class AdaptiveController {
  public:
   AdaptiveController(const SensingObjective& objective, const Layout& initial, const AdaptiveParams& params,
                      const Normalization& norm);
-  /// Moves every node once; returns the largest |Δz| in metres.
-  double iterate();
+  /// What one iteration did.
+  struct Step {
+    double largest_move_m = 0.0;  ///< largest |Δz| of any node
+    double sweep_objective = 0.0; ///< the objective the convergence rule reads (local sums)
+  };
+  /// Moves every node once in the order a token visits a chain of sensors: out along the
+  /// sensors in ascending x (each moves itself), then back (each moves its waypoints in
+  /// descending x and adds its term of the sweep objective). The thesis' Alg. 4 line 37 moves
+  /// the waypoints in ascending x, which on a chain costs a token return of N - 1 frames per
+  /// iteration. Depths are quantized to the wire's 1 cm after every move, so the in-process
+  /// controller and the network compute on the same values.
+  Step iterate();
   const Layout& layout() const { return layout_; }
   const std::vector<Neighbourhood>& neighbourhoods() const { return hoods_; }
 
@@ -107,8 +127,11 @@ class AdaptiveController {
   Layout layout_;
   Layout before_;
   std::vector<Neighbourhood> hoods_;
+  std::vector<SensorShare> shares_;
   std::vector<Point> known_;
   std::vector<Point> chain_;
+  double move(size_t k);
+  double share_term(size_t s);
 };
 
 /// Runs Alg. 4 (with no waypoints and α = 0 it is Alg. 1) to convergence in-process.

@@ -27,6 +27,18 @@ std::vector<size_t> waypoint_owners(const Layout& layout) {
   return owners;
 }
 
+std::vector<SensorShare> make_shares(const Layout& layout, double x_min_m, double x_max_m) {
+  const size_t n = layout.sensors.size();
+  std::vector<SensorShare> shares(n);
+  const auto owners = waypoint_owners(layout);
+  for (size_t w = 0; w < owners.size() && n > 0; ++w) shares[owners[w]].owned.push_back(w);
+  for (size_t s = 0; s < n; ++s) {
+    shares[s].slab_lo_m = s == 0 ? x_min_m - 1.0 : 0.5 * (layout.sensors[s - 1].x_m + layout.sensors[s].x_m);
+    shares[s].slab_hi_m = s + 1 == n ? x_max_m + 1.0 : 0.5 * (layout.sensors[s].x_m + layout.sensors[s + 1].x_m);
+  }
+  return shares;
+}
+
 std::vector<Neighbourhood> make_neighbourhoods(const Layout& layout, int hops, double x_min_m, double x_max_m) {
   if (hops < 1) throw std::invalid_argument("hops must be >= 1");
   const size_t n = layout.sensors.size();

@@ -44,6 +44,19 @@ struct Neighbourhood {
 /// grid: the exact global gradient.
 std::vector<Neighbourhood> make_neighbourhoods(const Layout& layout, int hops, double x_min_m, double x_max_m);
 
+/// What one sensor contributes to the sweep objective (the convergence test needs no global
+/// knowledge): the cells of its slab — x from the midpoint with its left neighbour to the midpoint
+/// with its right one, the column's edges at the network's ends — and the chain segments that
+/// start at the waypoints it owns. The slabs partition the grid, the segments the chain.
+struct SensorShare {
+  double slab_lo_m = 0.0;
+  double slab_hi_m = 0.0;
+  std::vector<size_t> owned;  ///< waypoint indices, ascending
+};
+
+/// The shares of every sensor.
+std::vector<SensorShare> make_shares(const Layout& layout, double x_min_m, double x_max_m);
+
 /// Owner sensor (index into layout.sensors) of every waypoint.
 std::vector<size_t> waypoint_owners(const Layout& layout);
 

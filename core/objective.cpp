@@ -135,6 +135,28 @@ double SensingObjective::value(const std::vector<Point>& nodes) const {
   return total * grid_.cell_area_m2();
 }
 
+double SensingObjective::value_in(const std::vector<Point>& nodes, double x_lo_m, double x_hi_m) const {
+  const auto [c0, c1] = grid_.columns_in(x_lo_m, x_hi_m);
+  if (c0 >= c1) return 0.0;
+  const size_t nz = grid_.nz();
+  Factors f;
+  if (!nodes.empty()) fill_factors(nodes, c0, c1, f);
+  std::vector<double> sum(nz, 0.0);
+  double total = 0.0;
+  for (size_t ix = c0; ix < c1; ++ix) {
+    if (!nodes.empty()) column_sums(f, nodes.size(), ix, sum);
+    for (size_t iz = 0; iz < nz; ++iz) {
+      if (sum[iz] > kTinySum) {
+        total += 1.0 / sum[iz];
+      } else {
+        const double log_g = nodes.empty() ? kLogGCap : -cell_log_sum(nodes, grid_.point(ix, iz), cell_region_[ix * nz + iz]);
+        total += std::exp(std::min(log_g, kLogGCap));
+      }
+    }
+  }
+  return total * grid_.cell_area_m2();
+}
+
 double SensingObjective::gradient_z(const std::vector<Point>& nodes, size_t self, double x_lo_m,
                                     double x_hi_m) const {
   const auto [c0, c1] = grid_.columns_in(x_lo_m, x_hi_m);

@@ -31,6 +31,9 @@ class SensingObjective {
   /// H over the whole grid for `nodes` (sensors and robot waypoints alike), eq. 4.1.
   double value(const std::vector<Point>& nodes) const;
 
+  /// H over the grid columns with x in [x_lo_m, x_hi_m), summing the covariances of `nodes`.
+  double value_in(const std::vector<Point>& nodes, double x_lo_m, double x_hi_m) const;
+
   /// ∂H/∂z of nodes[self], eq. 3.14 / 4.8: ∫ g² f(p_self, q) (z_self − z_q) / σd(q)² dq, where g
   /// sums the covariances of `nodes` only and the integral runs over the grid columns with
   /// x in [x_lo_m, x_hi_m). With all nodes and the whole grid it is the exact gradient of value().

@@ -71,6 +71,12 @@ json run_json(const RunRecord& r) {
       {"history", history},
   };
   if (!r.message.empty()) j["message"] = r.message;
+  if (r.mode == "network") {
+    j["ledger_breakdown"] = r.ledger_breakdown;
+    j["sim_time_converged_s"] = finite(r.sim_time_converged_s, "converge time");
+    j["sim_time_dive_s"] = finite(r.sim_time_dive_s, "dive time");
+    j["frames_rejected"] = r.frames_rejected;
+  }
   return j;
 }
 }  // namespace

@@ -1,6 +1,7 @@
 #pragma once
 /// What a run produces (SCENARIO.md "Report"): one record per algorithm, JSON and Markdown.
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,11 @@ struct RunRecord {
   double sim_time_s = 0.0;
   std::string mode = "reference";
   int waypoints_per_gap = 0;            ///< V of the run (the §5.10 sweep runs several)
+  // network mode only
+  nlohmann::json ledger_breakdown;      ///< per node, per message type, per phase
+  double sim_time_converged_s = 0.0;    ///< when the network decided it had converged
+  double sim_time_dive_s = 0.0;         ///< when the robot set off
+  long long frames_rejected = 0;        ///< malformed or foreign frames the agents refused
 };
 
 /// A whole run of a scenario.

@@ -150,42 +150,38 @@ RunRecord run_tanbug(const Scenario& scenario, const std::vector<Point>& sensors
   return rec;
 }
 
-std::vector<RunRecord> run_comparison(const Scenario& scenario, const ProgressFn& progress) {
-  std::vector<RunRecord> runs;
-  runs.push_back(run_depth(scenario, progress));
-  const RunRecord depth = runs.back();  // a copy: push_back below reallocates
-  std::vector<double> xs;
-  for (const Point& w : scenario.layout.waypoints) xs.push_back(w.x_m);
-  runs.push_back(run_voronoi(scenario, depth.sensors, depth.sensor_ids, xs));
-  runs.push_back(run_tanbug(scenario, depth.sensors, depth.sensor_ids, xs));
-  Scenario adapted = scenario;
-  adapted.layout.sensors = depth.sensors;
-  runs.push_back(run_adaptive_path(adapted, progress));
-  return runs;
+Report run_scenario(const Scenario& scenario, Algorithm algorithm, const AlgorithmRunner& run) {
+  Report report;
+  report.scenario = scenario.source;
+  if (algorithm != Algorithm::kAll) {
+    report.runs.push_back(run(algorithm, scenario, {}));
+    return report;
+  }
+  // §5.10: Algorithm 1 lays the sensors out once; every V plans on that layout.
+  const RunRecord depth = run(Algorithm::kDepth, scenario, {});
+  report.runs.push_back(depth);
+  std::vector<int> sweep = scenario.comparison_per_gap;
+  if (sweep.empty()) sweep.push_back(scenario.waypoints_per_gap);
+  for (int v : sweep) {
+    Scenario laid = scenario.comparison_per_gap.empty() ? scenario : with_waypoints_per_gap(scenario, v);
+    laid.layout.sensors = depth.sensors;
+    std::vector<double> xs;
+    for (const Point& w : laid.layout.waypoints) xs.push_back(w.x_m);
+    for (Algorithm a : {Algorithm::kVoronoi, Algorithm::kTanBug, Algorithm::kAdaptive}) report.runs.push_back(run(a, laid, xs));
+  }
+  return report;
 }
 
 Report run_reference(const Scenario& scenario, Algorithm algorithm, const ProgressFn& progress) {
-  Report report;
-  report.scenario = scenario.source;
-  const auto& l = scenario.layout;
-  switch (algorithm) {
-    case Algorithm::kDepth: report.runs.push_back(run_depth(scenario, progress)); break;
-    case Algorithm::kAdaptive: report.runs.push_back(run_adaptive_path(scenario, progress)); break;
-    case Algorithm::kVoronoi: report.runs.push_back(run_voronoi(scenario, l.sensors, l.sensor_ids)); break;
-    case Algorithm::kTanBug: report.runs.push_back(run_tanbug(scenario, l.sensors, l.sensor_ids)); break;
-    case Algorithm::kAll:
-      if (scenario.comparison_per_gap.empty()) {
-        report.runs = run_comparison(scenario, progress);
-      } else {
-        // §5.10: the same Alg. 1 layout for every V; depth is reported once.
-        for (size_t i = 0; i < scenario.comparison_per_gap.size(); ++i) {
-          auto runs = run_comparison(with_waypoints_per_gap(scenario, scenario.comparison_per_gap[i]), progress);
-          report.runs.insert(report.runs.end(), runs.begin() + (i == 0 ? 0 : 1), runs.end());
-        }
-      }
-      break;
-  }
-  return report;
+  return run_scenario(scenario, algorithm, [&](Algorithm a, const Scenario& sc, const std::vector<double>& xs) {
+    const auto& l = sc.layout;
+    switch (a) {
+      case Algorithm::kDepth: return run_depth(sc, progress);
+      case Algorithm::kVoronoi: return run_voronoi(sc, l.sensors, l.sensor_ids, xs);
+      case Algorithm::kTanBug: return run_tanbug(sc, l.sensors, l.sensor_ids, xs);
+      default: return run_adaptive_path(sc, progress);
+    }
+  });
 }
 
 }  // namespace aquapath::core

@@ -25,10 +25,15 @@ RunRecord run_voronoi(const Scenario& scenario, const std::vector<Point>& sensor
 RunRecord run_tanbug(const Scenario& scenario, const std::vector<Point>& sensors, const std::vector<int>& ids,
                      const std::vector<double>& sense_at_x = {});
 
-/// The thesis' comparison protocol (§5.10) behind `--algorithm all`: Algorithm 1 lays the sensors
-/// out from the scenario's depths; VORONOI and TANBUG plan on that layout and sense at the x of
-/// the robot waypoints; ADAPTIVE starts from that layout with the scenario's waypoints.
-std::vector<RunRecord> run_comparison(const Scenario& scenario, const ProgressFn& progress = {});
+/// One algorithm from the scenario's layout (the starting sensors already in it), as a mode
+/// executes it — reference on the model, or network over the channel; `sense_at_x`: see above.
+using AlgorithmRunner = std::function<RunRecord(Algorithm, const Scenario&, const std::vector<double>& sense_at_x)>;
+
+/// Runs `algorithm`; kAll is the thesis' comparison protocol (§5.10): Algorithm 1 lays the
+/// sensors out from the scenario's depths; VORONOI and TANBUG plan on that layout and sense at
+/// the x of the robot waypoints; ADAPTIVE starts from that layout with the waypoints — for each
+/// V of `comparison.per_gap`, or the scenario's own V.
+Report run_scenario(const Scenario& scenario, Algorithm algorithm, const AlgorithmRunner& run);
 
 /// The robot's route through the waypoints: start, the waypoints in x order, end.
 std::vector<Point> route_through(const Scenario& scenario, const std::vector<Point>& waypoints);

@@ -13,6 +13,7 @@ packages=(
   libyaml-cpp-dev      # scenario files
   libcli11-dev         # command-line parsing
   nlohmann-json3-dev   # report.json
+  libfastrtps-dev libfastcdr-dev fastddsgen   # DDS participants and the IDL types (idl/)
   libgtest-dev libgmock-dev   # unit and system tests
   libbenchmark-dev     # benchmarks
 )

@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/figures.h"
+#include "core/network_runner.h"
+#include "idl/wire.h"
 #include "core/posterior.h"
 #include "core/runner.h"
 #include "core/scenario.h"
@@ -22,9 +24,8 @@ int run_command(const std::string& scenario_path, const std::string& algorithm, 
                 const std::string& out_dir, bool quiet) {
   const core::Scenario scenario = core::load_scenario(scenario_path);
   const core::Algorithm alg = algorithm.empty() ? scenario.algorithm : core::parse_algorithm(algorithm, "--algorithm");
-  if (mode == "network") {
-    throw std::runtime_error("--mode network: the in-process network simulator is not part of this build yet; use --mode reference");
-  }
+  // SCENARIO.md: network is the default when the scenario has a channel section.
+  const bool network = mode == "network" || (mode.empty() && scenario.channel.has_value());
   auto log = spdlog::get("aquapath-sim");
   const core::ProgressFn progress = [&](const std::string& name, const core::IterationRecord& r) {
     if (!quiet) {
@@ -32,7 +33,8 @@ int run_command(const std::string& scenario_path, const std::string& algorithm, 
                 r.largest_move_m, r.posterior);
     }
   };
-  const core::Report report = core::run_reference(scenario, alg, progress);
+  const core::Report report = network ? core::run_network(scenario, alg, aquapath::wire::cdr_size)
+                                      : core::run_reference(scenario, alg, progress);
   std::filesystem::create_directories(out_dir);
   const std::string json = core::to_json(report);  // throws before anything is written if a value is not finite
   core::write_file_atomically((std::filesystem::path(out_dir) / "report.md").string(), core::to_markdown(report));
@@ -81,13 +83,14 @@ int main(int argc, char** argv) {
   CLI::App app{"aquapath-sim: underwater robot path planning through a network of depth-adjustable sensors"};
   app.require_subcommand(1);
 
-  std::string scenario_path, algorithm, mode = "reference", out_dir = "out";
+  std::string scenario_path, algorithm, mode, out_dir = "out";
   bool quiet = false, as_json = false;
   auto* run = app.add_subcommand("run", "run a scenario's algorithms and write DIR/report.json");
   run->add_option("scenario", scenario_path, "scenario YAML (see docs/scenario.md)")->required()->check(CLI::ExistingFile);
   run->add_option("--algorithm", algorithm, "depth | adaptive | voronoi | tanbug | all (default: the scenario's `algorithm`)")
       ->check(CLI::IsMember({"depth", "adaptive", "voronoi", "tanbug", "all"}));
-  run->add_option("--mode", mode, "reference: the algorithms on the model, no channel")->check(CLI::IsMember({"reference", "network"}));
+  run->add_option("--mode", mode, "reference: the algorithms on the model, no channel; network: the protocols over the simulated "
+                  "acoustic channel (default when the scenario has a `channel` section)")->check(CLI::IsMember({"reference", "network"}));
   run->add_option("--out", out_dir, "output folder (default: out)");
   run->add_flag("--quiet", quiet, "no progress on stderr");
 

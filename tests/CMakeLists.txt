@@ -4,7 +4,7 @@ file(GLOB AQUAPATH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/te
 foreach(src ${AQUAPATH_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE aquapath_core GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE aquapath_core aquapath_idl GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE AQUAPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()

@@ -173,7 +173,7 @@ TEST(Algorithm4, StepCapAndColumnBoundsAlwaysHold) {
     AdaptiveController c(obj, layout, p, make_normalization(obj, layout));
     for (int it = 0; it < p.max_iterations; ++it) {
       const Layout before = c.layout();
-      const double largest = c.iterate();
+      const double largest = c.iterate().largest_move_m;
       EXPECT_LE(largest, p.max_step_m + 1e-12);
       for (size_t k = 0; k < before.node_count(); ++k) {
         EXPECT_LE(std::abs(c.layout().node(k).z_m - before.node(k).z_m), p.max_step_m + 1e-12);

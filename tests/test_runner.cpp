@@ -42,8 +42,9 @@ TEST(Runner, VoronoiZigzagMatchesTable51WithinTheSensingPointRule) {
 }
 
 TEST(Runner, ComparisonSensesAtTheWaypointsX) {
-  const Scenario s = with_waypoints_per_gap(shipped("thesis-5-10"), 2);
-  const auto runs = run_comparison(s);
+  Scenario s = with_waypoints_per_gap(shipped("thesis-5-10"), 2);
+  s.comparison_per_gap.clear();  // one V: depth, voronoi, tanbug, adaptive
+  const auto runs = run_reference(s, Algorithm::kAll).runs;
   ASSERT_EQ(runs.size(), 4u);
   EXPECT_EQ(runs[0].algorithm, "depth");
   for (size_t i = 1; i < 3; ++i) {
