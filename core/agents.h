@@ -66,7 +66,7 @@ class SensorAgent : public Agent {
   SimTime converged_at() const { return converged_at_; }
   /// Frames rejected as malformed or foreign (bad ids, depths, lengths).
   int rejected() const { return rejected_; }
-  /// The sweep objective per iteration the last sensor decided on.
+  /// The sweep objective per iteration (kept by the first sensor, which decides).
   const std::vector<double>& objectives() const { return objectives_; }
 
  private:

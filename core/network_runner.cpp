@@ -51,19 +51,19 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
     final_layout.waypoints[w].z_m = sensors[plan.owners[w]]->known_depth(n + w);
   }
   rec.sensors = final_layout.sensors;
-  const SensorAgent& last = *sensors.back();
-  rec.iterations = controller ? last.iterations() : 0;
-  rec.converged = controller ? last.converged() : true;
-  rec.sim_time_converged_s = controller ? last.converged_at() : 0.0;
+  const SensorAgent& decider = *sensors.front();  // the first sensor closes each sweep and decides
+  rec.iterations = controller ? decider.iterations() : 0;
+  rec.converged = controller ? decider.converged() : true;
+  rec.sim_time_converged_s = controller ? decider.converged_at() : 0.0;
   rec.sim_time_s = res.end_time_s;
   rec.ledger = sim.ledger().totals();
   rec.ledger_breakdown = sim.ledger().breakdown();
   for (const SensorAgent* a : sensors) rec.frames_rejected += a->rejected();
   if (robot) rec.frames_rejected += robot->rejected();
-  for (size_t i = 0; i < last.objectives().size(); ++i) {
+  for (size_t i = 0; i < decider.objectives().size(); ++i) {
     IterationRecord r;
     r.iteration = static_cast<int>(i + 1);
-    r.objective = last.objectives()[i];
+    r.objective = decider.objectives()[i];
     rec.history.push_back(r);
   }
   if (!rec.history.empty()) {

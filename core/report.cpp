@@ -117,9 +117,11 @@ std::string comparison_markdown(const Report& report) {
   const std::vector<std::string> algs{"voronoi", "tanbug", "adaptive"};
   std::ostringstream out;
   out << std::fixed;
-  out << "Path length through the sensing points (m, thesis Table 5.13) and posterior error (final, with the robot)\n\n";
-  out << "| V | Voronoi path (m) | Tangent Bug path (m) | Adaptive path (m) | Voronoi posterior | Tangent Bug posterior | Adaptive posterior | Adaptive w/o robot |\n";
-  out << "|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  out << "Path length through the sensing points (m, thesis Table 5.13), posterior error (final, with the robot), "
+         "bytes on the medium and simulated time (0 in reference mode)\n\n";
+  out << "| V | Voronoi path (m) | Tangent Bug path (m) | Adaptive path (m) | Voronoi posterior | Tangent Bug posterior | "
+         "Adaptive posterior | Adaptive w/o robot | bytes V / T / A | sim time (s) V / T / A |\n";
+  out << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (int v : vs) {
     out << "| " << v;
     for (const auto& a : algs) {
@@ -131,7 +133,17 @@ std::string comparison_markdown(const Report& report) {
       out << " | " << std::setprecision(4) << (r ? r->posterior_final : 0.0);
     }
     const RunRecord* ad = find(v, "adaptive");
-    out << " | " << std::setprecision(4) << (ad ? ad->posterior_final_without_robot : 0.0) << " |\n";
+    out << " | " << std::setprecision(4) << (ad ? ad->posterior_final_without_robot : 0.0) << " | ";
+    for (size_t i = 0; i < algs.size(); ++i) {
+      const RunRecord* r = find(v, algs[i]);
+      out << (i ? " / " : "") << (r ? r->ledger.bytes_sent : 0);
+    }
+    out << " | ";
+    for (size_t i = 0; i < algs.size(); ++i) {
+      const RunRecord* r = find(v, algs[i]);
+      out << (i ? " / " : "") << std::setprecision(0) << (r ? r->sim_time_s : 0.0);
+    }
+    out << " |\n";
   }
   return out.str();
 }

@@ -46,7 +46,8 @@ int run_command(const std::string& scenario_path, const std::string& algorithm, 
                                                 : "");
     if (r.status != "ok") continue;
     core::write_file_atomically((out / (stem + ".svg")).string(), core::layout_svg(r, scenario.column, scenario.covariance));
-    const std::string history = core::history_svg(r);
+    // Network runs keep the sweep objective only (no per-iteration posterior): no history figure.
+    const std::string history = r.mode == "network" ? std::string() : core::history_svg(r);
     if (!history.empty()) core::write_file_atomically((out / (stem + "_history.svg")).string(), history);
   }
   std::cout << core::to_markdown(report);

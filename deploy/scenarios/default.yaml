@@ -23,3 +23,10 @@ robot:
   speed_mps: 1.0
   start: {x_m: 0, z_m: 10}
   end: {x_m: 165, z_m: 10}
+# The thesis' acoustic modem (§3.2): 300 b/s FSK; with this section `run` defaults to --mode network.
+channel:
+  bit_rate_bps: 300
+  frame_overhead_bytes: 8
+  sound_speed_mps: 1500
+  range_m: 40
+  loss: {model: none, probability: 0.0}
