@@ -418,6 +418,7 @@ void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
   if (!token && !pending) return;
   if (++retries_ > plan_.max_retries) {
     failed_ = true;
+    unanswered_ = token ? awaiting_from_ : pending_->dst;
     awaiting_from_ = 0;
     pending_.reset();
     return;

@@ -61,6 +61,8 @@ class SensorAgent : public Agent {
   double known_depth(size_t k) const { return table_[k].cur; }
   bool controller_finished() const { return stopped_; }
   bool failed() const { return failed_; }
+  /// Who did not answer when this sensor gave up.
+  NodeId unanswered() const { return unanswered_; }
   int iterations() const { return iteration_; }
   bool converged() const { return converged_; }
   SimTime converged_at() const { return converged_at_; }
@@ -115,6 +117,7 @@ class SensorAgent : public Agent {
   std::uint16_t next_seq_ = 0x8000;
   std::vector<std::pair<NodeId, std::uint16_t>> handled_;  // (src, seq) of reports already relayed
   int rejected_ = 0;
+  NodeId unanswered_ = 0;
   std::uint64_t rng_;
 };
 

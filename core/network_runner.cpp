@@ -74,8 +74,10 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   for (size_t s = 0; s < n; ++s) {
     if (sensors[s]->failed()) {
       rec.status = "failed";
+      const NodeId who = sensors[s]->unanswered();
+      const std::string name = who == kPlannerId ? "the planner" : who == kRobotId ? "the robot" : "sensor " + std::to_string(who);
       rec.message = "sensor " + std::to_string(plan.sensor_id(s)) + " gave up after " + std::to_string(plan.max_retries) +
-                    " retries (no answer from its neighbour)";
+                    " retries: no answer from " + name + " (out of range or lost)";
     }
   }
   if (robot && robot->failed()) {
