@@ -3,7 +3,9 @@
 #include <benchmark/benchmark.h>
 
 #include "core/adaptive.h"
+#include "core/network_runner.h"
 #include "core/posterior.h"
+#include "idl/wire.h"
 
 namespace {
 using namespace aquapath::core;
@@ -60,6 +62,20 @@ void BM_Objective(benchmark::State& state) {
   state.SetComplexityN(n);
 }
 BENCHMARK(BM_Objective)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->Complexity();
+
+/// A whole ADAPTIVE run over the 300 b/s channel (10 sensors, V = 3, range 40 m): every frame,
+/// retry and motion event of the protocol, to convergence and the robot's traversal.
+void BM_NetworkAdaptiveRun(benchmark::State& state) {
+  const Scenario sc = parse_scenario(R"(
+sensors: {spacing_m: 15, depths_m: [10, 10, 10, 10, 10, 10, 10, 10, 10, 10]}
+robot_waypoints: {per_gap: 3, depths_m: 10}
+robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 165, z_m: 10}}
+channel: {bit_rate_bps: 300, range_m: 40}
+)",
+                                     "bench");
+  for (auto _ : state) benchmark::DoNotOptimize(run_network_one(sc, Algorithm::kAdaptive, {}, aquapath::wire::cdr_size).ledger);
+}
+BENCHMARK(BM_NetworkAdaptiveRun)->Unit(benchmark::kMillisecond);
 
 BENCHMARK(BM_Posterior37)->Unit(benchmark::kMillisecond);
 
