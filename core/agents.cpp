@@ -35,8 +35,13 @@ bool newer(std::uint16_t q, std::uint16_t p) { return static_cast<std::int16_t>(
 WirePoint to_wire(const Point& p) { return {x_to_wire(p.x_m), depth_to_wire(p.z_m)}; }
 Point from_wire(const WirePoint& w) { return {x_from_wire(w.x_dm), depth_from_wire(w.z_cm)}; }
 
-bool in_range(const Scenario& sc, const Point& a, const Point& b) {
-  return !sc.channel || sc.channel->ideal || distance_m(a, b) <= sc.channel->range_m;
+bool in_range(const ChannelConfig& c, const Point& a, const Point& b) {
+  return c.ideal || distance_m(a, b) <= c.range_m;
+}
+
+/// Exponential back-off with a random share: timeout · 2^min(retry, 4) · (1 + u), u in [0, 1).
+double backoff(double timeout_s, int retry, std::uint64_t& rng) {
+  return timeout_s * static_cast<double>(1 << std::min(std::max(retry, 0), 4)) * (1.0 + next_uniform(rng));
 }
 
 std::pair<Point, Point> route_ends(const Scenario& sc, const Layout& l) {
@@ -67,11 +72,21 @@ NetworkPlan NetworkPlan::make(const Scenario& scenario, const SensingObjective& 
   p.shares = make_shares(p.initial, objective.column().x_min_m, objective.column().x_max_m);
   p.owners = waypoint_owners(p.initial);
   p.planner_position = {objective.column().x_min_m, 0.0};
-  if (scenario.channel && !scenario.channel->ideal) {
-    const ChannelConfig& c = *scenario.channel;
-    // Two of the largest frames we send (~96 B) and a round trip over the range, plus a guard.
-    const double airtime = (96.0 + c.frame_overhead_bytes) * 8.0 / c.bit_rate_bps;
-    p.timeout_s = 2.0 * airtime + 2.0 * c.range_m / c.sound_speed_mps + 0.5;
+  p.channel = scenario.channel.value_or(ChannelConfig{});
+  if (!p.channel.ideal) {
+    // Long enough for the largest frame there and its answer back, over the range, plus a guard.
+    const size_t n = p.initial.sensors.size();
+    const auto relay = static_cast<size_t>(std::max(0, p.params.hops - 1));
+    size_t entries = 0, owned = 0;
+    for (size_t s = 0; s < n; ++s) {
+      size_t e = 0;
+      for (size_t t = s >= relay ? s - relay : 0; t <= std::min(n - 1, s + relay); ++t) e += 1 + p.shares[t].owned.size();
+      entries = std::max(entries, e);
+      owned = std::max(owned, p.shares[s].owned.size());
+    }
+    const double largest_bytes = static_cast<double>(std::max({24 + 4 * entries, 24 + 6 * owned, 24 + 6 * n}));
+    const double airtime = (largest_bytes + p.channel.frame_overhead_bytes) * 8.0 / p.channel.bit_rate_bps;
+    p.timeout_s = 2.0 * airtime + 2.0 * p.channel.range_m / p.channel.sound_speed_mps + 0.5;
   }
   return p;
 }
@@ -417,6 +432,13 @@ void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
   const bool pending = timer == kPendingTimer && pending_;
   if (!token && !pending) return;
   if (++retries_ > plan_.max_retries) {
+    if (pending && pending_->dst == kRobotId) {
+      // The robot may well have the waypoints and be out of range by now: whether it got them
+      // shows in its path, so this is no failure of the sensor's.
+      handoff_unconfirmed_ = true;
+      pending_.reset();
+      return;
+    }
     failed_ = true;
     unanswered_ = token ? awaiting_from_ : pending_->dst;
     awaiting_from_ = 0;
@@ -431,7 +453,7 @@ void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
 
 double SensorAgent::backoff_s() {
   // A random share of a second timeout keeps two retrying modems from colliding in lock-step.
-  return plan_.timeout_s * (1.0 + next_uniform(rng_));
+  return backoff(plan_.timeout_s, retries_, rng_);
 }
 
 bool SensorAgent::done() const {
@@ -503,6 +525,7 @@ void RobotAgent::go(AgentContext& ctx) {
       break;
     case Protocol::kDepth: arrived_ = true; break;
   }
+  if (arrived_) arrived_at_ = ctx.now();
 }
 
 void RobotAgent::query(AgentContext& ctx) {
@@ -513,7 +536,7 @@ void RobotAgent::query(AgentContext& ctx) {
   ctx.send(Frame{kRobotId, plan_.sensor_id(*ask_), seq_++, q}, Phase::kTraversal);
   waiting_reply_ = true;
   retries_ = 0;
-  ctx.set_timer(kQueryTimer, plan_.timeout_s * (1.0 + next_uniform(rng_)));
+  ctx.set_timer(kQueryTimer, backoff(plan_.timeout_s, retries_, rng_));
 }
 
 void RobotAgent::on_frame(const Frame& frame, AgentContext& ctx) {
@@ -559,7 +582,7 @@ void RobotAgent::on_frame(const Frame& frame, AgentContext& ctx) {
     waiting_reply_ = false;
     ctx.cancel_timer(kQueryTimer);
     // Ask the next sensor right away if it can hear us; otherwise on the way.
-    if (ask_ && in_range(*plan_.scenario, position(ctx.now()), plan_.initial.sensors[*ask_])) query(ctx);
+    if (ask_ && in_range(plan_.channel, position(ctx.now()), plan_.initial.sensors[*ask_])) query(ctx);
     go(ctx);
     return;
   }
@@ -595,7 +618,7 @@ void RobotAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
     travelled_.push_back(from_);
     moving_ = false;
     if (plan_.protocol == Protocol::kAdaptive && ask_ && !waiting_reply_ &&
-        in_range(*plan_.scenario, from_, plan_.initial.sensors[*ask_])) {
+        in_range(plan_.channel, from_, plan_.initial.sensors[*ask_])) {
       query(ctx);
     }
     go(ctx);

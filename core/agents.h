@@ -24,6 +24,7 @@ struct NetworkPlan {
   Protocol protocol = Protocol::kAdaptive;
   bool run_controller = true;  ///< run Alg. 1 / Alg. 4 first (depth, adaptive)
   const Scenario* scenario = nullptr;
+  ChannelConfig channel;       ///< the scenario's, or SCENARIO.md's defaults when it has none
   const SensingObjective* objective = nullptr;
   AdaptiveParams params;       ///< α = 0 for Alg. 1
   Normalization norm;
@@ -34,7 +35,7 @@ struct NetworkPlan {
   std::vector<double> sense_at_x;  ///< VORONOI / TANBUG sense at these x (§5.10), else their own rule
   Point planner_position;      ///< at the surface at the shore end
   double sensor_speed_mps = 0.5;   ///< §3.2
-  double timeout_s = 1.0;      ///< retry after this long without an answer
+  double timeout_s = 1.0;      ///< first retry after 1-2 timeouts, then exponential back-off (x16 at most)
   int max_retries = 30;
 
   /// Builds the plan for `protocol` on `initial` (sensors at their current depths).
@@ -61,6 +62,8 @@ class SensorAgent : public Agent {
   double known_depth(size_t k) const { return table_[k].cur; }
   bool controller_finished() const { return stopped_; }
   bool failed() const { return failed_; }
+  /// True when its hand-off to the robot was never acknowledged (the robot may have moved on).
+  bool handoff_unconfirmed() const { return handoff_unconfirmed_; }
   /// Who did not answer when this sensor gave up.
   NodeId unanswered() const { return unanswered_; }
   int iterations() const { return iteration_; }
@@ -118,6 +121,7 @@ class SensorAgent : public Agent {
   std::vector<std::pair<NodeId, std::uint16_t>> handled_;  // (src, seq) of reports already relayed
   int rejected_ = 0;
   NodeId unanswered_ = 0;
+  bool handoff_unconfirmed_ = false;
   std::uint64_t rng_;
 };
 
@@ -137,6 +141,8 @@ class RobotAgent : public Agent {
   bool failed() const { return failed_; }
   const std::string& message() const { return message_; }
   SimTime dive_time() const { return dive_time_; }
+  /// When it reached the end of its route.
+  SimTime arrived_at() const { return arrived_at_; }
   int rejected() const { return rejected_; }
 
  private:
@@ -153,6 +159,7 @@ class RobotAgent : public Agent {
   bool moving_ = false, arrived_ = false, failed_ = false, started_ = false;
   std::string message_;
   SimTime dive_time_ = 0.0;
+  SimTime arrived_at_ = 0.0;
   // TANBUG
   std::unique_ptr<TanBugPlanner> tanbug_;
   // TANBUG / ADAPTIVE: the sensor to ask next

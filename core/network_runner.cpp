@@ -55,7 +55,10 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   rec.iterations = controller ? decider.iterations() : 0;
   rec.converged = controller ? decider.converged() : true;
   rec.sim_time_converged_s = controller ? decider.converged_at() : 0.0;
+  // Finished when the robot is at the end (or, without one, when the network fell silent); a
+  // sensor still retrying an unacknowledged hand-off after that does not count.
   rec.sim_time_s = res.end_time_s;
+  rec.sim_time_end_s = res.end_time_s;
   rec.ledger = sim.ledger().totals();
   rec.ledger_breakdown = sim.ledger().breakdown();
   for (const SensorAgent* a : sensors) rec.frames_rejected += a->rejected();
@@ -88,6 +91,15 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
     rec.status = "no_path";
     rec.message = planner->message();
   }
+  for (size_t s = 0; s < n && rec.status == "ok"; ++s) {
+    if (sensors[s]->handoff_unconfirmed()) {
+      rec.message = "sensor " + std::to_string(plan.sensor_id(s)) + "'s hand-off was never acknowledged (the robot had moved on)";
+    }
+  }
+  if (rec.status == "ok" && robot && !robot->done()) {
+    rec.status = "failed";
+    rec.message = "the robot did not reach the end (" + std::string(res.reason) + ")";
+  }
   if (rec.status == "ok" && !res.all_done) {
     rec.status = "failed";
     rec.message = std::string("the run ended (") + res.reason + ") before every node finished";
@@ -101,6 +113,7 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   if (robot) {
     rec.robot_path = robot->travelled();
     rec.sim_time_dive_s = robot->dive_time();
+    if (robot->done() && !robot->failed()) rec.sim_time_s = robot->arrived_at();
     switch (protocol) {
       case Protocol::kAdaptive: rec.sensing_points = final_layout.waypoints; break;
       case Protocol::kVoronoi: rec.sensing_points = planner ? planner->sensing_points() : std::vector<Point>{}; break;

@@ -75,6 +75,7 @@ json run_json(const RunRecord& r) {
     j["ledger_breakdown"] = r.ledger_breakdown;
     j["sim_time_converged_s"] = finite(r.sim_time_converged_s, "converge time");
     j["sim_time_dive_s"] = finite(r.sim_time_dive_s, "dive time");
+    j["sim_time_end_s"] = finite(r.sim_time_end_s, "end time");
     j["frames_rejected"] = r.frames_rejected;
   }
   return j;

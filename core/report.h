@@ -49,6 +49,7 @@ struct RunRecord {
   nlohmann::json ledger_breakdown;      ///< per node, per message type, per phase
   double sim_time_converged_s = 0.0;    ///< when the network decided it had converged
   double sim_time_dive_s = 0.0;         ///< when the robot set off
+  double sim_time_end_s = 0.0;          ///< when the last node fell silent (retries included)
   long long frames_rejected = 0;        ///< malformed or foreign frames the agents refused
 };
 

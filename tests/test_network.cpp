@@ -172,3 +172,28 @@ TEST(Network, MalformedFramesAreRejectedAndCounted) {
 
 }  // namespace
 }  // namespace aquapath::core
+
+namespace aquapath::core {
+namespace {
+
+TEST(Network, NoChannelSectionMeansTheDefaultModem) {
+  // Regression: the retry timeout once ignored the defaults and fired before a frame was on air.
+  const RunRecord r = run_network_one(with_channel(""), Algorithm::kAdaptive, {}, wire::cdr_size);
+  EXPECT_EQ(r.status, "ok") << r.message;
+  EXPECT_TRUE(r.converged);
+  EXPECT_GT(r.sim_time_s, r.ledger.bytes_sent * 8.0 / 300.0 * 0.5);  // 300 b/s airtime is in it
+}
+
+TEST(Network, AdaptiveFinishesUnderTenPercentLossForEverySeed) {
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    Scenario s = with_channel(kLossy);
+    s.seed = seed;
+    const RunRecord r = run_network_one(s, Algorithm::kAdaptive, {}, wire::cdr_size);
+    EXPECT_EQ(r.status, "ok") << "seed " << seed << ": " << r.message;
+    EXPECT_NEAR(r.robot_path.back().x_m, 165.0, 1e-9) << "seed " << seed;
+    EXPECT_GT(r.ledger.frames_lost, 0) << "seed " << seed;
+  }
+}
+
+}  // namespace
+}  // namespace aquapath::core
