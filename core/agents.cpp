@@ -12,6 +12,7 @@ namespace {
 constexpr std::uint32_t kTokenTimer = 1;
 constexpr std::uint32_t kPendingTimer = 2;
 constexpr std::uint32_t kMotionTimer = 3;
+constexpr std::uint32_t kSelfTimer = 4;
 constexpr std::uint32_t kArriveTimer = 10;
 constexpr std::uint32_t kQueryTimer = 11;
 
@@ -44,11 +45,6 @@ double backoff(double timeout_s, int retry, std::uint64_t& rng) {
   return timeout_s * static_cast<double>(1 << std::min(std::max(retry, 0), 4)) * (1.0 + next_uniform(rng));
 }
 
-std::pair<Point, Point> route_ends(const Scenario& sc, const Layout& l) {
-  const Point start = sc.robot.start.value_or(Point{sc.column.x_min_m, l.sensors.front().z_m});
-  const Point end = sc.robot.end.value_or(Point{sc.column.x_max_m, l.sensors.back().z_m});
-  return {start, end};
-}
 }  // namespace
 
 NetworkPlan NetworkPlan::make(const Scenario& scenario, const SensingObjective& objective, Protocol protocol,
@@ -219,8 +215,8 @@ void SensorAgent::send_token(NodeId to, std::uint8_t phase, float partial, Agent
   ctx.send(f, Phase::kSetup);
   last_token_ = f;
   awaiting_from_ = to;
-  retries_ = 0;
-  ctx.set_timer(kTokenTimer, backoff_s());
+  token_retries_ = 0;
+  ctx.set_timer(kTokenTimer, backoff(plan_.timeout_s, token_retries_, rng_));
 }
 
 void SensorAgent::broadcast_state(std::uint8_t phase, AgentContext& ctx) {
@@ -246,10 +242,8 @@ void SensorAgent::take_turn(std::uint8_t phase, float partial, AgentContext& ctx
     converged_ = phase == kPhaseConverged;
     if (index_ + 1 < n) {
       send_token(plan_.sensor_id(index_ + 1), phase, 0.0f, ctx);
-    } else {
-      Frame ack{id(), plan_.sensor_id(index_ - 1), turn_seq_, Ack{turn_seq_}};
-      ctx.send(ack, Phase::kSetup);
-      last_token_ = ack;
+    } else if (index_ > 0) {
+      ctx.send(Frame{id(), plan_.sensor_id(index_ - 1), turn_seq_, Ack{turn_seq_}}, Phase::kSetup);
     }
     after_stop(ctx);
     return;
@@ -311,7 +305,12 @@ void SensorAgent::take_turn(std::uint8_t phase, float partial, AgentContext& ctx
   }
   if (n > 1) broadcast_state(kPhaseWaypoints, ctx);  // its waypoints' new depths, in this iteration
   ++iteration_;
-  take_turn(kPhaseSensors, 0.0f, ctx);
+  if (n > 1) {
+    take_turn(kPhaseSensors, 0.0f, ctx);  // sends the token on: one level deep
+  } else {
+    next_turn_ = true;  // a network of one: the next iteration runs from on_timer, not recursion
+    ctx.set_timer(kSelfTimer, 0.0);
+  }
 }
 
 void SensorAgent::after_stop(AgentContext& ctx) {
@@ -331,8 +330,8 @@ void SensorAgent::send_report(AgentContext& ctx) {
   Frame f{id(), r.relay_to, next_seq_++, r};
   ctx.send(f, Phase::kSetup);
   pending_ = f;
-  retries_ = 0;
-  ctx.set_timer(kPendingTimer, backoff_s());
+  pending_retries_ = 0;
+  ctx.set_timer(kPendingTimer, backoff(plan_.timeout_s, pending_retries_, rng_));
 }
 
 void SensorAgent::handoff(NodeId to, AgentContext& ctx) {
@@ -346,8 +345,8 @@ void SensorAgent::handoff(NodeId to, AgentContext& ctx) {
   ctx.send(f, Phase::kTraversal);
   if (index_ == 0 && !pending_) {  // the unsolicited first hand-off waits for the robot's Ack
     pending_ = f;
-    retries_ = 0;
-    ctx.set_timer(kPendingTimer, backoff_s());
+    pending_retries_ = 0;
+    ctx.set_timer(kPendingTimer, backoff(plan_.timeout_s, pending_retries_, rng_));
   }
 }
 
@@ -380,20 +379,25 @@ void SensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
   if (const auto* u = std::get_if<DepthUpdate>(&frame.payload)) {
     learn(frame, *u);
     if (u->token_to != id() || !plan_.run_controller) return;
+    if (!expected_token(frame, *u)) {
+      ++rejected_;
+      return;
+    }
     if (have_turn_seq_ && !newer(frame.seq, turn_seq_)) {
-      // A retransmission: our answer was lost. Say it again.
-      if (last_token_) ctx.send(*last_token_, Phase::kSetup);
+      // A retransmission: the sender missed our answer. Acknowledge it to that sender alone (a
+      // re-broadcast of our own token would echo down the chain); our own timer covers the rest.
+      ctx.send(Frame{id(), frame.src, turn_seq_, Ack{frame.seq}}, Phase::kSetup);
       return;
     }
     turn_seq_ = frame.seq;
     have_turn_seq_ = true;
-    iteration_ = u->iteration;
+    if (index_ != 0 || u->phase != kPhaseWaypoints) iteration_ = u->iteration;  // the first sensor counts
     take_turn(u->phase, u->objective_partial, ctx);
     return;
   }
   if (frame.dst != id()) return;
   if (const auto* a = std::get_if<Ack>(&frame.payload)) {
-    if (pending_ && a->seq == pending_->seq) {
+    if (pending_ && a->seq == pending_->seq && frame.src == pending_->dst) {
       pending_.reset();
       ctx.cancel_timer(kPendingTimer);
     }
@@ -428,10 +432,16 @@ void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
     moving_ = false;
     return;
   }
+  if (timer == kSelfTimer && next_turn_) {
+    next_turn_ = false;
+    take_turn(kPhaseSensors, 0.0f, ctx);
+    return;
+  }
   const bool token = timer == kTokenTimer && awaiting_from_ != 0 && last_token_;
   const bool pending = timer == kPendingTimer && pending_;
   if (!token && !pending) return;
-  if (++retries_ > plan_.max_retries) {
+  int& retries = token ? token_retries_ : pending_retries_;
+  if (++retries > plan_.max_retries) {
     if (pending && pending_->dst == kRobotId) {
       // The robot may well have the waypoints and be out of range by now: whether it got them
       // shows in its path, so this is no failure of the sensor's.
@@ -448,12 +458,18 @@ void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
   ctx.send(token ? *last_token_ : *pending_, std::holds_alternative<WaypointHandoff>(token ? last_token_->payload : pending_->payload)
                                                  ? Phase::kTraversal
                                                  : Phase::kSetup);
-  ctx.set_timer(timer, backoff_s());
+  ctx.set_timer(timer, backoff(plan_.timeout_s, retries, rng_));
 }
 
-double SensorAgent::backoff_s() {
-  // A random share of a second timeout keeps two retrying modems from colliding in lock-step.
-  return backoff(plan_.timeout_s, retries_, rng_);
+bool SensorAgent::expected_token(const Frame& frame, const DepthUpdate& u) const {
+  // The token comes from a neighbour on the chain: outwards (moves, stops) from the previous
+  // sensor, back (waypoints) from the next one; the iteration and the sum are bounded.
+  const auto from = plan_.sensor_index(frame.src);
+  if (!from) return false;
+  const bool outwards = u.phase == kPhaseSensors || u.phase == kPhaseConverged || u.phase == kPhaseStopped;
+  const bool ok_sender = outwards ? index_ > 0 && *from == index_ - 1 : *from == index_ + 1;
+  return ok_sender && u.iteration >= 1 && u.iteration <= plan_.params.max_iterations &&
+         std::abs(u.objective_partial) < 1e30f;
 }
 
 bool SensorAgent::done() const {
@@ -465,7 +481,7 @@ bool SensorAgent::done() const {
 // RobotAgent
 
 RobotAgent::RobotAgent(const NetworkPlan& plan) : plan_(plan), rng_(plan.scenario->seed * 0x100000001B3ull + kRobotId) {
-  std::tie(start_, end_) = route_ends(*plan.scenario, plan.initial);
+  std::tie(start_, end_) = robot_route_ends(*plan.scenario, plan.initial.sensors);
   from_ = start_;
   travelled_.push_back(start_);
   handed_.assign(plan.sensor_count(), false);
@@ -547,7 +563,16 @@ void RobotAgent::on_frame(const Frame& frame, AgentContext& ctx) {
       return;
     }
     if (frame.src == kPlannerId) {  // the plan, over the surface link, before the dive
+      if (plan_.protocol != Protocol::kVoronoi) {
+        ++rejected_;
+        return;
+      }
       if (started_ && queue_.empty() && travelled_.size() == 1) {
+        if (!plan_.scenario->robot.start && !h->waypoints.empty()) {
+          // No start given: the plan's first vertex is where the robot dives (CHOOSE POINTS).
+          from_ = from_wire(h->waypoints.front());
+          travelled_ = {from_};
+        }
         for (const WirePoint& w : h->waypoints) {
           const Point q = from_wire(w);
           if (q != from_) queue_.push_back(q);
@@ -564,7 +589,7 @@ void RobotAgent::on_frame(const Frame& frame, AgentContext& ctx) {
     }
     ctx.send(Frame{kRobotId, frame.src, frame.seq, Ack{frame.seq}}, Phase::kTraversal);
     if (handed_[*s] || plan_.protocol != Protocol::kAdaptive) return;
-    if (ask_ && *ask_ != *s && *s != 0) return;  // not the sensor we are waiting for
+    if (ask_ ? *s != *ask_ : *s != 0) return;  // not the sensor we are waiting for
     handed_[*s] = true;
     if (std::none_of(handed_.begin(), handed_.begin() + static_cast<std::ptrdiff_t>(*s), [](bool b) { return !b; })) {
       if (travelled_.size() == 1 && queue_.empty()) dive_time_ = ctx.now();
@@ -588,18 +613,19 @@ void RobotAgent::on_frame(const Frame& frame, AgentContext& ctx) {
   }
   if (const auto* next = std::get_if<NextSensor>(&frame.payload)) {
     if (!tanbug_ || !waiting_reply_ || !ask_ || frame.src != plan_.sensor_id(*ask_)) return;
+    const auto idx = next->next_id == 0 ? std::optional<size_t>() : plan_.sensor_index(next->next_id);
+    const double z_m = depth_from_wire(next->position.z_cm);
+    if ((next->next_id != 0 && !idx) || z_m > plan_.objective->column().depth_m) {
+      ++rejected_;  // keep waiting: the query timer asks again
+      return;
+    }
     waiting_reply_ = false;
     ctx.cancel_timer(kQueryTimer);
-    if (next->next_id == 0) {
+    if (!idx) {
       tanbug_->set_next_sensor(std::nullopt);
       ask_.reset();
     } else {
-      const auto idx = plan_.sensor_index(next->next_id);
-      if (!idx) {
-        ++rejected_;
-        return;
-      }
-      tanbug_->set_next_sensor(Point{plan_.initial.sensors[*idx].x_m, depth_from_wire(next->position.z_cm)});
+      tanbug_->set_next_sensor(Point{plan_.initial.sensors[*idx].x_m, z_m});
       ask_ = *idx;
     }
     std::vector<Point> leg;
@@ -630,6 +656,7 @@ void RobotAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
     const int kept = retries_;
     query(ctx);
     retries_ = kept;
+    ctx.set_timer(kQueryTimer, backoff(plan_.timeout_s, retries_, rng_));
   }
 }
 
@@ -639,7 +666,7 @@ void RobotAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
 void PlannerAgent::on_frame(const Frame& frame, AgentContext& ctx) {
   if (frame.dst != kPlannerId) return;
   const auto* r = std::get_if<PositionReport>(&frame.payload);
-  if (!r) return;
+  if (!r || !plan_.sensor_index(frame.src)) return;
   ctx.send(Frame{kPlannerId, frame.src, frame.seq, Ack{frame.seq}}, Phase::kSetup);
   if (planned_ || r->ids.size() != r->positions.size()) return;
   const size_t n = plan_.sensor_count();
@@ -648,6 +675,7 @@ void PlannerAgent::on_frame(const Frame& frame, AgentContext& ctx) {
     have_.assign(n, false);
   }
   for (size_t i = 0; i < r->ids.size(); ++i) {
+    if (depth_from_wire(r->positions[i].z_cm) > plan_.objective->column().depth_m) continue;
     if (const auto s = plan_.sensor_index(r->ids[i])) {
       positions_[*s] = from_wire(r->positions[i]);
       have_[*s] = true;

@@ -92,7 +92,7 @@ class SensorAgent : public Agent {
   bool valid(const Frame& frame) const;
   void send_report(AgentContext& ctx);
   void handoff(NodeId to, AgentContext& ctx);
-  double backoff_s();
+  bool expected_token(const Frame& frame, const DepthUpdate& update) const;
 
   const NetworkPlan& plan_;
   size_t index_;
@@ -108,7 +108,9 @@ class SensorAgent : public Agent {
   bool have_turn_seq_ = false;
   std::optional<Frame> last_token_;  // what we last sent (for retries and lost implicit acks)
   NodeId awaiting_from_ = 0;
-  int retries_ = 0;
+  int token_retries_ = 0;
+  int pending_retries_ = 0;
+  bool next_turn_ = false;
   bool stopped_ = false, converged_ = false, failed_ = false;
   SimTime converged_at_ = 0.0;
   ConvergenceRule rule_;

@@ -69,9 +69,6 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
     r.objective = decider.objectives()[i];
     rec.history.push_back(r);
   }
-  if (!rec.history.empty()) {
-    rec.objective_final = rec.history.back().objective;
-  }
 
   // Outcome and its reason.
   for (size_t s = 0; s < n; ++s) {
@@ -130,7 +127,11 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   rec.posterior_final = posterior.mean(all);
   if (protocol == Protocol::kDepth) rec.posterior_final = rec.posterior_final_without_robot;
   if (controller) {
+    // The report's objectives are the global H^R, as in reference mode; the history holds the
+    // sweep objective the network decided on.
     rec.objective_initial = combined_objective(objective, plan.norm, plan.params.alpha, plan.initial);
+    rec.objective_final = combined_objective(objective, plan.norm, plan.params.alpha, final_layout);
+    if (!rec.converged && rec.message.empty()) rec.message = "stopped at max_iterations without converging";
   }
   return rec;
 }

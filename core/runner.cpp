@@ -7,11 +7,12 @@
 
 namespace aquapath::core {
 
-std::vector<Point> route_through(const Scenario& scenario, const std::vector<Point>& waypoints) {
-  std::vector<Point> route;
-  if (scenario.robot.start) route.push_back(*scenario.robot.start);
+std::vector<Point> route_through(const Scenario& scenario, const std::vector<Point>& sensors,
+                                 const std::vector<Point>& waypoints) {
+  const auto [start, end] = robot_route_ends(scenario, sensors);
+  std::vector<Point> route{start};
   route.insert(route.end(), waypoints.begin(), waypoints.end());
-  if (scenario.robot.end) route.push_back(*scenario.robot.end);
+  route.push_back(end);
   return route;
 }
 
@@ -44,7 +45,7 @@ RunRecord controller_run(const Scenario& scenario, const Layout& initial, Adapti
   rec.waypoints_per_gap = initial.waypoints.empty() ? 0 : scenario.waypoints_per_gap;
   if (!res.final.waypoints.empty()) {
     rec.sensing_points = res.final.waypoints;
-    rec.robot_path = route_through(scenario, res.final.waypoints);
+    rec.robot_path = route_through(scenario, initial.sensors, res.final.waypoints);  // ends fixed before the dive
     rec.path_length_m = polyline_length_m(rec.robot_path);
     rec.sensing_path_length_m = path_cost(res.final.waypoints);
     rec.travel_time_s = rec.path_length_m / scenario.robot.speed_mps;
@@ -99,13 +100,6 @@ RunRecord no_path(RunRecord rec, const std::string& why, const std::vector<Point
   return rec;
 }
 
-/// Start and end of the robot: the scenario's, else the column's ends at the first and last
-/// sensor's depth.
-std::pair<Point, Point> robot_ends(const Scenario& scenario, const std::vector<Point>& sensors) {
-  const Point start = scenario.robot.start.value_or(Point{scenario.column.x_min_m, sensors.front().z_m});
-  const Point end = scenario.robot.end.value_or(Point{scenario.column.x_max_m, sensors.back().z_m});
-  return {start, end};
-}
 
 }  // namespace
 
@@ -135,7 +129,7 @@ RunRecord run_tanbug(const Scenario& scenario, const std::vector<Point>& sensors
   params.r_s_m = scenario.tanbug.r_s_m;
   params.r_r_m = scenario.tanbug.r_r_m;
   params.interval_m = scenario.tanbug.interval_m;
-  std::tie(params.start, params.end) = robot_ends(scenario, sensors);
+  std::tie(params.start, params.end) = robot_route_ends(scenario, sensors);
   if (auto bad = validate_tanbug_params(params, scenario.column)) {
     rec.status = "failed";
     rec.message = *bad;

@@ -35,7 +35,9 @@ using AlgorithmRunner = std::function<RunRecord(Algorithm, const Scenario&, cons
 /// V of `comparison.per_gap`, or the scenario's own V.
 Report run_scenario(const Scenario& scenario, Algorithm algorithm, const AlgorithmRunner& run);
 
-/// The robot's route through the waypoints: start, the waypoints in x order, end.
-std::vector<Point> route_through(const Scenario& scenario, const std::vector<Point>& waypoints);
+/// The robot's route through the waypoints: start, the waypoints in x order, end (the
+/// scenario's ends, or robot_route_ends' defaults).
+std::vector<Point> route_through(const Scenario& scenario, const std::vector<Point>& sensors,
+                                 const std::vector<Point>& waypoints);
 
 }  // namespace aquapath::core

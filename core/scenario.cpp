@@ -324,7 +324,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   a.max_step_m = ad.number("max_step_m", 2.0);
   require(a.max_step_m > 0.0, ad, ad.key("max_step_m"), a.max_step_m, "must be > 0");
   const long long min_it = ad.integer("min_iterations", 20);
-  require(min_it >= 0 && min_it <= 1000000, ad, ad.key("min_iterations"), static_cast<double>(min_it), "must be >= 0");
+  require(min_it >= 0 && min_it <= 65535, ad, ad.key("min_iterations"), static_cast<double>(min_it),
+          "must be in [0, 65535] (the wire carries a 16-bit iteration)");
   a.min_iterations = static_cast<int>(min_it);
   const long long patience = ad.integer("patience", 5);
   require(patience >= 1 && patience <= 1000000, ad, ad.key("patience"), static_cast<double>(patience), "must be >= 1");
@@ -332,7 +333,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   a.tolerance = ad.number("tolerance", 1e-5);
   require(a.tolerance >= 0.0, ad, ad.key("tolerance"), a.tolerance, "must be >= 0");
   const long long max_it = ad.integer("max_iterations", 300);
-  require(max_it >= 1 && max_it <= 1000000, ad, ad.key("max_iterations"), static_cast<double>(max_it), "must be in [1, 1000000]");
+  require(max_it >= 1 && max_it <= 65535, ad, ad.key("max_iterations"), static_cast<double>(max_it),
+          "must be in [1, 65535] (the wire carries a 16-bit iteration)");
   a.max_iterations = static_cast<int>(max_it);
   const std::string schedule = ad.string("schedule", "sequential");
   if (schedule == "sequential") {
@@ -427,6 +429,13 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   cmp.finish();
   top.finish();
   return sc;
+}
+
+std::pair<Point, Point> robot_route_ends(const Scenario& scenario, const std::vector<Point>& sensors) {
+  const double z_first = sensors.empty() ? 0.0 : sensors.front().z_m;
+  const double z_last = sensors.empty() ? 0.0 : sensors.back().z_m;
+  return {scenario.robot.start.value_or(Point{scenario.column.x_min_m, z_first}),
+          scenario.robot.end.value_or(Point{scenario.column.x_max_m, z_last})};
 }
 
 Scenario with_waypoints_per_gap(const Scenario& scenario, int per_gap) {

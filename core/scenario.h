@@ -83,6 +83,10 @@ struct Scenario {
   double waypoint_start_depth_m = 10.0; ///< the single start depth of the waypoints (when one was given)
 };
 
+/// The robot's start and end: the scenario's, else the column's ends at the first and last
+/// sensor's depth.
+std::pair<Point, Point> robot_route_ends(const Scenario& scenario, const std::vector<Point>& sensors);
+
 /// The scenario with V waypoints per gap at `waypoint_start_depth_m` (the §5.10 sweep).
 Scenario with_waypoints_per_gap(const Scenario& scenario, int per_gap);
 

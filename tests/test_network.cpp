@@ -197,3 +197,40 @@ TEST(Network, AdaptiveFinishesUnderTenPercentLossForEverySeed) {
 
 }  // namespace
 }  // namespace aquapath::core
+
+namespace aquapath::core {
+namespace {
+
+TEST(Network, IdealEqualityHoldsWithoutGivenRobotEnds) {
+  const Scenario s = parse_scenario(R"(
+sensors: {spacing_m: 15, depths_m: [12, 10, 14, 10, 16, 10]}
+robot_waypoints: {per_gap: 2}
+channel: {ideal: true}
+)",
+                                    "test");
+  const auto& l = s.layout;
+  const RunRecord net_a = run_network_one(s, Algorithm::kAdaptive, {}, wire::cdr_size);
+  const RunRecord ref_a = run_adaptive_path(s);
+  expect_same_outcome(net_a, ref_a);
+  EXPECT_EQ(net_a.robot_path.front().x_m, ref_a.robot_path.front().x_m);
+  EXPECT_EQ(net_a.robot_path.front().z_m, ref_a.robot_path.front().z_m);
+  EXPECT_DOUBLE_EQ(net_a.path_length_m, ref_a.path_length_m);
+  const RunRecord net_v = run_network_one(s, Algorithm::kVoronoi, {}, wire::cdr_size);
+  const RunRecord ref_v = run_voronoi(s, l.sensors, l.sensor_ids);
+  expect_same_outcome(net_v, ref_v);
+  EXPECT_NEAR(net_v.path_length_m, ref_v.path_length_m, 0.2);  // the plan crosses the wire in dm / cm
+  expect_same_outcome(run_network_one(s, Algorithm::kTanBug, {}, wire::cdr_size), run_tanbug(s, l.sensors, l.sensor_ids));
+}
+
+TEST(Network, ASingleSensorNetworkRunsAndStops) {
+  const Scenario s = parse_scenario("sensors: {spacing_m: 15, depths_m: [10]}\nrobot_waypoints: {per_gap: 0}\n"
+                                    "adaptive: {max_iterations: 500, min_iterations: 400}\nchannel: {range_m: 40}\n",
+                                    "test");
+  const RunRecord r = run_network_one(s, Algorithm::kDepth, {}, wire::cdr_size);
+  EXPECT_EQ(r.status, "ok") << r.message;
+  EXPECT_GE(r.iterations, 400);
+  EXPECT_EQ(r.iterations, run_depth(s).iterations);
+}
+
+}  // namespace
+}  // namespace aquapath::core
