@@ -15,6 +15,7 @@ constexpr std::uint32_t kMotionTimer = 3;
 constexpr std::uint32_t kSelfTimer = 4;
 constexpr std::uint32_t kArriveTimer = 10;
 constexpr std::uint32_t kQueryTimer = 11;
+constexpr std::uint32_t kPollTimer = 12;
 
 constexpr std::uint8_t kPhaseSensors = 0;
 constexpr std::uint8_t kPhaseWaypoints = 1;
@@ -341,13 +342,8 @@ void SensorAgent::handoff(NodeId to, AgentContext& ctx) {
     h.indices.push_back(static_cast<std::uint16_t>(w));
     h.waypoints.push_back(to_wire({plan_.initial.waypoints[w].x_m, table_[n + w].cur}));
   }
-  Frame f{id(), to, next_seq_++, h};
-  ctx.send(f, Phase::kTraversal);
-  if (index_ == 0 && !pending_) {  // the unsolicited first hand-off waits for the robot's Ack
-    pending_ = f;
-    pending_retries_ = 0;
-    ctx.set_timer(kPendingTimer, backoff(plan_.timeout_s, pending_retries_, rng_));
-  }
+  // No Ack: a robot that misses it asks again (RobotAgent polls the first sensor, queries the rest).
+  ctx.send(Frame{id(), to, next_seq_++, h}, Phase::kTraversal);
 }
 
 void SensorAgent::on_start(AgentContext& ctx) {
@@ -421,7 +417,7 @@ void SensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
         next.position = to_wire({plan_.initial.sensors[index_ + 1].x_m, table_[index_ + 1].cur});
       }
       ctx.send(Frame{id(), frame.src, frame.seq, next}, Phase::kTraversal);
-    } else {
+    } else if (stopped_) {  // waypoints are final only once the network has stopped
       handoff(frame.src, ctx);
     }
   }
@@ -442,13 +438,6 @@ void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
   if (!token && !pending) return;
   int& retries = token ? token_retries_ : pending_retries_;
   if (++retries > plan_.max_retries) {
-    if (pending && pending_->dst == kRobotId) {
-      // The robot may well have the waypoints and be out of range by now: whether it got them
-      // shows in its path, so this is no failure of the sensor's.
-      handoff_unconfirmed_ = true;
-      pending_.reset();
-      return;
-    }
     failed_ = true;
     unanswered_ = token ? awaiting_from_ : pending_->dst;
     awaiting_from_ = 0;
@@ -517,6 +506,7 @@ void RobotAgent::on_start(AgentContext& ctx) {
     dive_time_ = ctx.now();
     go(ctx);
   }
+  if (plan_.protocol == Protocol::kAdaptive) ctx.set_timer(kPollTimer, 10.0 * plan_.timeout_s);
 }
 
 void RobotAgent::go(AgentContext& ctx) {
@@ -587,7 +577,6 @@ void RobotAgent::on_frame(const Frame& frame, AgentContext& ctx) {
       ++rejected_;
       return;
     }
-    ctx.send(Frame{kRobotId, frame.src, frame.seq, Ack{frame.seq}}, Phase::kTraversal);
     if (handed_[*s] || plan_.protocol != Protocol::kAdaptive) return;
     if (ask_ ? *s != *ask_ : *s != 0) return;  // not the sensor we are waiting for
     handed_[*s] = true;
@@ -648,6 +637,13 @@ void RobotAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
       query(ctx);
     }
     go(ctx);
+    return;
+  }
+  if (timer == kPollTimer && !handed_[0] && !failed_) {
+    // Waiting at the start for the first sensor's hand-off: ask now and then (it answers once the
+    // network has converged), in case the unsolicited one was lost.
+    ctx.send(Frame{kRobotId, plan_.sensor_id(0), seq_++, RobotQuery{1, to_wire(from_)}}, Phase::kTraversal);
+    ctx.set_timer(kPollTimer, 10.0 * plan_.timeout_s);
     return;
   }
   if (timer == kQueryTimer && waiting_reply_) {

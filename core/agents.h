@@ -62,8 +62,6 @@ class SensorAgent : public Agent {
   double known_depth(size_t k) const { return table_[k].cur; }
   bool controller_finished() const { return stopped_; }
   bool failed() const { return failed_; }
-  /// True when its hand-off to the robot was never acknowledged (the robot may have moved on).
-  bool handoff_unconfirmed() const { return handoff_unconfirmed_; }
   /// Who did not answer when this sensor gave up.
   NodeId unanswered() const { return unanswered_; }
   int iterations() const { return iteration_; }
@@ -123,7 +121,6 @@ class SensorAgent : public Agent {
   std::vector<std::pair<NodeId, std::uint16_t>> handled_;  // (src, seq) of reports already relayed
   int rejected_ = 0;
   NodeId unanswered_ = 0;
-  bool handoff_unconfirmed_ = false;
   std::uint64_t rng_;
 };
 

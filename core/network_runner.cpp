@@ -88,11 +88,6 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
     rec.status = "no_path";
     rec.message = planner->message();
   }
-  for (size_t s = 0; s < n && rec.status == "ok"; ++s) {
-    if (sensors[s]->handoff_unconfirmed()) {
-      rec.message = "sensor " + std::to_string(plan.sensor_id(s)) + "'s hand-off was never acknowledged (the robot had moved on)";
-    }
-  }
   if (rec.status == "ok" && robot && !robot->done()) {
     rec.status = "failed";
     rec.message = "the robot did not reach the end (" + std::string(res.reason) + ")";
