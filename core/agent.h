@@ -14,6 +14,22 @@ namespace aquapath::core {
 /// Seconds of simulated time.
 using SimTime = double;
 
+/// Straight-line motion: at p0 until t0, then along the segment to p1, reached at t1, then at p1.
+/// An agent's position is always one of these, so a proxy of the agent in another process (the
+/// channel emulator) computes exactly the same positions from the same four numbers.
+struct Motion {
+  SimTime t0 = 0.0;
+  Point p0;
+  SimTime t1 = 0.0;
+  Point p1;
+  Point at(SimTime t) const {
+    if (t <= t0) return p0;
+    if (t >= t1) return p1;
+    const double f = (t - t0) / (t1 - t0);
+    return {p0.x_m + f * (p1.x_m - p0.x_m), p0.z_m + f * (p1.z_m - p0.z_m)};
+  }
+};
+
 /// Which part of a run a frame belongs to (ledger phases).
 enum class Phase : std::uint8_t { kSetup = 0, kTraversal = 1 };
 
@@ -39,6 +55,11 @@ class Agent {
   virtual NodeId id() const = 0;
   /// Where the node's modem is at time t (sensors move in z, the robot along its path).
   virtual Point position(SimTime t) const = 0;
+  /// The motion position() follows from now on; fixed nodes stay at position(0).
+  virtual Motion motion() const {
+    const Point p = position(0.0);
+    return {0.0, p, 0.0, p};
+  }
   virtual void on_start(AgentContext& ctx) = 0;
   virtual void on_frame(const Frame& frame, AgentContext& ctx) = 0;
   virtual void on_timer(std::uint32_t id, AgentContext& ctx) = 0;

@@ -106,12 +106,9 @@ SensorAgent::SensorAgent(const NetworkPlan& plan, size_t index)
   z_from_ = z_to_ = plan.initial.sensors[index].z_m;
 }
 
-Point SensorAgent::position(SimTime t) const {
+Motion SensorAgent::motion() const {
   const double x = plan_.initial.sensors[index_].x_m;
-  if (t <= t_cmd_) return {x, z_from_};
-  const double dz = z_to_ - z_from_;
-  const double travel = std::min(std::abs(dz), plan_.sensor_speed_mps * (t - t_cmd_));
-  return {x, z_from_ + std::copysign(travel, dz)};
+  return {t_cmd_, {x, z_from_}, t_cmd_ + std::abs(z_to_ - z_from_) / plan_.sensor_speed_mps, {x, z_to_}};
 }
 
 double SensorAgent::view(size_t k) const {
@@ -476,11 +473,9 @@ RobotAgent::RobotAgent(const NetworkPlan& plan) : plan_(plan), rng_(plan.scenari
   handed_.assign(plan.sensor_count(), false);
 }
 
-Point RobotAgent::position(SimTime t) const {
-  if (!moving_ || queue_.empty() || t <= t_from_) return from_;
-  const Point& to = queue_.front();
-  const double f = t >= t_to_ ? 1.0 : (t - t_from_) / (t_to_ - t_from_);
-  return {from_.x_m + f * (to.x_m - from_.x_m), from_.z_m + f * (to.z_m - from_.z_m)};
+Motion RobotAgent::motion() const {
+  if (!moving_ || queue_.empty()) return {t_from_, from_, t_from_, from_};
+  return {t_from_, from_, t_to_, queue_.front()};
 }
 
 void RobotAgent::on_start(AgentContext& ctx) {

@@ -52,7 +52,8 @@ class SensorAgent : public Agent {
  public:
   SensorAgent(const NetworkPlan& plan, size_t index);
   NodeId id() const override { return plan_.sensor_id(index_); }
-  Point position(SimTime t) const override;
+  Point position(SimTime t) const override { return motion().at(t); }
+  Motion motion() const override;
   void on_start(AgentContext& ctx) override;
   void on_frame(const Frame& frame, AgentContext& ctx) override;
   void on_timer(std::uint32_t id, AgentContext& ctx) override;
@@ -130,7 +131,8 @@ class RobotAgent : public Agent {
  public:
   explicit RobotAgent(const NetworkPlan& plan);
   NodeId id() const override { return kRobotId; }
-  Point position(SimTime t) const override;
+  Point position(SimTime t) const override { return motion().at(t); }
+  Motion motion() const override;
   void on_start(AgentContext& ctx) override;
   void on_frame(const Frame& frame, AgentContext& ctx) override;
   void on_timer(std::uint32_t id, AgentContext& ctx) override;

@@ -234,3 +234,75 @@ TEST(Network, ASingleSensorNetworkRunsAndStops) {
 
 }  // namespace
 }  // namespace aquapath::core
+
+namespace aquapath::core {
+namespace {
+
+/// Hosts every node behind its own AgentHost, as the node processes do, and reaches them through
+/// the step transport: the lock-step replay the channel emulator uses over DDS.
+struct LoopbackNodes {
+  explicit LoopbackNodes(const NetworkPlan& plan) : plan(plan), nodes(make_nodes(plan)) {
+    auto host = [&](Agent& a) {
+      hosts.push_back(std::make_unique<AgentHost>(a));
+      transports.push_back(std::make_unique<LoopbackTransport>(*hosts.back()));
+      by_id.emplace_back(a.id(), transports.back().get());
+      agents.emplace_back(a.id(), &a);
+    };
+    for (auto& s : nodes.sensors) host(*s);
+    if (nodes.planner) host(*nodes.planner);
+    if (nodes.robot) host(*nodes.robot);
+    remote.transport = [this](NodeId id) -> StepTransport& {
+      for (auto& [k, t] : by_id) if (k == id) return *t;
+      throw std::runtime_error("no node");
+    };
+    remote.initial_motion = [this](NodeId id) {
+      for (auto& [k, a] : agents) if (k == id) return a->motion();
+      throw std::runtime_error("no node");
+    };
+    remote.reports = [this](std::vector<SensorReport>& s, std::optional<RobotReport>& r, std::optional<PlannerReport>& p) {
+      for (auto& a : nodes.sensors) s.push_back(report_of(*a, this->plan));
+      if (nodes.robot) r = report_of(*nodes.robot);
+      if (nodes.planner) p = report_of(*nodes.planner);
+    };
+  }
+  const NetworkPlan& plan;
+  NetworkNodes nodes;
+  std::vector<std::unique_ptr<AgentHost>> hosts;
+  std::vector<std::unique_ptr<LoopbackTransport>> transports;
+  std::vector<std::pair<NodeId, StepTransport*>> by_id;
+  std::vector<std::pair<NodeId, Agent*>> agents;
+  RemoteNodes remote;
+};
+
+TEST(Remote, LockStepReplayThroughHostsEqualsTheInProcessRun) {
+  for (Algorithm a : {Algorithm::kDepth, Algorithm::kVoronoi, Algorithm::kTanBug, Algorithm::kAdaptive}) {
+    const Scenario s = with_channel(kLossy);
+    const SensingObjective objective(s.column, s.covariance);
+    const NetworkPlan plan = make_run_plan(s, objective, a, {});  // the nodes' own copy of the plan
+    LoopbackNodes loop(plan);
+    const RunRecord remote = run_network_one(s, a, {}, wire::cdr_size, &loop.remote);
+    const RunRecord local = run_network_one(s, a, {}, wire::cdr_size);
+    Report ra, rb;
+    ra.runs = {remote};
+    rb.runs = {local};
+    EXPECT_EQ(to_json(ra), to_json(rb)) << to_string(a);
+  }
+}
+
+TEST(Remote, MissingReportMarksTheRunFailed) {
+  const Scenario s = with_channel(kModem);
+  const SensingObjective objective(s.column, s.covariance);
+  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kDepth, {});
+  LoopbackNodes loop(plan);
+  loop.remote.reports = [&](std::vector<SensorReport>& out, std::optional<RobotReport>&, std::optional<PlannerReport>&) {
+    for (size_t i = 0; i < loop.nodes.sensors.size(); ++i) {
+      if (i != 3) out.push_back(report_of(*loop.nodes.sensors[i], plan));  // sensor 4's process died
+    }
+  };
+  const RunRecord r = run_network_one(s, Algorithm::kDepth, {}, wire::cdr_size, &loop.remote);
+  EXPECT_EQ(r.status, "failed");
+  EXPECT_NE(r.message.find("sensor 4 did not report"), std::string::npos) << r.message;
+}
+
+}  // namespace
+}  // namespace aquapath::core
