@@ -686,7 +686,10 @@ void PlannerAgent::on_frame(const Frame& frame, AgentContext& ctx) {
   }
   sensing_ = plan_.sense_at_x.empty() ? res.sensing_points : points_at_x(res.path, plan_.sense_at_x);
   WaypointHandoff plan;
-  for (const Point& p : res.path) plan.waypoints.push_back(to_wire(p));
+  for (size_t i = 0; i < res.path.size(); ++i) {  // indices: the path points' order (valid on the wire)
+    plan.indices.push_back(static_cast<std::uint16_t>(i));
+    plan.waypoints.push_back(to_wire(res.path[i]));
+  }
   ctx.send_surface(Frame{kPlannerId, kRobotId, frame.seq, plan});
 }
 

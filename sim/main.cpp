@@ -9,7 +9,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "core/figures.h"
+#include "core/outputs.h"
 #include "core/network_runner.h"
 #include "idl/wire.h"
 #include "core/posterior.h"
@@ -35,27 +35,7 @@ int run_command(const std::string& scenario_path, const std::string& algorithm, 
   };
   const core::Report report = network ? core::run_network(scenario, alg, aquapath::wire::cdr_size)
                                       : core::run_reference(scenario, alg, progress);
-  std::filesystem::create_directories(out_dir);
-  const std::string json = core::to_json(report);  // throws before anything is written if a value is not finite
-  core::write_file_atomically((std::filesystem::path(out_dir) / "report.md").string(), core::to_markdown(report));
-  core::write_file_atomically((std::filesystem::path(out_dir) / "report.json").string(), json);
-  const std::filesystem::path out(out_dir);
-  for (const auto& r : report.runs) {
-    const std::string stem = r.algorithm + (alg == core::Algorithm::kAll && !scenario.comparison_per_gap.empty() && r.algorithm != "depth"
-                                                ? "_V" + std::to_string(r.waypoints_per_gap)
-                                                : "");
-    if (r.status != "ok") continue;
-    core::write_file_atomically((out / (stem + ".svg")).string(), core::layout_svg(r, scenario.column, scenario.covariance));
-    // Network runs keep the sweep objective only (no per-iteration posterior): no history figure.
-    const std::string history = r.mode == "network" ? std::string() : core::history_svg(r);
-    if (!history.empty()) core::write_file_atomically((out / (stem + "_history.svg")).string(), history);
-  }
-  std::cout << core::to_markdown(report);
-  if (alg == core::Algorithm::kAll) {
-    const std::string table = core::comparison_markdown(report);
-    core::write_file_atomically((out / "comparison.md").string(), table);
-    std::cout << "\n" << table;
-  }
+  std::cout << core::write_outputs(report, scenario, alg, out_dir);
   std::cout << "report: " << (std::filesystem::path(out_dir) / "report.json").string() << "\n";
   bool ok = true;
   for (const auto& r : report.runs) ok = ok && r.status == "ok";
@@ -99,10 +79,18 @@ int main(int argc, char** argv) {
   post->add_option("scenario", scenario_path, "scenario YAML")->required()->check(CLI::ExistingFile);
   post->add_flag("--json", as_json, R"(print {"with_robot": …, "sensors_only": …})");
 
+  auto* ids = app.add_subcommand("sensor-ids", "print the ids of the scenario's present sensors (for deploy/run.sh)");
+  ids->add_option("scenario", scenario_path, "scenario YAML")->required()->check(CLI::ExistingFile);
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return run_command(scenario_path, algorithm, mode, out_dir, quiet);
     if (*post) return posterior_command(scenario_path, as_json);
+    if (*ids) {
+      const core::Scenario scenario = core::load_scenario(scenario_path);
+      for (int id : scenario.layout.sensor_ids) std::cout << id << "\n";
+      return 0;
+    }
   } catch (const core::ScenarioError& e) {
     log->error("bad scenario: {}", e.what());
     return 2;

@@ -1,0 +1,107 @@
+#include "channel_emulator/channel_emulator.h"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "aquapath.h"
+#include "core/outputs.h"
+#include "dds/lockstep.h"
+#include "idl/wire.h"
+
+namespace aquapath::channel {
+
+namespace {
+using std::chrono::milliseconds;
+milliseconds ms(double s) { return milliseconds(static_cast<long long>(s * 1000.0)); }
+
+/// The nodes that take part in a run of `a`, in the order the in-process run adds them.
+std::vector<core::NodeId> participants(const core::Scenario& sc, core::Algorithm a) {
+  std::vector<core::NodeId> ids;
+  for (int id : sc.layout.sensor_ids) ids.push_back(static_cast<core::NodeId>(id));
+  if (a == core::Algorithm::kVoronoi) ids.push_back(core::kPlannerId);
+  if (a != core::Algorithm::kDepth) ids.push_back(core::kRobotId);
+  return ids;
+}
+}  // namespace
+
+int run_emulator(const EmulatorConfig& config) {
+  auto log = spdlog::stderr_color_mt("aquapath-channel");
+  log->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
+  const core::Scenario scenario = core::load_scenario(config.scenario_path);
+  const core::Algorithm alg = config.algorithm.empty() ? scenario.algorithm : core::parse_algorithm(config.algorithm, "--algorithm");
+
+  dds::Participant participant(config.domain, "aquapath-channel");
+  dds::EmulatorLink link(participant, config.run, ms(config.step_timeout_s));
+
+  // Every process this run needs must be up before the clock starts.
+  std::vector<core::NodeId> processes;
+  for (int id : scenario.layout.sensor_ids) processes.push_back(static_cast<core::NodeId>(id));
+  if (alg == core::Algorithm::kAll || alg == core::Algorithm::kVoronoi) processes.push_back(core::kPlannerId);
+  if (alg != core::Algorithm::kDepth) processes.push_back(core::kRobotId);
+  log->info("waiting for {} nodes of run '{}' on domain {}", processes.size(), config.run, config.domain);
+  link.wait_hellos(dds::kProcessUp, processes, ms(config.startup_timeout_s));
+  log->info("all nodes up; the virtual clock starts");
+
+  std::uint32_t sub_run = 0;
+  const core::Report report = core::run_scenario(scenario, alg, [&](core::Algorithm a, const core::Scenario& sc,
+                                                                    const std::vector<double>& xs) {
+    const std::uint32_t k = ++sub_run;
+    aquapath::RunOrder order;
+    order.run(k);
+    order.command(0);
+    order.algorithm(static_cast<std::uint8_t>(a));
+    order.per_gap(static_cast<std::uint16_t>(sc.waypoints_per_gap));
+    for (const core::Point& p : sc.layout.sensors) order.sensor_depths_m().push_back(p.z_m);
+    order.sense_at_x_m(xs);
+    link.order(order);
+    const std::vector<core::NodeId> ids = participants(sc, a);
+    core::RunRecord rec;
+    try {
+      const auto motions = link.wait_hellos(k, ids, ms(config.startup_timeout_s));
+      core::RemoteNodes remote;
+      remote.transport = [&](core::NodeId id) -> core::StepTransport& { return link.transport(k, id); };
+      remote.initial_motion = [&](core::NodeId id) { return motions.at(id); };
+      remote.reports = [&](std::vector<core::SensorReport>& s, std::optional<core::RobotReport>& r,
+                           std::optional<core::PlannerReport>& p) { link.collect(k, ids, s, r, p, ms(config.report_timeout_s)); };
+      rec = core::run_network_one(sc, a, xs, wire::cdr_size, &remote);
+    } catch (const std::exception& e) {
+      // A node process died or went silent: the run ends here, and says who.
+      rec = core::RunRecord{};
+      rec.algorithm = core::to_string(a);
+      rec.mode = "network";
+      rec.status = "failed";
+      rec.message = e.what();
+      rec.sensor_ids = sc.layout.sensor_ids;
+      rec.sensors = rec.sensors_initial = sc.layout.sensors;
+    }
+    log->info("{}: {} after {} iterations, {} bytes on the medium, {:.1f} s simulated{}", rec.algorithm, rec.status,
+              rec.iterations, rec.ledger.bytes_sent, rec.sim_time_s, rec.message.empty() ? "" : " — " + rec.message);
+    return rec;
+  });
+
+  aquapath::RunOrder bye;
+  bye.command(2);
+  link.order(bye);
+
+  nlohmann::json extra;
+  extra["distributed"] = true;
+  extra["run"] = config.run;
+  extra["domain"] = config.domain;
+  nlohmann::json procs = nlohmann::json::array();
+  for (const auto& [id, pid] : link.pids()) {
+    const std::string role = id == core::kRobotId ? "robot" : id == core::kPlannerId ? "planner" : "sensor";
+    procs.push_back({{"node", id}, {"role", role}, {"pid", pid}});
+  }
+  extra["processes"] = procs;
+  std::cout << core::write_outputs(report, scenario, alg, config.out_dir, extra);
+  std::cout << "report: " << config.out_dir << "/report.json\n";
+  for (const auto& r : report.runs) {
+    if (r.status != "ok") return 3;
+  }
+  return 0;
+}
+
+}  // namespace aquapath::channel

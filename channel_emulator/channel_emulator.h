@@ -1,0 +1,29 @@
+#pragma once
+/// aquapath-channel: the bridge every underwater frame crosses, and the time master. It runs the
+/// core NetworkSimulator (the acoustic channel model and the ledger) with a RemoteAgent for each
+/// node process, advancing the virtual clock one event at a time once the node concerned has
+/// answered (conservative lock-step: deterministic, as fast as the processes answer).
+
+#include <string>
+
+#include "core/scenario.h"
+
+namespace aquapath::channel {
+
+/// The emulator's configuration, parsed and checked once in main.
+struct EmulatorConfig {
+  std::string scenario_path;
+  std::string algorithm;  ///< empty: the scenario's
+  std::string run = "aquapath";
+  int domain = 0;
+  std::string out_dir = "out";
+  double step_timeout_s = 30.0;     ///< a node that does not answer a step this long is gone
+  double startup_timeout_s = 120.0; ///< for every process to come up (discovery)
+  double report_timeout_s = 30.0;
+};
+
+/// Runs the scenario's algorithms over the node processes; returns the exit code (0 all ok,
+/// 3 a run failed, 1 the run could not start).
+int run_emulator(const EmulatorConfig& config);
+
+}  // namespace aquapath::channel

@@ -1,0 +1,440 @@
+#include "dds/lockstep.h"
+
+#include <unistd.h>
+
+#include <set>
+#include <stdexcept>
+
+#include "aquapathPubSubTypes.h"
+#include "dds/topics.h"
+#include "idl/wire.h"
+
+namespace aquapath::dds {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+
+const char* medium_topic(std::size_t type_index) {
+  static const char* names[] = {topic::kDepthUpdate, topic::kPositionReport, topic::kNextSensor,
+                                topic::kWaypointHandoff, topic::kRobotQuery, topic::kAck};
+  return names[type_index];
+}
+
+/// Waits on `signal` until `poll` yields a value or `timeout` passes.
+template <typename F>
+auto wait_for(Signal& signal, std::chrono::milliseconds timeout, F poll) -> decltype(poll()) {
+  const auto deadline = Clock::now() + timeout;
+  for (;;) {
+    const std::uint64_t seen = signal.count();
+    if (auto v = poll()) return v;
+    const auto now = Clock::now();
+    if (now >= deadline) return decltype(poll()){};
+    signal.wait(seen, std::min(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now),
+                               std::chrono::milliseconds(200)));
+  }
+}
+
+std::string node_name(core::NodeId id) {
+  if (id == core::kRobotId) return "the robot";
+  if (id == core::kPlannerId) return "the planner";
+  return "sensor " + std::to_string(id);
+}
+}  // namespace
+
+aquapath::MotionSegment to_idl(const core::Motion& m) {
+  aquapath::MotionSegment s;
+  s.t0(m.t0);
+  s.x0(m.p0.x_m);
+  s.z0(m.p0.z_m);
+  s.t1(m.t1);
+  s.x1(m.p1.x_m);
+  s.z1(m.p1.z_m);
+  return s;
+}
+
+core::Motion from_idl(const aquapath::MotionSegment& s) { return {s.t0(), {s.x0(), s.z0()}, s.t1(), {s.x1(), s.z1()}}; }
+
+void MediumWriter::write(const core::Frame& frame) {
+  const wire::Sample sample = wire::to_idl(frame);
+  const std::size_t t = sample.index();
+  auto it = writers_.find(t);
+  if (it == writers_.end()) {
+    fdds::DataWriter* w = nullptr;
+    switch (t) {
+      case 0: w = participant_.writer<aquapath::DepthUpdatePubSubType>(medium_topic(t), partition_); break;
+      case 1: w = participant_.writer<aquapath::PositionReportPubSubType>(medium_topic(t), partition_); break;
+      case 2: w = participant_.writer<aquapath::NextSensorPubSubType>(medium_topic(t), partition_); break;
+      case 3: w = participant_.writer<aquapath::WaypointHandoffPubSubType>(medium_topic(t), partition_); break;
+      case 4: w = participant_.writer<aquapath::RobotQueryPubSubType>(medium_topic(t), partition_); break;
+      default: w = participant_.writer<aquapath::AckPubSubType>(medium_topic(t), partition_); break;
+    }
+    it = writers_.emplace(t, w).first;
+  }
+  std::visit([&](const auto& s) { it->second->write(const_cast<void*>(static_cast<const void*>(&s))); }, sample);
+}
+
+struct MediumReader::Impl {
+  explicit Impl(Signal* s) : d(s), p(s), n(s), w(s), q(s), a(s) {}
+  Inbox<aquapath::DepthUpdate> d;
+  Inbox<aquapath::PositionReport> p;
+  Inbox<aquapath::NextSensor> n;
+  Inbox<aquapath::WaypointHandoff> w;
+  Inbox<aquapath::RobotQuery> q;
+  Inbox<aquapath::Ack> a;
+};
+
+MediumReader::MediumReader(Participant& participant, const std::string& partition, Signal* signal)
+    : impl_(std::make_shared<Impl>(signal)) {
+  participant.reader<aquapath::DepthUpdatePubSubType>(topic::kDepthUpdate, partition, impl_->d);
+  participant.reader<aquapath::PositionReportPubSubType>(topic::kPositionReport, partition, impl_->p);
+  participant.reader<aquapath::NextSensorPubSubType>(topic::kNextSensor, partition, impl_->n);
+  participant.reader<aquapath::WaypointHandoffPubSubType>(topic::kWaypointHandoff, partition, impl_->w);
+  participant.reader<aquapath::RobotQueryPubSubType>(topic::kRobotQuery, partition, impl_->q);
+  participant.reader<aquapath::AckPubSubType>(topic::kAck, partition, impl_->a);
+}
+
+std::optional<core::Frame> MediumReader::try_take(std::size_t type_index, core::NodeId src, std::uint16_t seq) {
+  auto take = [&](auto& inbox) -> std::optional<core::Frame> {
+    using T = typename std::decay_t<decltype(inbox)>;
+    (void)sizeof(T);
+    for (;;) {
+      auto s = inbox.try_take([&](const auto& x) { return x.src() == src && x.seq() == seq; });
+      if (!s) return std::nullopt;
+      wire::Decoded d = wire::from_idl(*s);
+      if (d) return d.frame;
+      ++rejected_;  // malformed: drop it and look for another
+    }
+  };
+  switch (type_index) {
+    case 0: return take(impl_->d);
+    case 1: return take(impl_->p);
+    case 2: return take(impl_->n);
+    case 3: return take(impl_->w);
+    case 4: return take(impl_->q);
+    case 5: return take(impl_->a);
+    default: return std::nullopt;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+class EmulatorLink::NodeTransport : public core::StepTransport {
+ public:
+  NodeTransport(EmulatorLink& link, std::uint32_t run, core::NodeId id) : link_(link), run_(run), id_(id) {}
+
+  core::StepReply step(const core::StepRequest& req) override {
+    aquapath::StepRequest s;
+    s.node(id_);
+    s.run(run_);
+    s.step(req.step);
+    s.kind(static_cast<std::uint8_t>(req.kind));
+    s.time_s(req.time_s);
+    s.timer_id(req.timer_id);
+    if (req.kind == core::StepKind::kFrame) {
+      // The frame crosses to the node on its modem/rx partition; the step names it.
+      auto& rx = link_.rx_[id_];
+      if (!rx) rx = std::make_unique<MediumWriter>(link_.participant_, modem_rx(link_.run_, id_));
+      rx->write(req.frame);
+      s.frame_type(static_cast<std::uint8_t>(req.frame.payload.index()));
+      s.frame_src(req.frame.src);
+      s.frame_seq(req.frame.seq);
+    }
+    link_.steps_->write(&s);
+    auto reply = wait_for(link_.signal_, link_.step_timeout_, [&] {
+      return link_.replies_.try_take([&](const aquapath::StepReply& r) {
+        return r.node() == id_ && r.run() == run_ && r.step() == req.step;
+      });
+    });
+    if (!reply) {
+      throw std::runtime_error(node_name(id_) + " did not answer step " + std::to_string(req.step) + " at simulated time " +
+                               std::to_string(req.time_s) + " s (its process stopped?)");
+    }
+    core::StepReply out;
+    out.node = id_;
+    out.step = req.step;
+    out.motion = from_idl(reply->motion());
+    out.done = reply->done();
+    for (const aquapath::StepAction& a : reply->actions()) {
+      core::Action act;
+      act.kind = static_cast<core::Action::Kind>(a.kind());
+      act.phase = static_cast<core::Phase>(a.phase());
+      act.timer_id = a.timer_id();
+      act.delay_s = a.delay_s();
+      if (act.kind == core::Action::Kind::kSend) {
+        // What the node's modem transmitted, as it went out on modem/tx.
+        auto frame = wait_for(link_.signal_, link_.step_timeout_,
+                              [&] { return link_.tx_->try_take(a.frame_type(), id_, a.frame_seq()); });
+        if (!frame) throw std::runtime_error(node_name(id_) + "'s frame " + std::to_string(a.frame_seq()) + " never reached modem/tx");
+        act.frame = *frame;
+      } else if (act.kind == core::Action::Kind::kSurface) {
+        wire::Decoded d = wire::deserialize(a.frame_type(), a.surface());
+        if (!d) throw std::runtime_error(node_name(id_) + " sent a malformed surface frame: " + d.error);
+        act.frame = *d.frame;
+      } else if (act.kind != core::Action::Kind::kSetTimer && act.kind != core::Action::Kind::kCancelTimer) {
+        throw std::runtime_error(node_name(id_) + " sent an unknown action");
+      }
+      out.actions.push_back(act);
+    }
+    return out;
+  }
+
+ private:
+  EmulatorLink& link_;
+  std::uint32_t run_;
+  core::NodeId id_;
+};
+
+EmulatorLink::EmulatorLink(Participant& participant, const std::string& run, std::chrono::milliseconds step_timeout)
+    : participant_(participant), run_(run), step_timeout_(step_timeout) {
+  participant.reader<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run), hellos_);
+  participant.reader<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run), replies_);
+  participant.reader<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run), sensor_results_);
+  participant.reader<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run), robot_results_);
+  participant.reader<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run), planner_results_);
+  tx_ = std::make_unique<MediumReader>(participant, modem_tx(run), &signal_);
+  orders_ = participant.writer<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run));
+  steps_ = participant.writer<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl(run));
+}
+
+EmulatorLink::~EmulatorLink() = default;
+
+void EmulatorLink::order(const aquapath::RunOrder& o) {
+  if (!orders_->write(const_cast<aquapath::RunOrder*>(&o))) throw std::runtime_error("cannot publish a run order");
+}
+
+std::map<core::NodeId, core::Motion> EmulatorLink::wait_hellos(std::uint32_t run, const std::vector<core::NodeId>& ids,
+                                                               std::chrono::milliseconds timeout) {
+  std::map<core::NodeId, core::Motion> out;
+  std::set<core::NodeId> missing(ids.begin(), ids.end());
+  const auto deadline = Clock::now() + timeout;
+  while (!missing.empty()) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+    auto h = wait_for(signal_, std::max(left, std::chrono::milliseconds(0)), [&] {
+      return hellos_.try_take([&](const aquapath::NodeHello& x) { return x.run() == run && missing.count(x.node()); });
+    });
+    if (!h) break;
+    out[h->node()] = from_idl(h->motion());
+    pids_[h->node()] = h->pid();
+    missing.erase(h->node());
+  }
+  if (!missing.empty()) {
+    std::string names;
+    for (core::NodeId id : missing) names += (names.empty() ? "" : ", ") + node_name(id);
+    throw std::runtime_error("no answer from " + names + (run == kProcessUp ? " (process not up)" : " for sub-run " + std::to_string(run)));
+  }
+  return out;
+}
+
+core::StepTransport& EmulatorLink::transport(std::uint32_t run, core::NodeId id) {
+  auto& t = transports_[{run, id}];
+  if (!t) t = std::make_unique<NodeTransport>(*this, run, id);
+  return *t;
+}
+
+void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& ids, std::vector<core::SensorReport>& sensors,
+                           std::optional<core::RobotReport>& robot, std::optional<core::PlannerReport>& planner,
+                           std::chrono::milliseconds timeout) {
+  aquapath::RunOrder o;
+  o.run(run);
+  o.command(1);
+  order(o);
+  std::set<core::NodeId> missing(ids.begin(), ids.end());
+  const auto deadline = Clock::now() + timeout;
+  while (!missing.empty() && Clock::now() < deadline) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+    const std::uint64_t seen = signal_.count();
+    bool got = false;
+    if (auto r = sensor_results_.try_take([&](const auto& x) { return x.run() == run && missing.count(x.node()); })) {
+      core::SensorReport s;
+      s.id = r->node();
+      for (const auto& d : r->depths()) s.depths.emplace_back(d.node_index(), d.z_m());
+      s.iterations = r->iterations();
+      s.converged = r->converged();
+      s.converged_at_s = r->converged_at_s();
+      s.objectives = r->objectives();
+      s.rejected = r->rejected();
+      s.failed = r->failed();
+      s.unanswered = r->unanswered();
+      sensors.push_back(s);
+      missing.erase(r->node());
+      got = true;
+    }
+    if (auto r = robot_results_.try_take([&](const auto& x) { return x.run() == run && missing.count(x.node()); })) {
+      core::RobotReport s;
+      for (size_t i = 0; i < r->path_x_m().size() && i < r->path_z_m().size(); ++i) s.travelled.push_back({r->path_x_m()[i], r->path_z_m()[i]});
+      s.done = r->done();
+      s.failed = r->failed();
+      s.message = r->message();
+      s.dive_s = r->dive_s();
+      s.arrived_s = r->arrived_s();
+      s.rejected = r->rejected();
+      robot = s;
+      missing.erase(r->node());
+      got = true;
+    }
+    if (auto r = planner_results_.try_take([&](const auto& x) { return x.run() == run && missing.count(x.node()); })) {
+      core::PlannerReport s;
+      s.planned = r->planned();
+      for (size_t i = 0; i < r->sense_x_m().size() && i < r->sense_z_m().size(); ++i) s.sensing_points.push_back({r->sense_x_m()[i], r->sense_z_m()[i]});
+      s.message = r->message();
+      planner = s;
+      missing.erase(r->node());
+      got = true;
+    }
+    if (!got) signal_.wait(seen, std::min(left, std::chrono::milliseconds(200)));
+  }
+  // Sorted as the in-process run lists them (by sensor id); missing ones are named by the report.
+  std::sort(sensors.begin(), sensors.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+}
+
+// ---------------------------------------------------------------------------------------------
+
+NodeLink::NodeLink(Participant& participant, const std::string& run, const std::vector<core::NodeId>& hosted)
+    : participant_(participant), run_(run), tx_(participant, modem_tx(run)) {
+  participant.reader<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run), orders_);
+  participant.reader<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl(run), steps_);
+  for (core::NodeId id : hosted) rx_[id] = std::make_unique<MediumReader>(participant, modem_rx(run, id), &signal_);
+  hello_ = participant.writer<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run));
+  replies_ = participant.writer<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run));
+  sensor_results_ = participant.writer<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run));
+  robot_results_ = participant.writer<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run));
+  planner_results_ = participant.writer<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run));
+}
+
+NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, std::uint32_t>& next_step,
+                              std::chrono::milliseconds timeout) {
+  Next next;
+  auto poll = [&]() -> bool {
+    if (auto o = orders_.try_take([&](const aquapath::RunOrder&) { return true; })) {
+      next.order = *o;
+      return true;
+    }
+    // Steps for nodes this process does not host, or of earlier sub-runs, are not ours.
+    steps_.drop([&](const aquapath::StepRequest& r) { return r.run() < run || !rx_.count(r.node()); });
+    auto s = steps_.try_take([&](const aquapath::StepRequest& r) {
+      auto it = next_step.find(r.node());
+      return r.run() == run && it != next_step.end() && r.step() == it->second;
+    });
+    if (!s) return false;
+    core::StepRequest req;
+    req.node = s->node();
+    req.step = s->step();
+    req.kind = static_cast<core::StepKind>(s->kind());
+    req.time_s = s->time_s();
+    req.timer_id = s->timer_id();
+    next.step = req;
+    if (req.kind == core::StepKind::kFrame) {
+      // The frame this step delivers comes on our modem/rx partition.
+      auto frame = wait_for(signal_, std::chrono::milliseconds(30000),
+                            [&] { return rx_.at(req.node)->try_take(s->frame_type(), s->frame_src(), s->frame_seq()); });
+      if (!frame) throw std::runtime_error("the frame of step " + std::to_string(req.step) + " never arrived on modem/rx");
+      next.step->frame = *frame;
+    }
+    return true;
+  };
+  const auto deadline = Clock::now() + timeout;
+  for (;;) {
+    const std::uint64_t seen = signal_.count();
+    if (poll()) return next;
+    const auto now = Clock::now();
+    if (now >= deadline) return next;
+    signal_.wait(seen, std::min(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now), std::chrono::milliseconds(200)));
+  }
+}
+
+void NodeLink::hello(core::NodeId id, std::uint32_t run, const core::Motion& motion) {
+  aquapath::NodeHello h;
+  h.node(id);
+  h.run(run);
+  h.pid(static_cast<std::uint32_t>(::getpid()));
+  h.motion(to_idl(motion));
+  hello_->write(&h);
+}
+
+void NodeLink::reply(std::uint32_t run, const core::StepReply& reply) {
+  aquapath::StepReply r;
+  r.node(reply.node);
+  r.run(run);
+  r.step(reply.step);
+  r.motion(to_idl(reply.motion));
+  r.done(reply.done);
+  for (const core::Action& a : reply.actions) {
+    aquapath::StepAction s;
+    s.kind(static_cast<std::uint8_t>(a.kind));
+    s.phase(static_cast<std::uint8_t>(a.phase));
+    s.timer_id(a.timer_id);
+    s.delay_s(a.delay_s);
+    if (a.kind == core::Action::Kind::kSend) {
+      core::Frame f = a.frame;
+      f.src = reply.node;  // the modem stamps its own id
+      tx_.write(f);        // on the medium, for the emulator and any DDS tool
+      s.frame_type(static_cast<std::uint8_t>(f.payload.index()));
+      s.frame_seq(f.seq);
+    } else if (a.kind == core::Action::Kind::kSurface) {
+      core::Frame f = a.frame;
+      f.src = reply.node;
+      s.frame_type(static_cast<std::uint8_t>(f.payload.index()));
+      s.surface(wire::serialize(f));
+    }
+    r.actions().push_back(s);
+  }
+  replies_->write(&r);
+}
+
+void NodeLink::report(std::uint32_t run, const core::SensorReport& s) {
+  aquapath::SensorResult r;
+  r.node(s.id);
+  r.run(run);
+  for (const auto& [k, z] : s.depths) {
+    aquapath::NodeDepth d;
+    d.node_index(k);
+    d.z_m(z);
+    r.depths().push_back(d);
+  }
+  r.iterations(s.iterations);
+  r.converged(s.converged);
+  r.converged_at_s(s.converged_at_s);
+  r.objectives(s.objectives);
+  r.rejected(s.rejected);
+  r.failed(s.failed);
+  r.unanswered(s.unanswered);
+  sensor_results_->write(&r);
+}
+
+void NodeLink::report(std::uint32_t run, const core::RobotReport& s) {
+  aquapath::RobotResult r;
+  r.node(core::kRobotId);
+  r.run(run);
+  for (const core::Point& p : s.travelled) {
+    r.path_x_m().push_back(p.x_m);
+    r.path_z_m().push_back(p.z_m);
+  }
+  r.done(s.done);
+  r.failed(s.failed);
+  r.message(s.message);
+  r.dive_s(s.dive_s);
+  r.arrived_s(s.arrived_s);
+  r.rejected(s.rejected);
+  robot_results_->write(&r);
+}
+
+void NodeLink::report(std::uint32_t run, const core::PlannerReport& s) {
+  aquapath::PlannerResult r;
+  r.node(core::kPlannerId);
+  r.run(run);
+  r.planned(s.planned);
+  for (const core::Point& p : s.sensing_points) {
+    r.sense_x_m().push_back(p.x_m);
+    r.sense_z_m().push_back(p.z_m);
+  }
+  r.message(s.message);
+  planner_results_->write(&r);
+}
+
+long long NodeLink::rejected() const {
+  long long n = 0;
+  for (const auto& [id, r] : rx_) n += r->rejected();
+  return n;
+}
+
+}  // namespace aquapath::dds

@@ -1,0 +1,130 @@
+#pragma once
+/// The lock-step virtual clock over DDS (issue 5). The channel emulator (EmulatorLink) runs the
+/// core NetworkSimulator with RemoteAgent proxies; each node process (NodeLink) hosts real agents.
+/// Frames travel as IDL samples: a node writes what its modem transmits on <run>/modem/tx, the
+/// emulator writes what survives the channel on <run>/modem/rx/<id>. Steps, orders and reports
+/// travel on <run>/ctl and <run>/truth. docs/dds.md has the table.
+
+#include <chrono>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "aquapath.h"
+#include "core/network_runner.h"
+#include "core/remote.h"
+#include "dds/participant.h"
+
+namespace aquapath::dds {
+
+/// Sub-run id of a NodeHello that only says "the process is up".
+constexpr std::uint32_t kProcessUp = 0xFFFFFFFFu;
+
+aquapath::MotionSegment to_idl(const core::Motion& m);
+core::Motion from_idl(const aquapath::MotionSegment& m);
+
+/// Writers of the six medium types in one partition (created on first use).
+class MediumWriter {
+ public:
+  MediumWriter(Participant& participant, std::string partition) : participant_(participant), partition_(std::move(partition)) {}
+  void write(const core::Frame& frame);
+
+ private:
+  Participant& participant_;
+  std::string partition_;
+  std::map<std::size_t, fdds::DataWriter*> writers_;
+};
+
+/// Readers of the six medium types in one partition; frames are validated (idl/wire.h).
+class MediumReader {
+ public:
+  MediumReader(Participant& participant, const std::string& partition, Signal* signal);
+  /// The first frame of `type_index` from `src` with `seq`, if it has arrived. Samples that fail
+  /// validation are dropped and counted.
+  std::optional<core::Frame> try_take(std::size_t type_index, core::NodeId src, std::uint16_t seq);
+  long long rejected() const { return rejected_; }
+
+ private:
+  struct Impl;
+  std::shared_ptr<Impl> impl_;
+  long long rejected_ = 0;
+};
+
+/// The emulator's side.
+class EmulatorLink {
+ public:
+  EmulatorLink(Participant& participant, const std::string& run, std::chrono::milliseconds step_timeout);
+  ~EmulatorLink();
+  /// Publishes an order to every node process.
+  void order(const aquapath::RunOrder& order);
+  /// Waits for the hello of each id for sub-run `run`; returns their initial motions and the
+  /// pids; throws std::runtime_error naming the nodes that did not answer in time.
+  std::map<core::NodeId, core::Motion> wait_hellos(std::uint32_t run, const std::vector<core::NodeId>& ids,
+                                                   std::chrono::milliseconds timeout);
+  /// The transport to node `id` for sub-run `run`.
+  core::StepTransport& transport(std::uint32_t run, core::NodeId id);
+  /// Asks for the reports of sub-run `run` and collects what arrives in time.
+  void collect(std::uint32_t run, const std::vector<core::NodeId>& ids, std::vector<core::SensorReport>& sensors,
+               std::optional<core::RobotReport>& robot, std::optional<core::PlannerReport>& planner,
+               std::chrono::milliseconds timeout);
+  /// pid of each node process that said hello.
+  const std::map<core::NodeId, std::uint32_t>& pids() const { return pids_; }
+
+ private:
+  class NodeTransport;
+  Participant& participant_;
+  std::string run_;
+  std::chrono::milliseconds step_timeout_;
+  Signal signal_;
+  Inbox<aquapath::NodeHello> hellos_{&signal_};
+  Inbox<aquapath::StepReply> replies_{&signal_};
+  Inbox<aquapath::SensorResult> sensor_results_{&signal_};
+  Inbox<aquapath::RobotResult> robot_results_{&signal_};
+  Inbox<aquapath::PlannerResult> planner_results_{&signal_};
+  std::unique_ptr<MediumReader> tx_;
+  fdds::DataWriter* orders_ = nullptr;
+  fdds::DataWriter* steps_ = nullptr;
+  std::map<core::NodeId, std::unique_ptr<MediumWriter>> rx_;
+  std::map<std::pair<std::uint32_t, core::NodeId>, std::unique_ptr<NodeTransport>> transports_;
+  std::map<core::NodeId, std::uint32_t> pids_;
+};
+
+/// A node process's side: hosts the agents of the ids it serves.
+class NodeLink {
+ public:
+  NodeLink(Participant& participant, const std::string& run, const std::vector<core::NodeId>& hosted);
+  /// The next order, or the next step for one of the hosted nodes in sub-run `run`
+  /// (`next_step[id]` is the step each node expects), waiting up to `timeout`.
+  struct Next {
+    std::optional<aquapath::RunOrder> order;
+    std::optional<core::StepRequest> step;
+  };
+  Next wait(std::uint32_t run, const std::map<core::NodeId, std::uint32_t>& next_step, std::chrono::milliseconds timeout);
+  void hello(core::NodeId id, std::uint32_t run, const core::Motion& motion);
+  /// Transmits the reply's frames on modem/tx, then the reply itself.
+  void reply(std::uint32_t run, const core::StepReply& reply);
+  void report(std::uint32_t run, const core::SensorReport& r);
+  void report(std::uint32_t run, const core::RobotReport& r);
+  void report(std::uint32_t run, const core::PlannerReport& r);
+  long long rejected() const;
+
+ private:
+  Participant& participant_;
+  std::string run_;
+  Signal signal_;
+  Inbox<aquapath::RunOrder> orders_{&signal_};
+  Inbox<aquapath::StepRequest> steps_{&signal_};
+  std::map<core::NodeId, std::unique_ptr<MediumReader>> rx_;
+  MediumWriter tx_;
+  fdds::DataWriter* hello_ = nullptr;
+  fdds::DataWriter* replies_ = nullptr;
+  fdds::DataWriter* sensor_results_ = nullptr;
+  fdds::DataWriter* robot_results_ = nullptr;
+  fdds::DataWriter* planner_results_ = nullptr;
+  std::uint32_t last_order_ = 0;
+  bool have_order_ = false;
+};
+
+}  // namespace aquapath::dds

@@ -1,0 +1,145 @@
+#include "dds/node_host.h"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "core/network_runner.h"
+#include "core/scenario.h"
+#include "dds/lockstep.h"
+
+namespace aquapath::dds {
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+}  // namespace
+
+const std::atomic<bool>& install_stop_handlers() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  return g_stop;
+}
+
+std::vector<core::NodeId> parse_id_list(const std::string& text) {
+  std::vector<core::NodeId> ids;
+  std::stringstream in(text);
+  std::string part;
+  while (std::getline(in, part, ',')) {
+    const auto dash = part.find('-');
+    try {
+      const long lo = std::stol(part.substr(0, dash));
+      const long hi = dash == std::string::npos ? lo : std::stol(part.substr(dash + 1));
+      if (lo < 1 || hi < lo || hi > 0x7FFF) throw std::invalid_argument(part);
+      for (long i = lo; i <= hi; ++i) ids.push_back(static_cast<core::NodeId>(i));
+    } catch (const std::exception&) {
+      throw std::invalid_argument("'" + part + "' is not a sensor id or range (e.g. 3, 1-10, 1,4,7-9)");
+    }
+  }
+  if (ids.empty()) throw std::invalid_argument("no sensor ids in '" + text + "'");
+  return ids;
+}
+
+int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& stop) {
+  std::vector<core::NodeId> hosted = config.sensor_ids;
+  std::string name = "aquapath-node";
+  if (config.role == Role::kRobot) hosted = {core::kRobotId}, name = "aquapath-robot";
+  if (config.role == Role::kPlanner) hosted = {core::kPlannerId}, name = "aquapath-planner";
+  auto log = spdlog::stderr_color_mt(name + "-" + std::to_string(hosted.front()));
+  log->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
+
+  const core::Scenario scenario = core::load_scenario(config.scenario_path);
+  Participant participant(config.domain, name);
+  NodeLink link(participant, config.run, hosted);
+  for (core::NodeId id : hosted) link.hello(id, kProcessUp, core::Motion{});
+  log->info("up: hosting {} node(s) of run '{}' on domain {}", hosted.size(), config.run, config.domain);
+
+  // What one sub-run needs; rebuilt for each prepare order, exactly as the emulator builds it.
+  struct SubRun {
+    std::unique_ptr<core::Scenario> scenario;
+    std::unique_ptr<core::SensingObjective> objective;
+    std::unique_ptr<core::NetworkPlan> plan;
+    core::NetworkNodes nodes;
+    std::map<core::NodeId, std::unique_ptr<core::AgentHost>> hosts;
+  };
+  std::unique_ptr<SubRun> sub;
+  std::uint32_t current = 0;
+  std::map<core::NodeId, std::uint32_t> next_step;
+  auto last_contact = std::chrono::steady_clock::now();
+
+  while (!stop) {
+    const NodeLink::Next next = link.wait(current, next_step, std::chrono::milliseconds(500));
+    const auto now = std::chrono::steady_clock::now();
+    if (!next.order && !next.step) {
+      if (now - last_contact > std::chrono::duration<double>(config.idle_timeout_s)) {
+        log->error("the channel emulator has been silent for {} s: giving up", config.idle_timeout_s);
+        return 4;
+      }
+      continue;
+    }
+    last_contact = now;
+    if (next.order) {
+      const aquapath::RunOrder& o = *next.order;
+      if (o.command() == 2) {
+        log->info("shutdown ordered");
+        return 0;
+      }
+      if (o.command() == 1) {
+        if (!sub || o.run() != current) continue;
+        for (auto& [id, host] : sub->hosts) {
+          if (id == core::kRobotId) {
+            link.report(current, core::report_of(*sub->nodes.robot));
+          } else if (id == core::kPlannerId) {
+            link.report(current, core::report_of(*sub->nodes.planner));
+          } else {
+            link.report(current, core::report_of(static_cast<const core::SensorAgent&>(host->agent()), *sub->plan));
+          }
+        }
+        continue;
+      }
+      // prepare
+      auto s = std::make_unique<SubRun>();
+      core::Scenario sc = o.per_gap() == scenario.waypoints_per_gap ? scenario : core::with_waypoints_per_gap(scenario, o.per_gap());
+      if (o.sensor_depths_m().size() != sc.layout.sensors.size()) {
+        log->error("order for sub-run {} has {} sensor depths for {} sensors: ignored", o.run(), o.sensor_depths_m().size(),
+                   sc.layout.sensors.size());
+        continue;
+      }
+      for (size_t i = 0; i < sc.layout.sensors.size(); ++i) sc.layout.sensors[i].z_m = o.sensor_depths_m()[i];
+      s->scenario = std::make_unique<core::Scenario>(sc);
+      s->objective = std::make_unique<core::SensingObjective>(s->scenario->column, s->scenario->covariance);
+      const auto algorithm = static_cast<core::Algorithm>(o.algorithm());
+      s->plan = std::make_unique<core::NetworkPlan>(core::make_run_plan(*s->scenario, *s->objective, algorithm, o.sense_at_x_m()));
+      s->nodes = core::make_nodes(*s->plan);
+      next_step.clear();
+      for (auto& a : s->nodes.sensors) {
+        if (std::find(hosted.begin(), hosted.end(), a->id()) != hosted.end()) s->hosts[a->id()] = std::make_unique<core::AgentHost>(*a);
+      }
+      if (s->nodes.robot && config.role == Role::kRobot) s->hosts[core::kRobotId] = std::make_unique<core::AgentHost>(*s->nodes.robot);
+      if (s->nodes.planner && config.role == Role::kPlanner) {
+        s->hosts[core::kPlannerId] = std::make_unique<core::AgentHost>(*s->nodes.planner);
+      }
+      sub = std::move(s);
+      current = o.run();
+      for (auto& [id, host] : sub->hosts) {
+        next_step[id] = 1;
+        link.hello(id, current, host->agent().motion());
+      }
+      log->debug("sub-run {}: {} of my nodes take part", current, sub->hosts.size());
+      continue;
+    }
+    const core::StepRequest& req = *next.step;
+    auto it = sub ? sub->hosts.find(req.node) : decltype(sub->hosts.end()){};
+    if (!sub || it == sub->hosts.end()) continue;
+    link.reply(current, it->second->handle(req));
+    next_step[req.node] = req.step + 1;
+  }
+  log->info("stopped by signal");
+  return 0;
+}
+
+}  // namespace aquapath::dds

@@ -1,0 +1,35 @@
+#pragma once
+/// The loop every node process runs: build the agents it hosts for each sub-run the emulator
+/// orders, answer the emulator's steps with them, report, shut down on order or signal.
+
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "core/messages.h"
+
+namespace aquapath::dds {
+
+/// What a node process hosts.
+enum class Role { kSensors, kRobot, kPlanner };
+
+/// One node process's configuration (parsed and checked once in main).
+struct NodeProcessConfig {
+  std::string scenario_path;
+  std::string run = "aquapath";
+  int domain = 0;
+  Role role = Role::kSensors;
+  std::vector<core::NodeId> sensor_ids;  ///< kSensors: the sensors this process hosts
+  double idle_timeout_s = 600.0;         ///< give up when the emulator is silent this long
+};
+
+/// Runs until shutdown; returns the process exit code. `stop` is set by the signal handler.
+int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& stop);
+
+/// Parses "3", "1-10" or "1,4,7-9" into sensor ids; throws std::invalid_argument.
+std::vector<core::NodeId> parse_id_list(const std::string& text);
+
+/// Installs SIGINT/SIGTERM handlers that only set the flag.
+const std::atomic<bool>& install_stop_handlers();
+
+}  // namespace aquapath::dds

@@ -1,0 +1,82 @@
+#include "dds/participant.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+namespace aquapath::dds {
+
+Participant::Participant(int domain, const std::string& name) {
+  fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
+  qos.name(name);
+  qos.transport().use_builtin_transports = false;
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.emplace_back("127.0.0.1");
+  udp->maxInitialPeersRange = 256;  // participant ids 0..255 on this host
+  qos.transport().user_transports.push_back(udp);
+  eprosima::fastrtps::rtps::Locator_t peer;
+  peer.kind = LOCATOR_KIND_UDPv4;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
+  qos.wire_protocol().builtin.initialPeersList.push_back(peer);
+  qos.wire_protocol().builtin.avoid_builtin_multicast = true;
+  participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, qos);
+  if (!participant_) throw std::runtime_error("cannot create the DDS participant on domain " + std::to_string(domain));
+}
+
+Participant::~Participant() {
+  if (!participant_) return;
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::Publisher* Participant::publisher(const std::string& partition) {
+  auto it = publishers_.find(partition);
+  if (it != publishers_.end()) return it->second;
+  fdds::PublisherQos qos = fdds::PUBLISHER_QOS_DEFAULT;
+  qos.partition().push_back(partition.c_str());
+  fdds::Publisher* p = participant_->create_publisher(qos);
+  if (!p) throw std::runtime_error("cannot create a publisher in " + partition);
+  publishers_[partition] = p;
+  return p;
+}
+
+fdds::Subscriber* Participant::subscriber(const std::string& partition) {
+  auto it = subscribers_.find(partition);
+  if (it != subscribers_.end()) return it->second;
+  fdds::SubscriberQos qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  qos.partition().push_back(partition.c_str());
+  fdds::Subscriber* s = participant_->create_subscriber(qos);
+  if (!s) throw std::runtime_error("cannot create a subscriber in " + partition);
+  subscribers_[partition] = s;
+  return s;
+}
+
+fdds::DataWriterQos Participant::writer_qos() {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  // Results and orders can exceed one UDP datagram: asynchronous mode fragments them.
+  q.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
+  // Bounded sequences make the largest samples big; allocate what each sample needs.
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
+  q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.resource_limits().max_samples = 0;  // 0: unlimited
+  q.resource_limits().max_instances = 0;
+  q.resource_limits().max_samples_per_instance = 0;
+  return q;
+}
+
+fdds::DataReaderQos Participant::reader_qos() {
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
+  q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.resource_limits().max_samples = 0;
+  q.resource_limits().max_instances = 0;
+  q.resource_limits().max_samples_per_instance = 0;
+  return q;
+}
+
+}  // namespace aquapath::dds

@@ -1,0 +1,170 @@
+#pragma once
+/// One DDS participant per process (RAII), with typed writers and inboxes. Every endpoint is
+/// RELIABLE, KEEP_ALL, TRANSIENT_LOCAL (a reader that matches late still gets every sample, so
+/// no order or frame is lost to discovery), unlimited resource limits; transport is
+/// UDPv4 on 127.0.0.1 only (no shared-memory segments to leave behind, no traffic off the host),
+/// discovery by unicast initial peers on loopback.
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace aquapath::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+/// Wakes one waiting thread whenever any of its inboxes receives a sample.
+class Signal {
+ public:
+  void notify() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++count_;
+    }
+    cv_.notify_all();
+  }
+  std::uint64_t count() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return count_;
+  }
+  /// Waits until the count moves past `seen` or `timeout` passes.
+  void wait(std::uint64_t seen, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, timeout, [&] { return count_ != seen; });
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::uint64_t count_ = 0;
+};
+
+/// Samples of one type as they arrive, for a thread that waits on them. Listener callbacks only
+/// queue the sample and notify (STYLE.md).
+template <typename T>
+class Inbox : public fdds::DataReaderListener {
+ public:
+  explicit Inbox(Signal* signal = nullptr) : signal_(signal) {}
+  void on_data_available(fdds::DataReader* reader) override {
+    T sample;
+    fdds::SampleInfo info;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data) queue_.push_back(sample);
+      }
+    }
+    cv_.notify_all();
+    if (signal_) signal_->notify();
+  }
+  /// Removes and returns the first sample that satisfies `pred`, without waiting.
+  std::optional<T> try_take(const std::function<bool(const T&)>& pred) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto it = queue_.begin(); it != queue_.end(); ++it) {
+      if (pred(*it)) {
+        std::optional<T> out(std::move(*it));
+        queue_.erase(it);
+        return out;
+      }
+    }
+    return std::nullopt;
+  }
+  /// Drops the samples that satisfy `pred` (stale ones).
+  void drop(const std::function<bool(const T&)>& pred) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto it = queue_.begin(); it != queue_.end();) it = pred(*it) ? queue_.erase(it) : std::next(it);
+  }
+  /// Removes and returns the first sample that satisfies `pred`, waiting up to `timeout`.
+  std::optional<T> take(const std::function<bool(const T&)>& pred, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    std::optional<T> out;
+    cv_.wait_for(lock, timeout, [&] {
+      for (auto it = queue_.begin(); it != queue_.end(); ++it) {
+        if (pred(*it)) {
+          out = std::move(*it);
+          queue_.erase(it);
+          return true;
+        }
+      }
+      return false;
+    });
+    return out;
+  }
+  /// Wakes waiters (shutdown).
+  void poke() { cv_.notify_all(); }
+
+ private:
+  Signal* signal_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<T> queue_;
+};
+
+/// The process's participant; creating it throws on failure, destroying it deletes its entities.
+class Participant {
+ public:
+  Participant(int domain, const std::string& name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  /// Registers type `PubSub` (once) and returns a writer on `topic` in `partition`.
+  template <typename PubSub>
+  fdds::DataWriter* writer(const std::string& topic, const std::string& partition) {
+    fdds::Topic* t = topic_for<PubSub>(topic);
+    fdds::DataWriter* w = publisher(partition)->create_datawriter(t, writer_qos());
+    if (!w) throw std::runtime_error("cannot create a writer on " + topic + " in " + partition);
+    return w;
+  }
+  /// A reader on `topic` in `partition` that feeds `inbox` (which must outlive the participant).
+  template <typename PubSub, typename T>
+  fdds::DataReader* reader(const std::string& topic, const std::string& partition, Inbox<T>& inbox) {
+    fdds::Topic* t = topic_for<PubSub>(topic);
+    fdds::DataReader* r = subscriber(partition)->create_datareader(t, reader_qos(), &inbox);
+    if (!r) throw std::runtime_error("cannot create a reader on " + topic + " in " + partition);
+    return r;
+  }
+
+ private:
+  template <typename PubSub>
+  fdds::Topic* topic_for(const std::string& name) {
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    fdds::TypeSupport type(new PubSub());
+    if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("cannot register type for " + name);
+    }
+    fdds::Topic* t = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    if (!t) throw std::runtime_error("cannot create topic " + name);
+    topics_[name] = t;
+    return t;
+  }
+  fdds::Publisher* publisher(const std::string& partition);
+  fdds::Subscriber* subscriber(const std::string& partition);
+  static fdds::DataWriterQos writer_qos();
+  static fdds::DataReaderQos reader_qos();
+
+  fdds::DomainParticipant* participant_ = nullptr;
+  std::map<std::string, fdds::Topic*> topics_;
+  std::map<std::string, fdds::Publisher*> publishers_;
+  std::map<std::string, fdds::Subscriber*> subscribers_;
+};
+
+}  // namespace aquapath::dds

@@ -1,0 +1,32 @@
+#pragma once
+/// Topics, partitions and QoS of aquapath over DDS, in one place (STYLE.md). See docs/dds.md.
+
+#include <string>
+
+namespace aquapath::dds {
+
+/// Topic names: one per IDL type.
+namespace topic {
+constexpr const char* kDepthUpdate = "aquapath/DepthUpdate";
+constexpr const char* kPositionReport = "aquapath/PositionReport";
+constexpr const char* kNextSensor = "aquapath/NextSensor";
+constexpr const char* kWaypointHandoff = "aquapath/WaypointHandoff";
+constexpr const char* kRobotQuery = "aquapath/RobotQuery";
+constexpr const char* kAck = "aquapath/Ack";
+constexpr const char* kStepRequest = "aquapath/StepRequest";
+constexpr const char* kStepReply = "aquapath/StepReply";
+constexpr const char* kNodeHello = "aquapath/NodeHello";
+constexpr const char* kRunOrder = "aquapath/RunOrder";
+constexpr const char* kSensorResult = "aquapath/SensorResult";
+constexpr const char* kRobotResult = "aquapath/RobotResult";
+constexpr const char* kPlannerResult = "aquapath/PlannerResult";
+constexpr const char* kLinkStats = "aquapath/LinkStats";
+}  // namespace topic
+
+/// Partitions name the medium and the out-of-band channels of one run.
+inline std::string modem_tx(const std::string& run) { return run + "/modem/tx"; }
+inline std::string modem_rx(const std::string& run, unsigned node) { return run + "/modem/rx/" + std::to_string(node); }
+inline std::string ctl(const std::string& run) { return run + "/ctl"; }
+inline std::string truth(const std::string& run) { return run + "/truth"; }
+
+}  // namespace aquapath::dds

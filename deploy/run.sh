@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Runs a scenario as separate DDS processes: the channel emulator (time master), the planner,
+# the robot and the sensor nodes; writes the same report as `aquapath-sim run --mode network`.
+#
+#   deploy/run.sh SCENARIO [--algorithm NAME] [--out DIR] [--per-process K] [--run NAME] [--domain D]
+#
+# --per-process K hosts K sensor agents in each node process (default 1: one process per sensor).
+# Every process it starts is stopped on exit, Ctrl-C or failure; logs go to DIR/logs/.
+set -uo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bin="${AQUAPATH_BIN:-$here/build}"
+
+usage() { sed -n '2,8p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 2; }
+[[ $# -ge 1 ]] || usage
+scenario="$1"; shift
+algorithm="" out="$here/out" per_process=1 run="aq$$" domain=$(( $$ % 100 + 100 ))
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --algorithm) algorithm="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    --per-process) per_process="$2"; shift 2 ;;
+    --run) run="$2"; shift 2 ;;
+    --domain) domain="$2"; shift 2 ;;
+    -h|--help) usage ;;
+    *) echo "run.sh: unknown option '$1'" >&2; usage ;;
+  esac
+done
+[[ -f "$scenario" ]] || { echo "run.sh: no scenario file '$scenario'" >&2; exit 2; }
+[[ "$per_process" =~ ^[1-9][0-9]*$ ]] || { echo "run.sh: --per-process must be a positive integer, not '$per_process'" >&2; exit 2; }
+for b in aquapath-channel aquapath-node aquapath-robot aquapath-planner aquapath-sim; do
+  [[ -x "$(find "$bin" -name "$b" -type f | head -1)" ]] || { echo "run.sh: $b not built in $bin (run deploy/setup.sh)" >&2; exit 2; }
+done
+exe() { find "$bin" -name "$1" -type f | head -1; }
+
+mapfile -t ids < <("$(exe aquapath-sim)" sensor-ids "$scenario") || { echo "run.sh: cannot read the scenario" >&2; exit 2; }
+[[ ${#ids[@]} -gt 0 ]] || { echo "run.sh: the scenario has no sensors" >&2; exit 2; }
+alg="$algorithm"
+[[ -n "$alg" ]] || alg="$(grep -E '^algorithm:' "$scenario" | awk '{print $2}')"
+[[ -n "$alg" ]] || alg=adaptive
+
+mkdir -p "$out/logs"
+rm -f "$out/report.json"
+pids=()
+cleanup() {
+  trap - EXIT INT TERM
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
+  for _ in $(seq 50); do
+    alive=0
+    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [[ $alive -eq 0 ]] && break
+    sleep 0.1
+  done
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  wait 2>/dev/null
+}
+trap 'cleanup; exit 130' INT TERM
+trap cleanup EXIT
+
+common=(--scenario "$scenario" --run "$run" --domain "$domain")
+"$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
+channel=$!
+pids+=("$channel")
+if [[ "$alg" == all || "$alg" == voronoi ]]; then
+  "$(exe aquapath-planner)" "${common[@]}" 2>"$out/logs/planner.log" & pids+=("$!")
+fi
+if [[ "$alg" != depth ]]; then
+  "$(exe aquapath-robot)" "${common[@]}" 2>"$out/logs/robot.log" & pids+=("$!")
+fi
+for ((i = 0; i < ${#ids[@]}; i += per_process)); do
+  group=$(IFS=,; echo "${ids[*]:i:per_process}")
+  "$(exe aquapath-node)" "${common[@]}" --sensors "$group" 2>"$out/logs/node-${group//,/_}.log" & pids+=("$!")
+done
+echo "run.sh: run '$run' on domain $domain: ${#pids[@]} processes (channel pid $channel); logs in $out/logs" >&2
+
+wait "$channel"
+rc=$?
+cat "$out/logs/channel.out"
+if [[ $rc -ne 0 && $rc -ne 3 ]]; then
+  echo "run.sh: the channel emulator failed (exit $rc):" >&2
+  tail -5 "$out/logs/channel.log" >&2
+fi
+exit $rc
