@@ -66,7 +66,9 @@ int run_emulator(const EmulatorConfig& config) {
       remote.initial_motion = [&](core::NodeId id) { return motions.at(id); };
       remote.reports = [&](std::vector<core::SensorReport>& s, std::optional<core::RobotReport>& r,
                            std::optional<core::PlannerReport>& p) { link.collect(k, ids, s, r, p, ms(config.report_timeout_s)); };
+      const long long rejected_before = link.rejected();
       rec = core::run_network_one(sc, a, xs, wire::cdr_size, &remote);
+      rec.frames_rejected += link.rejected() - rejected_before;  // malformed samples on modem/tx
     } catch (const std::exception& e) {
       // A node process died or went silent: the run ends here, and says who.
       rec = core::RunRecord{};

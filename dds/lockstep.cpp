@@ -94,6 +94,21 @@ MediumReader::MediumReader(Participant& participant, const std::string& partitio
 }
 
 std::optional<core::Frame> MediumReader::try_take(std::size_t type_index, core::NodeId src, std::uint16_t seq) {
+  // Malformed samples (a foreign participant on the run's partitions) are dropped and counted as
+  // they arrive, whatever their src and seq.
+  auto purge = [&](auto& inbox) {
+    inbox.drop([&](const auto& x) {
+      const bool bad = !wire::from_idl(x);
+      rejected_ += bad ? 1 : 0;
+      return bad;
+    });
+  };
+  purge(impl_->d);
+  purge(impl_->p);
+  purge(impl_->n);
+  purge(impl_->w);
+  purge(impl_->q);
+  purge(impl_->a);
   auto take = [&](auto& inbox) -> std::optional<core::Frame> {
     using T = typename std::decay_t<decltype(inbox)>;
     (void)sizeof(T);
@@ -196,7 +211,7 @@ EmulatorLink::EmulatorLink(Participant& participant, const std::string& run, std
   steps_ = participant.writer<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl(run));
 }
 
-EmulatorLink::~EmulatorLink() = default;
+EmulatorLink::~EmulatorLink() { participant_.close(); }
 
 void EmulatorLink::order(const aquapath::RunOrder& o) {
   if (!orders_->write(const_cast<aquapath::RunOrder*>(&o))) throw std::runtime_error("cannot publish a run order");

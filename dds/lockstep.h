@@ -56,7 +56,7 @@ class MediumReader {
 class EmulatorLink {
  public:
   EmulatorLink(Participant& participant, const std::string& run, std::chrono::milliseconds step_timeout);
-  ~EmulatorLink();
+  ~EmulatorLink();  ///< closes the participant first: its readers call this object's inboxes
   /// Publishes an order to every node process.
   void order(const aquapath::RunOrder& order);
   /// Waits for the hello of each id for sub-run `run`; returns their initial motions and the
@@ -69,6 +69,8 @@ class EmulatorLink {
   void collect(std::uint32_t run, const std::vector<core::NodeId>& ids, std::vector<core::SensorReport>& sensors,
                std::optional<core::RobotReport>& robot, std::optional<core::PlannerReport>& planner,
                std::chrono::milliseconds timeout);
+  /// Malformed samples refused on modem/tx.
+  long long rejected() const { return tx_->rejected(); }
   /// pid of each node process that said hello.
   const std::map<core::NodeId, std::uint32_t>& pids() const { return pids_; }
 
@@ -95,6 +97,7 @@ class EmulatorLink {
 class NodeLink {
  public:
   NodeLink(Participant& participant, const std::string& run, const std::vector<core::NodeId>& hosted);
+  ~NodeLink() { participant_.close(); }  ///< closes the participant first: its readers call our inboxes
   /// The next order, or the next step for one of the hosted nodes in sub-run `run`
   /// (`next_step[id]` is the step each node expects), waiting up to `timeout`.
   struct Next {
@@ -109,6 +112,8 @@ class NodeLink {
   void report(std::uint32_t run, const core::RobotReport& r);
   void report(std::uint32_t run, const core::PlannerReport& r);
   long long rejected() const;
+  /// Malformed samples refused on node `id`'s modem/rx partition.
+  long long rejected(core::NodeId id) const { return rx_.count(id) ? rx_.at(id)->rejected() : 0; }
 
  private:
   Participant& participant_;

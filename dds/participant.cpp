@@ -5,6 +5,10 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <thread>
+
 namespace aquapath::dds {
 
 Participant::Participant(int domain, const std::string& name) {
@@ -24,10 +28,18 @@ Participant::Participant(int domain, const std::string& name) {
   if (!participant_) throw std::runtime_error("cannot create the DDS participant on domain " + std::to_string(domain));
 }
 
-Participant::~Participant() {
+Participant::~Participant() { close(); }
+
+void Participant::close() {
   if (!participant_) return;
+  std::thread([] {
+    std::this_thread::sleep_for(std::chrono::seconds(10));
+    std::fprintf(stderr, "aquapath: DDS shutdown hung for 10 s; exiting\n");
+    std::_Exit(0);
+  }).detach();
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  participant_ = nullptr;
 }
 
 fdds::Publisher* Participant::publisher(const std::string& partition) {

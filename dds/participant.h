@@ -122,6 +122,9 @@ class Participant {
  public:
   Participant(int domain, const std::string& name);
   ~Participant();
+  /// Deletes every entity and the participant now (before the listeners they call go away); a
+  /// watchdog ends the process if Fast DDS hangs doing so (it can, during discovery churn).
+  void close();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 

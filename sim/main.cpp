@@ -6,6 +6,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <algorithm>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -40,6 +42,34 @@ int run_command(const std::string& scenario_path, const std::string& algorithm, 
   bool ok = true;
   for (const auto& r : report.runs) ok = ok && r.status == "ok";
   return ok ? 0 : 3;
+}
+
+int compare_reports(const std::string& a_path, const std::string& b_path, const std::vector<std::string>& ignore) {
+  // Runs must agree key by key (layouts, paths, ledger, simulated time, ...); top-level keys
+  // such as the processes a distributed run lists are not compared.
+  auto load = [](const std::string& p) {
+    std::ifstream in(p);
+    return nlohmann::json::parse(in);
+  };
+  const nlohmann::json a = load(a_path), b = load(b_path);
+  const auto& ra = a.at("runs");
+  const auto& rb = b.at("runs");
+  int differences = 0;
+  if (ra.size() != rb.size()) {
+    std::cout << "runs: " << ra.size() << " vs " << rb.size() << "\n";
+    return 1;
+  }
+  for (size_t i = 0; i < ra.size(); ++i) {
+    for (const auto& [key, value] : rb[i].items()) {
+      if (std::find(ignore.begin(), ignore.end(), key) != ignore.end()) continue;
+      if (!ra[i].contains(key) || ra[i][key] != value) {
+        std::cout << "run " << i << " (" << rb[i].value("algorithm", "?") << "): " << key << " differs\n";
+        ++differences;
+      }
+    }
+  }
+  std::cout << (differences ? "reports differ" : "reports agree") << "\n";
+  return differences ? 1 : 0;
 }
 
 int posterior_command(const std::string& scenario_path, bool as_json) {
@@ -82,10 +112,18 @@ int main(int argc, char** argv) {
   auto* ids = app.add_subcommand("sensor-ids", "print the ids of the scenario's present sensors (for deploy/run.sh)");
   ids->add_option("scenario", scenario_path, "scenario YAML")->required()->check(CLI::ExistingFile);
 
+  std::string report_a, report_b;
+  auto* cmp = app.add_subcommand("compare-reports", "exit 0 when two report.json have the same runs (the system tests' check)");
+  cmp->add_option("a", report_a, "report.json")->required()->check(CLI::ExistingFile);
+  cmp->add_option("b", report_b, "report.json")->required()->check(CLI::ExistingFile);
+  std::vector<std::string> ignore_keys;
+  cmp->add_option("--ignore", ignore_keys, "run keys not to compare");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return run_command(scenario_path, algorithm, mode, out_dir, quiet);
     if (*post) return posterior_command(scenario_path, as_json);
+    if (*cmp) return compare_reports(report_a, report_b, ignore_keys);
     if (*ids) {
       const core::Scenario scenario = core::load_scenario(scenario_path);
       for (int id : scenario.layout.sensor_ids) std::cout << id << "\n";

@@ -15,3 +15,12 @@ foreach(case posterior_json bad_scenario run_all)
            COMMAND ${CMAKE_COMMAND} -D SIM=$<TARGET_FILE:aquapath-sim> -D SRC=${PROJECT_SOURCE_DIR}
                    -D OUT=${CMAKE_CURRENT_BINARY_DIR}/cli_${case} -D CASE=${case} -P ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cmake)
 endforeach()
+
+# System tests: the real processes through deploy/run.sh (DDS on loopback, each run isolated by
+# its own run name and domain).
+add_executable(aquapath-inject system/inject.cpp)
+target_link_libraries(aquapath-inject PRIVATE aquapath_dds)
+foreach(case equality fault foreign)
+  add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/distributed.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(system.${case} PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
+endforeach()

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# System tests of the distributed run (ctest -R system): deploy/run.sh starts the real processes.
+#   distributed.sh CASE BUILD_DIR SOURCE_DIR
+# equality: run.sh's report equals `aquapath-sim run --mode network` for all four algorithms
+# fault:    a node process killed mid-run ends the run with a clear status and a partial report
+# foreign:  malformed samples from a foreign participant are refused and counted; results unchanged
+set -uo pipefail
+case_name="$1" build="$2" src="$3"
+sim="$build/sim/aquapath-sim"
+work="$(mktemp -d)"
+run="sys${case_name}$$"
+domain=$(( ($$ % 60) + 160 ))
+trap 'pkill -KILL -f -- "--run $run( |$)" 2>/dev/null; rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*"; [[ -d "$work/dds/logs" ]] && tail -n 5 "$work"/dds/logs/*.log; exit 1; }
+no_leftovers() {
+  sleep 0.5
+  if pgrep -f -- "--run $run( |$)" >/dev/null; then fail "processes of run $run are still running"; fi
+}
+
+cat >"$work/small.yaml" <<'YAML'
+seed: 3
+sensors: {spacing_m: 15, depths_m: [10, 12, 10, 14, 10]}
+robot_waypoints: {per_gap: 1, depths_m: 10}
+robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 90, z_m: 10}}
+adaptive: {min_iterations: 5, max_iterations: 30}
+channel: {range_m: 40, loss: {model: fixed, probability: 0.1}}
+YAML
+
+case "$case_name" in
+  equality)
+    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/small.yaml" --algorithm all --run "$run" --domain "$domain" \
+      --out "$work/dds" >/dev/null || fail "run.sh exited $?"
+    "$sim" run "$work/small.yaml" --algorithm all --mode network --quiet --out "$work/sim" >/dev/null || fail "aquapath-sim failed"
+    "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs"
+    grep -q '"processes"' "$work/dds/report.json" || fail "the report does not list the processes"
+    no_leftovers
+    ;;
+  fault)
+    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$src/deploy/scenarios/default.yaml" --algorithm adaptive --run "$run" \
+      --domain "$domain" --step-timeout 3 --out "$work/dds" >/dev/null &
+    runsh=$!
+    for _ in $(seq 300); do grep -q "virtual clock starts" "$work/dds/logs/channel.log" 2>/dev/null && break; sleep 0.1; done
+    sleep 0.2  # mid-run: the adaptive run takes seconds from here
+    victim=$(pgrep -f -- "aquapath-node .*--run $run .*--sensors 4$") || fail "no node process for sensor 4"
+    kill -KILL $victim
+    wait $runsh
+    rc=$?
+    [[ $rc -eq 3 ]] || fail "run.sh exited $rc, expected 3 (a run failed)"
+    [[ -f "$work/dds/report.json" ]] || fail "no report written"
+    grep -q '"status": "failed"' "$work/dds/report.json" || fail "the report does not say failed"
+    grep -q 'sensor 4' "$work/dds/report.json" || fail "the report does not name sensor 4"
+    no_leftovers
+    ;;
+  foreign)
+    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/small.yaml" --algorithm adaptive --run "$run" --domain "$domain" \
+      --out "$work/dds" >/dev/null &
+    runsh=$!
+    "$build/tests/aquapath-inject" --run "$run" --domain "$domain" --node 2 --count 20 --seconds 3 || fail "the injector failed"
+    wait $runsh || fail "run.sh exited $?"
+    "$sim" run "$work/small.yaml" --algorithm adaptive --mode network --quiet --out "$work/sim" >/dev/null
+    "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" --ignore frames_rejected || fail "results changed"
+    grep -Eq '"frames_rejected": [1-9]' "$work/dds/report.json" || fail "no rejected frame counted"
+    no_leftovers
+    ;;
+  *) fail "unknown case $case_name" ;;
+esac
+echo "PASS: $case_name"

@@ -1,0 +1,53 @@
+/// A foreign participant for the system tests: publishes malformed medium samples on a run's
+/// partitions (modem/rx of a node and modem/tx), as a broken or hostile DDS tool would.
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <limits>
+#include <thread>
+
+#include "aquapathPubSubTypes.h"
+#include "dds/participant.h"
+#include "dds/topics.h"
+
+int main(int argc, char** argv) {
+  std::string run;
+  int domain = 0, count = 20, node = 2;
+  double seconds = 3.0;
+  CLI::App app{"aquapath-inject: malformed samples on a run's medium partitions (tests only)"};
+  app.add_option("--run", run)->required();
+  app.add_option("--domain", domain)->required();
+  app.add_option("--node", node, "node whose modem/rx partition is targeted");
+  app.add_option("--count", count, "samples of each kind");
+  app.add_option("--seconds", seconds, "how long to keep publishing");
+  CLI11_PARSE(app, argc, argv);
+  namespace d = aquapath::dds;
+  d::Participant participant(domain, "aquapath-inject");
+  auto* rx_updates = participant.writer<aquapath::DepthUpdatePubSubType>(d::topic::kDepthUpdate, d::modem_rx(run, node));
+  auto* tx_updates = participant.writer<aquapath::DepthUpdatePubSubType>(d::topic::kDepthUpdate, d::modem_tx(run));
+  auto* rx_handoffs = participant.writer<aquapath::WaypointHandoffPubSubType>(d::topic::kWaypointHandoff, d::modem_rx(run, node));
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int sent = 0;
+  while (std::chrono::steady_clock::now() < end && sent < count) {
+    aquapath::DepthUpdate bad;
+    bad.src(1);
+    bad.dst(0xFFFF);
+    bad.seq(static_cast<uint16_t>(60000 + sent));
+    bad.phase(9);                                                   // no such phase
+    bad.objective_partial(std::numeric_limits<float>::quiet_NaN());  // not a number
+    rx_updates->write(&bad);
+    tx_updates->write(&bad);
+    aquapath::WaypointHandoff h;
+    h.src(1);
+    h.dst(0xFFFE);
+    h.seq(static_cast<uint16_t>(60000 + sent));
+    h.indices({0, 1, 2});
+    h.waypoints().resize(1);  // lengths disagree
+    rx_handoffs->write(&h);
+    ++sent;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let reliable delivery finish
+  return 0;
+}
