@@ -154,7 +154,9 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
       s.frame_src(req.frame.src);
       s.frame_seq(req.frame.seq);
     }
-    link_.steps_->write(&s);
+    auto& steps = link_.steps_[id_];
+    if (!steps) steps = link_.participant_.writer<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(link_.run_, id_));
+    steps->write(&s);
     auto reply = wait_for(link_.signal_, link_.step_timeout_, [&] {
       return link_.replies_.try_take([&](const aquapath::StepReply& r) {
         return r.node() == id_ && r.run() == run_ && r.step() == req.step;
@@ -208,7 +210,6 @@ EmulatorLink::EmulatorLink(Participant& participant, const std::string& run, std
   participant.reader<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run), planner_results_);
   tx_ = std::make_unique<MediumReader>(participant, modem_tx(run), &signal_);
   orders_ = participant.writer<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run));
-  steps_ = participant.writer<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl(run));
 }
 
 EmulatorLink::~EmulatorLink() { participant_.close(); }
@@ -307,7 +308,7 @@ void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& i
 NodeLink::NodeLink(Participant& participant, const std::string& run, const std::vector<core::NodeId>& hosted)
     : participant_(participant), run_(run), tx_(participant, modem_tx(run)) {
   participant.reader<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run), orders_);
-  participant.reader<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl(run), steps_);
+  for (core::NodeId id : hosted) participant.reader<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(run, id), steps_);
   for (core::NodeId id : hosted) rx_[id] = std::make_unique<MediumReader>(participant, modem_rx(run, id), &signal_);
   hello_ = participant.writer<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run));
   replies_ = participant.writer<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run));

@@ -87,7 +87,7 @@ class EmulatorLink {
   Inbox<aquapath::PlannerResult> planner_results_{&signal_};
   std::unique_ptr<MediumReader> tx_;
   fdds::DataWriter* orders_ = nullptr;
-  fdds::DataWriter* steps_ = nullptr;
+  std::map<core::NodeId, fdds::DataWriter*> steps_;
   std::map<core::NodeId, std::unique_ptr<MediumWriter>> rx_;
   std::map<std::pair<std::uint32_t, core::NodeId>, std::unique_ptr<NodeTransport>> transports_;
   std::map<core::NodeId, std::uint32_t> pids_;

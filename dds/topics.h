@@ -27,6 +27,8 @@ constexpr const char* kLinkStats = "aquapath/LinkStats";
 inline std::string modem_tx(const std::string& run) { return run + "/modem/tx"; }
 inline std::string modem_rx(const std::string& run, unsigned node) { return run + "/modem/rx/" + std::to_string(node); }
 inline std::string ctl(const std::string& run) { return run + "/ctl"; }
+/// The steps for one node: a partition of its own, so no process decodes the others' steps.
+inline std::string ctl_node(const std::string& run, unsigned node) { return run + "/ctl/" + std::to_string(node); }
 inline std::string truth(const std::string& run) { return run + "/truth"; }
 
 }  // namespace aquapath::dds
