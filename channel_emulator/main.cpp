@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", config.out_dir, "output folder for report.json");
   app.add_option("--step-timeout", config.step_timeout_s, "seconds a node may take to answer a step")->check(CLI::PositiveNumber);
   app.add_option("--startup-timeout", config.startup_timeout_s, "seconds for every node to come up")->check(CLI::PositiveNumber);
+  app.add_option("--real-time", config.real_time_scale,
+                 "pace the virtual clock: this many simulated seconds per wall second (0: as fast as possible)")
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
   aquapath::dds::install_stop_handlers();
   try {

@@ -302,6 +302,7 @@ struct NetworkSimulator::Impl {
       }
       const Event ev = events.top();
       events.pop();
+      if (options.before_event) options.before_event(ev.time_s);
       now_s = ev.time_s;
       if (handle(ev)) ++result.events_processed;
     }

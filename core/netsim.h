@@ -54,6 +54,9 @@ using FrameSizer = std::function<std::size_t(const Frame&)>;
 /// Limits of a run.
 struct SimOptions {
   double max_sim_time_s = 1e7;  ///< events later than this are not processed
+  /// Called with an event's time before it is handled (the emulator's real-time pacing); the
+  /// agents never see it.
+  std::function<void(SimTime)> before_event;
 };
 
 /// Why a run ended (SimResult::reason).

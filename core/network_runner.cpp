@@ -71,7 +71,9 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
                           const FrameSizer& payload_bytes, const RemoteNodes* remote) {
   const SensingObjective objective(scenario.column, scenario.covariance);
   const NetworkPlan plan = make_run_plan(scenario, objective, algorithm, sense_at_x);
-  NetworkSimulator sim(AcousticChannel(plan.channel, scenario.seed), payload_bytes);
+  SimOptions options;
+  if (remote) options.before_event = remote->pace;
+  NetworkSimulator sim(AcousticChannel(plan.channel, scenario.seed), payload_bytes, options);
   std::vector<SensorReport> sensor_reports;
   std::optional<RobotReport> robot_report;
   std::optional<PlannerReport> planner_report;

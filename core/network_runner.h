@@ -74,6 +74,8 @@ struct RemoteNodes {
   std::function<StepTransport&(NodeId)> transport;
   std::function<Motion(NodeId)> initial_motion;
   std::function<void(std::vector<SensorReport>&, std::optional<RobotReport>&, std::optional<PlannerReport>&)> reports;
+  /// Optional: called before each event with its simulated time (real-time pacing).
+  std::function<void(SimTime)> pace;
 };
 
 /// Runs `algorithm` as protocols over the scenario's channel (SCENARIO.md's defaults when it has

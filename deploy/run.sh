@@ -3,7 +3,7 @@
 # the robot and the sensor nodes; writes the same report as `aquapath-sim run --mode network`.
 #
 #   deploy/run.sh SCENARIO [--algorithm NAME] [--out DIR] [--per-process K] [--run NAME] [--domain D]
-#                 [--step-timeout S]
+#                 [--step-timeout S] [--real-time SCALE]
 #
 # --per-process K hosts K sensor agents in each node process (default 1: one process per sensor).
 # Every process it starts is stopped on exit, Ctrl-C or failure; logs go to DIR/logs/.
@@ -11,10 +11,10 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${AQUAPATH_BIN:-$here/build}"
 
-usage() { sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,10p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 2; }
 [[ $# -ge 1 ]] || usage
 scenario="$1"; shift
-algorithm="" out="$here/out" per_process=1 run="aq$$" domain=$(( $$ % 100 + 100 )) step_timeout=30
+algorithm="" out="$here/out" per_process=1 run="aq$$" domain=$(( $$ % 100 + 100 )) step_timeout=30 real_time=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --algorithm) algorithm="$2"; shift 2 ;;
@@ -23,6 +23,7 @@ while [[ $# -gt 0 ]]; do
     --run) run="$2"; shift 2 ;;
     --domain) domain="$2"; shift 2 ;;
     --step-timeout) step_timeout="$2"; shift 2 ;;
+    --real-time) real_time="$2"; shift 2 ;;
     -h|--help) usage ;;
     *) echo "run.sh: unknown option '$1'" >&2; usage ;;
   esac
@@ -59,7 +60,7 @@ trap 'cleanup; exit 130' INT TERM
 trap cleanup EXIT
 
 common=(--scenario "$scenario" --run "$run" --domain "$domain")
-"$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" --step-timeout "$step_timeout" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
+"$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" --step-timeout "$step_timeout" --real-time "$real_time" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
 channel=$!
 pids+=("$channel")
 if [[ "$alg" == all || "$alg" == voronoi ]]; then

@@ -4,6 +4,7 @@
 # equality: run.sh's report equals `aquapath-sim run --mode network` for all four algorithms
 # fault:    a node process killed mid-run ends the run with a clear status and a partial report
 # foreign:  malformed samples from a foreign participant are refused and counted; results unchanged
+# realtime: --real-time paces the virtual clock and changes no result
 set -uo pipefail
 case_name="$1" build="$2" src="$3"
 sim="$build/sim/aquapath-sim"
@@ -60,6 +61,18 @@ case "$case_name" in
     "$sim" run "$work/small.yaml" --algorithm adaptive --mode network --quiet --out "$work/sim" >/dev/null
     "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" --ignore frames_rejected || fail "results changed"
     grep -Eq '"frames_rejected": [1-9]' "$work/dds/report.json" || fail "no rejected frame counted"
+    no_leftovers
+    ;;
+  realtime)
+    # --real-time 100: the depth run's 235 s of simulated time take at least 2.35 s of wall time.
+    start=$(date +%s%N)
+    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/small.yaml" --algorithm depth --run "$run" --domain "$domain" \
+      --real-time 100 --out "$work/dds" >/dev/null || fail "run.sh exited $?"
+    elapsed_ms=$(( ($(date +%s%N) - start) / 1000000 ))
+    sim_ms=$(grep -m1 '"sim_time_s"' "$work/dds/report.json" | tr -dc '0-9.' | awk '{printf "%d", $1 * 10}')
+    (( elapsed_ms >= sim_ms )) || fail "ran in ${elapsed_ms} ms, faster than simulated time / 100 (${sim_ms} ms)"
+    "$sim" run "$work/small.yaml" --algorithm depth --mode network --quiet --out "$work/sim" >/dev/null
+    "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "pacing changed the results"
     no_leftovers
     ;;
   *) fail "unknown case $case_name" ;;
