@@ -5,6 +5,8 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <thread>
@@ -22,8 +24,25 @@ Participant::Participant(int domain, const std::string& name) {
   eprosima::fastrtps::rtps::Locator_t peer;
   peer.kind = LOCATOR_KIND_UDPv4;
   eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
-  qos.wire_protocol().builtin.initialPeersList.push_back(peer);
   qos.wire_protocol().builtin.avoid_builtin_multicast = true;
+  if (const char* server = std::getenv("AQUAPATH_DISCOVERY_SERVER")) {
+    // A discovery server (fast-discovery-server -i 0 -l 127.0.0.1 -p PORT) instead of every
+    // participant announcing itself to every other: for networks of many participants.
+    const std::string text(server);
+    const auto colon = text.rfind(':');
+    const int port = colon == std::string::npos ? 11811 : std::stoi(text.substr(colon + 1));
+    eprosima::fastdds::rtps::RemoteServerAttributes remote;
+    remote.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");  // the tool's prefix for server id 0
+    eprosima::fastrtps::rtps::Locator_t locator;
+    locator.kind = LOCATOR_KIND_UDPv4;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, 127, 0, 0, 1);
+    locator.port = static_cast<std::uint32_t>(port);
+    remote.metatrafficUnicastLocatorList.push_back(locator);
+    qos.wire_protocol().builtin.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+    qos.wire_protocol().builtin.discovery_config.m_DiscoveryServers.push_back(remote);
+  } else {
+    qos.wire_protocol().builtin.initialPeersList.push_back(peer);
+  }
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, qos);
   if (!participant_) throw std::runtime_error("cannot create the DDS participant on domain " + std::to_string(domain));
 }

@@ -3,7 +3,7 @@
 # the robot and the sensor nodes; writes the same report as `aquapath-sim run --mode network`.
 #
 #   deploy/run.sh SCENARIO [--algorithm NAME] [--out DIR] [--per-process K] [--run NAME] [--domain D]
-#                 [--step-timeout S] [--real-time SCALE]
+#                 [--step-timeout S] [--real-time SCALE] [--discovery-server]
 #
 # --per-process K hosts K sensor agents in each node process (default 1: one process per sensor).
 # Every process it starts is stopped on exit, Ctrl-C or failure; logs go to DIR/logs/.
@@ -11,10 +11,10 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${AQUAPATH_BIN:-$here/build}"
 
-usage() { sed -n '2,10p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 2; }
 [[ $# -ge 1 ]] || usage
 scenario="$1"; shift
-algorithm="" out="$here/out" per_process=1 run="aq$$" domain=$(( $$ % 100 + 100 )) step_timeout=30 real_time=0
+algorithm="" out="$here/out" per_process=1 run="aq$$" domain=$(( $$ % 100 + 100 )) step_timeout=30 real_time=0 discovery_server=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --algorithm) algorithm="$2"; shift 2 ;;
@@ -24,6 +24,7 @@ while [[ $# -gt 0 ]]; do
     --domain) domain="$2"; shift 2 ;;
     --step-timeout) step_timeout="$2"; shift 2 ;;
     --real-time) real_time="$2"; shift 2 ;;
+    --discovery-server) discovery_server=1; shift ;;
     -h|--help) usage ;;
     *) echo "run.sh: unknown option '$1'" >&2; usage ;;
   esac
@@ -60,6 +61,14 @@ trap 'cleanup; exit 130' INT TERM
 trap cleanup EXIT
 
 common=(--scenario "$scenario" --run "$run" --domain "$domain")
+if [[ $discovery_server -eq 1 ]]; then
+  # fastdds-tools' discovery server on loopback; every participant becomes its client.
+  command -v fast-discovery-server >/dev/null || { echo "run.sh: --discovery-server needs fastdds-tools (deploy/setup.sh installs it)" >&2; exit 2; }
+  ds_port=$(( 20000 + domain * 7 ))
+  fast-discovery-server -i 0 -l 127.0.0.1 -p "$ds_port" >"$out/logs/discovery.log" 2>&1 & pids+=("$!")
+  export AQUAPATH_DISCOVERY_SERVER="127.0.0.1:$ds_port"
+  sleep 0.5
+fi
 "$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" --step-timeout "$step_timeout" --real-time "$real_time" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
 channel=$!
 pids+=("$channel")

@@ -14,6 +14,7 @@ packages=(
   libcli11-dev         # command-line parsing
   nlohmann-json3-dev   # report.json
   libfastrtps-dev libfastcdr-dev fastddsgen   # DDS participants and the IDL types (idl/)
+  fastdds-tools        # the discovery server behind deploy/run.sh --discovery-server
   libgtest-dev libgmock-dev   # unit and system tests
   libbenchmark-dev     # benchmarks
 )
