@@ -1,9 +1,11 @@
 #include "dds/node_host.h"
 
+#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <csignal>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -42,6 +44,32 @@ std::vector<core::NodeId> parse_id_list(const std::string& text) {
   }
   if (ids.empty()) throw std::invalid_argument("no sensor ids in '" + text + "'");
   return ids;
+}
+
+int node_process_main(int argc, char** argv, Role role, const std::string& description) {
+  NodeProcessConfig config;
+  config.role = role;
+  CLI::App app{description};
+  app.add_option("--scenario", config.scenario_path, "scenario YAML (the same file the channel emulator reads)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--run", config.run, "run name: the partition prefix that isolates this run");
+  app.add_option("--domain", config.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--idle-timeout", config.idle_timeout_s, "seconds of silence from the emulator before giving up")
+      ->check(CLI::PositiveNumber);
+  std::string sensors;
+  if (role == Role::kSensors) {
+    app.add_option("--sensors", sensors, "sensor ids this process hosts: 3, 1-10 or 1,4,7-9")->required();
+  }
+  CLI11_PARSE(app, argc, argv);
+  const std::string name = argc > 0 ? std::string(argv[0]) : "aquapath-node";
+  try {
+    if (role == Role::kSensors) config.sensor_ids = parse_id_list(sensors);
+    return run_node_process(config, install_stop_handlers());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
+    return 1;
+  }
 }
 
 int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& stop) {

@@ -29,6 +29,10 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
 /// Parses "3", "1-10" or "1,4,7-9" into sensor ids; throws std::invalid_argument.
 std::vector<core::NodeId> parse_id_list(const std::string& text);
 
+/// The whole main of a node process: parses and checks the command line (`--help` lists it),
+/// installs the signal handlers, runs, and returns the exit code.
+int node_process_main(int argc, char** argv, Role role, const std::string& description);
+
 /// Installs SIGINT/SIGTERM handlers that only set the flag.
 const std::atomic<bool>& install_stop_handlers();
 
