@@ -90,6 +90,8 @@ fdds::DataWriterQos Participant::writer_qos() {
   q.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
   // Bounded sequences make the largest samples big; allocate what each sample needs.
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
+  // No data sharing: its segments in /dev/shm would outlive a killed process.
+  q.data_sharing().off();
   q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
   q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
   q.resource_limits().max_samples = 0;  // 0: unlimited
@@ -102,6 +104,7 @@ fdds::DataReaderQos Participant::reader_qos() {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
+  q.data_sharing().off();
   q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
   q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
   q.resource_limits().max_samples = 0;

@@ -65,7 +65,35 @@ if [[ $discovery_server -eq 1 ]]; then
   # fastdds-tools' discovery server on loopback; every participant becomes its client.
   command -v fast-discovery-server >/dev/null || { echo "run.sh: --discovery-server needs fastdds-tools (deploy/setup.sh installs it)" >&2; exit 2; }
   ds_port=$(( 20000 + domain * 7 ))
-  fast-discovery-server -i 0 -l 127.0.0.1 -p "$ds_port" >"$out/logs/discovery.log" 2>&1 & pids+=("$!")
+  # UDPv4 on 127.0.0.1 only: no shared-memory transport (nothing left in /dev/shm), no traffic off the host.
+  cat >"$out/logs/discovery-server.xml" <<XML
+<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>loopback_udp</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+    <participant profile_name="aquapath_discovery_server" is_default_profile="true">
+      <rtps>
+        <prefix>44.53.00.5f.45.50.52.4f.53.49.4d.41</prefix>
+        <builtin>
+          <discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address><port>$ds_port</port></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+        </builtin>
+        <userTransports><transport_id>loopback_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
+XML
+  fast-discovery-server -x "aquapath_discovery_server@$out/logs/discovery-server.xml" >"$out/logs/discovery.log" 2>&1 & pids+=("$!")
   export AQUAPATH_DISCOVERY_SERVER="127.0.0.1:$ds_port"
   sleep 0.5
 fi

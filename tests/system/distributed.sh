@@ -13,9 +13,13 @@ run="sys${case_name}$$"
 domain=$(( ($$ % 60) + 160 ))
 trap 'pkill -KILL -f -- "--run $run( |$)" 2>/dev/null; rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*"; [[ -d "$work/dds/logs" ]] && tail -n 5 "$work"/dds/logs/*.log; exit 1; }
+shm_before=$(ls /dev/shm | wc -l)
 no_leftovers() {
   sleep 0.5
   if pgrep -f -- "--run $run( |$)" >/dev/null; then fail "processes of run $run are still running"; fi
+  local shm_after
+  shm_after=$(ls /dev/shm | wc -l)
+  [[ $shm_after -le $shm_before ]] || fail "the run left $((shm_after - shm_before)) segments in /dev/shm"
 }
 
 cat >"$work/small.yaml" <<'YAML'
@@ -31,6 +35,13 @@ case "$case_name" in
   equality)
     AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/small.yaml" --algorithm all --run "$run" --domain "$domain" \
       --out "$work/dds" >/dev/null || fail "run.sh exited $?"
+    "$sim" run "$work/small.yaml" --algorithm all --mode network --quiet --out "$work/sim" >/dev/null || fail "aquapath-sim failed"
+    "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs"
+    # and with the discovery server
+    if command -v fast-discovery-server >/dev/null; then
+      AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/small.yaml" --algorithm all --run "$run" --domain "$domain" \
+        --discovery-server --out "$work/dds" >/dev/null || fail "run.sh --discovery-server exited $?"
+    fi
     "$sim" run "$work/small.yaml" --algorithm all --mode network --quiet --out "$work/sim" >/dev/null || fail "aquapath-sim failed"
     "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs"
     grep -q '"processes"' "$work/dds/report.json" || fail "the report does not list the processes"
