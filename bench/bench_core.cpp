@@ -2,9 +2,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include "core/adaptive.h"
-#include "core/network_runner.h"
-#include "core/posterior.h"
+#include "core/model/adaptive.h"
+#include "core/run/network_runner.h"
+#include "core/model/posterior.h"
 #include "idl/wire.h"
 
 namespace {

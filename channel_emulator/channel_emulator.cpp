@@ -11,7 +11,7 @@
 #include "aquapath.h"
 #include "aquapathPubSubTypes.h"
 #include "dds/topics.h"
-#include "core/outputs.h"
+#include "core/io/outputs.h"
 #include "dds/lockstep.h"
 #include "idl/wire.h"
 

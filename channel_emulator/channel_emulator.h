@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "core/scenario.h"
+#include "core/io/scenario.h"
 
 namespace aquapath::channel {
 

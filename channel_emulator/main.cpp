@@ -5,7 +5,7 @@
 #include <iostream>
 
 #include "channel_emulator/channel_emulator.h"
-#include "core/scenario.h"
+#include "core/io/scenario.h"
 #include "dds/node_host.h"
 
 int main(int argc, char** argv) {

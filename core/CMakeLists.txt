@@ -1,8 +1,41 @@
-# aquapath_core: the model, the algorithms, the agents and the simulator. No DDS in here.
-file(GLOB AQUAPATH_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(aquapath_core STATIC ${AQUAPATH_CORE_SOURCES})
-target_include_directories(aquapath_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(aquapath_core
-  PUBLIC Eigen3::Eigen spdlog::spdlog nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp CGAL::CGAL)
-# CGAL is heavy (~12 s, ~700 MB a translation unit): only voronoi_path.cpp includes it.
+# core/: pure C++17, no middleware. One library per concern, each linking only the layers below
+# it (docs/architecture.md), so that a wrong-way dependency does not build:
+#
+#   geometry  <-  model  <-  planners
+#   geometry  <-  net
+#   model, planners, net  <-  protocols
+#   model, planners, net  <-  io
+#   io, protocols  <-  run
+#
+# tests/layering.cmake checks the #include lines against the same table.
+
+# Points and distances in the vertical slice: the one thing every layer shares.
+add_library(aquapath_geometry INTERFACE)
+target_include_directories(aquapath_geometry INTERFACE ${PROJECT_SOURCE_DIR})
+
+# The sensing model: water column, covariance, posterior error, objectives, layouts, Alg. 1/4.
+add_library(aquapath_model STATIC
+  model/adaptive.cpp model/covariance.cpp model/layout.cpp model/objective.cpp
+  model/path_sampling.cpp model/posterior.cpp model/water_column.cpp)
+target_link_libraries(aquapath_model PUBLIC aquapath_geometry Eigen3::Eigen)
+
+# The robot path planners. CGAL is heavy (~12 s, ~700 MB a translation unit): only
+# voronoi_path.cpp includes it, and nothing outside this target sees it.
+add_library(aquapath_planners STATIC planners/voronoi_path.cpp planners/tanbug_path.cpp)
+target_link_libraries(aquapath_planners PUBLIC aquapath_model PRIVATE CGAL::CGAL)
+
+# The acoustic network: frames, the agent interface, channel model, ledger, simulator, remote proxy.
+add_library(aquapath_net STATIC net/channel.cpp net/ledger.cpp net/netsim.cpp net/remote.cpp)
+target_link_libraries(aquapath_net PUBLIC aquapath_geometry)
+
+# The three algorithms as protocols: the sensor, robot and planner agents.
+add_library(aquapath_protocols STATIC protocols/agents.cpp)
+target_link_libraries(aquapath_protocols PUBLIC aquapath_model aquapath_planners aquapath_net)
+
+# File formats: scenarios in, reports, outputs and figures out.
+add_library(aquapath_io STATIC io/scenario.cpp io/report.cpp io/outputs.cpp io/figures.cpp io/ledger_json.cpp)
+target_link_libraries(aquapath_io PUBLIC aquapath_model aquapath_planners aquapath_net nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
+
+# The runners: reference mode on the model, network mode over the simulated channel.
+add_library(aquapath_run STATIC run/runner.cpp run/network_runner.cpp)
+target_link_libraries(aquapath_run PUBLIC aquapath_io aquapath_protocols)

@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "aquapath.h"
-#include "core/network_runner.h"
-#include "core/remote.h"
+#include "core/run/network_runner.h"
+#include "core/net/remote.h"
 #include "dds/participant.h"
 
 namespace aquapath::dds {

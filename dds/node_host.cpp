@@ -10,8 +10,8 @@
 #include <memory>
 #include <sstream>
 
-#include "core/network_runner.h"
-#include "core/scenario.h"
+#include "core/run/network_runner.h"
+#include "core/io/scenario.h"
 #include "dds/lockstep.h"
 
 namespace aquapath::dds {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "core/messages.h"
+#include "core/net/messages.h"
 
 namespace aquapath::dds {
 

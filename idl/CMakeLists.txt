@@ -27,4 +27,4 @@ set_source_files_properties(${AQUAPATH_IDL_OUT}/aquapath.cxx ${AQUAPATH_IDL_OUT}
   PROPERTIES COMPILE_OPTIONS -w)
 target_include_directories(aquapath_idl SYSTEM PUBLIC ${AQUAPATH_IDL_OUT})
 target_include_directories(aquapath_idl PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(aquapath_idl PUBLIC fastrtps fastcdr aquapath_core)
+target_link_libraries(aquapath_idl PUBLIC fastrtps fastcdr aquapath_net)

@@ -14,7 +14,7 @@ namespace {
 
 namespace idl = ::aquapath;
 
-// The IDL constants and core/messages.h must agree: a mismatch is a build error, not a field bug.
+// The IDL constants and core/net/messages.h must agree: a mismatch is a build error, not a field bug.
 static_assert(idl::NODE_BROADCAST == core::kBroadcast);
 static_assert(idl::NODE_ROBOT == core::kRobotId);
 static_assert(idl::NODE_PLANNER == core::kPlannerId);

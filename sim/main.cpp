@@ -11,12 +11,12 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "core/outputs.h"
-#include "core/network_runner.h"
+#include "core/io/outputs.h"
+#include "core/run/network_runner.h"
 #include "idl/wire.h"
-#include "core/posterior.h"
-#include "core/runner.h"
-#include "core/scenario.h"
+#include "core/model/posterior.h"
+#include "core/run/runner.h"
+#include "core/io/scenario.h"
 
 namespace {
 

@@ -1,19 +1,42 @@
 include(GoogleTest)
-# One executable per test file keeps rebuilds small; ctest discovers every TEST.
-file(GLOB AQUAPATH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-foreach(src ${AQUAPATH_TEST_SOURCES})
+
+# One executable per test file keeps rebuilds small; ctest discovers every TEST. The folders mirror
+# core/'s libraries, and each test links only the library it tests: a test of model/ cannot use
+# io/ any more than model/ can.
+function(aquapath_test src)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE aquapath_core aquapath_idl GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE AQUAPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+foreach(src model/test_adaptive.cpp model/test_objective.cpp model/test_posterior.cpp)
+  aquapath_test(${src} aquapath_model)
 endforeach()
+foreach(src planners/test_voronoi_path.cpp planners/test_tanbug_path.cpp)
+  aquapath_test(${src} aquapath_planners)
+endforeach()
+foreach(src net/test_channel.cpp net/test_netsim.cpp)
+  aquapath_test(${src} aquapath_net)
+endforeach()
+foreach(src io/test_scenario.cpp io/test_figures.cpp io/test_ledger_json.cpp)
+  aquapath_test(${src} aquapath_io)
+endforeach()
+foreach(src run/test_runner.cpp run/test_network.cpp)
+  aquapath_test(${src} aquapath_run aquapath_idl)
+endforeach()
+aquapath_test(idl/test_wire.cpp aquapath_idl)
+
+# The layers' #include lines follow core/CMakeLists.txt's table.
+add_test(NAME layering COMMAND ${CMAKE_COMMAND} -D SRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
 
 # The command line as a user meets it.
 foreach(case posterior_json bad_scenario run_all)
   add_test(NAME cli.${case}
            COMMAND ${CMAKE_COMMAND} -D SIM=$<TARGET_FILE:aquapath-sim> -D SRC=${PROJECT_SOURCE_DIR}
-                   -D OUT=${CMAKE_CURRENT_BINARY_DIR}/cli_${case} -D CASE=${case} -P ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cmake)
+                   -D OUT=${CMAKE_CURRENT_BINARY_DIR}/cli_${case} -D CASE=${case} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.cmake)
 endforeach()
 
 # System tests: the real processes through deploy/run.sh (DDS on loopback, each run isolated by

@@ -1,8 +1,8 @@
 #pragma once
 /// Layouts of the thesis used across the tests.
 
-#include "core/layout.h"
-#include "core/water_column.h"
+#include "core/model/layout.h"
+#include "core/model/water_column.h"
 
 namespace aquapath::test {
 

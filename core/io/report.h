@@ -1,0 +1,65 @@
+#pragma once
+/// What a run produces (SCENARIO.md "Report"): one record per algorithm, JSON and Markdown.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/model/adaptive.h"
+#include "core/net/ledger.h"
+#include "core/geometry/geometry.h"
+
+namespace aquapath::core {
+
+/// One algorithm's outcome.
+struct RunRecord {
+  std::string algorithm;
+  std::string status = "ok";  ///< ok | no_path | failed (with message)
+  std::string message;
+  bool converged = false;
+  int iterations = 0;
+  double posterior_initial = 0.0;
+  double posterior_final = 0.0;
+  double posterior_final_without_robot = 0.0;
+  double objective_initial = 0.0;
+  double objective_final = 0.0;
+  double path_length_m = 0.0;           ///< length of robot_path (start and end included when given)
+  double sensing_path_length_m = 0.0;   ///< through the sensing points only (the thesis' "total distance")
+  double travel_time_s = 0.0;           ///< path_length_m / robot speed
+  std::vector<int> sensor_ids;
+  std::vector<Point> sensors_initial;
+  std::vector<Point> sensors;           ///< final
+  std::vector<Point> waypoints_initial;
+  std::vector<Point> robot_path;
+  std::vector<Point> sensing_points;
+  std::vector<IterationRecord> history;
+  LedgerTotals ledger;
+  double sim_time_s = 0.0;
+  std::string mode = "reference";
+  int waypoints_per_gap = 0;            ///< V of the run (the §5.10 sweep runs several)
+  // network mode only
+  nlohmann::json ledger_breakdown;      ///< per node, per message type, per phase
+  double sim_time_converged_s = 0.0;    ///< when the network decided it had converged
+  double sim_time_dive_s = 0.0;         ///< when the robot set off
+  double sim_time_end_s = 0.0;          ///< when the last node fell silent (retries included)
+  long long frames_rejected = 0;        ///< malformed or foreign frames the agents refused
+};
+
+/// A whole run of a scenario.
+struct Report {
+  std::string scenario;
+  std::vector<RunRecord> runs;
+};
+
+/// report.json text; throws std::domain_error if any number is not finite (never NaN or Infinity).
+std::string to_json(const Report& report);
+/// Table 5.13 of the thesis with the posterior errors beside it: one row per V, for the runs of
+/// a §5.10 sweep (voronoi, tanbug and adaptive at each V).
+std::string comparison_markdown(const Report& report);
+/// A Markdown table of the runs, one row per algorithm.
+std::string to_markdown(const Report& report);
+/// Writes `text` to `path` atomically (a temporary in the same folder, then rename), so a
+/// reader never sees a half-written file.
+void write_file_atomically(const std::string& path, const std::string& text);
+
+}  // namespace aquapath::core

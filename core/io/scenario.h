@@ -1,0 +1,64 @@
+#pragma once
+/// Scenarios (../shared/SCENARIO.md): parsed from YAML and validated once, before anything runs.
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/model/adaptive.h"
+#include "core/model/covariance.h"
+#include "core/model/layout.h"
+#include "core/model/robot.h"
+#include "core/net/channel.h"
+#include "core/planners/tanbug_path.h"
+#include "core/planners/voronoi_path.h"
+#include "core/model/water_column.h"
+
+namespace aquapath::core {
+
+/// A scenario that cannot be used: the message names the key, the value and what is accepted.
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Algorithms a run can execute.
+enum class Algorithm { kDepth, kAdaptive, kVoronoi, kTanBug, kAll };
+
+/// A whole scenario, validated.
+struct Scenario {
+  std::string source;  ///< the file it came from
+  std::uint64_t seed = 1;
+  WaterColumn column;
+  CovarianceModel covariance;
+  double sensor_spacing_m = 15.0;   ///< 0 when sensors were given by position
+  std::vector<int> missing;         ///< 1-based ids of absent sensors
+  Layout layout;                    ///< present sensors and the robot waypoints, initial depths
+  int waypoints_per_gap = 3;        ///< V
+  Algorithm algorithm = Algorithm::kAdaptive;
+  AdaptiveParams adaptive;
+  TanBugParams tanbug;      ///< start and end are set per run from the robot's route ends
+  VoronoiOptions voronoi;   ///< start and end are the robot's (robot.start / robot.end)
+  RobotConfig robot;
+  std::optional<ChannelConfig> channel;
+  std::vector<int> comparison_per_gap;  ///< `comparison.per_gap`: the V values of the §5.10 sweep
+  std::vector<double> deployment_x_m;   ///< x of every deployed sensor, missing ones included
+  double waypoint_start_depth_m = 10.0; ///< the single start depth of the waypoints (when one was given)
+};
+
+/// The scenario with V waypoints per gap at `waypoint_start_depth_m` (the §5.10 sweep).
+Scenario with_waypoints_per_gap(const Scenario& scenario, int per_gap);
+
+/// Parses and validates a scenario file; throws ScenarioError naming the key on any bad value,
+/// unknown key or wrong type.
+Scenario load_scenario(const std::string& path);
+/// The same from YAML text (`source` names it in messages).
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
+
+/// "depth", "adaptive", ... and back; parse throws ScenarioError.
+std::string to_string(Algorithm a);
+Algorithm parse_algorithm(const std::string& name, const std::string& key);
+
+}  // namespace aquapath::core

@@ -1,0 +1,144 @@
+#pragma once
+/// The decentralized depth controllers: Algorithm 1 (sensors only, §3.3) and Algorithm 4
+/// (ADAPTIVE_PATH: sensors and robot waypoints, §4.4), with the errata of DESIGN.md applied.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/model/layout.h"
+#include "core/model/objective.h"
+
+namespace aquapath::core {
+
+/// Order in which nodes move within one iteration.
+enum class Schedule {
+  kSequential,   ///< one after another, each seeing the moves before it (Alg. 4 line 37)
+  kSynchronous,  ///< all from the same previous state, as a network in rounds does
+};
+
+/// Parameters of Alg. 1 / Alg. 4 (SCENARIO.md `adaptive`).
+struct AdaptiveParams {
+  double alpha = 0.1;        ///< weight of the path cost, eq. 4.23, in [0, 1]
+  double k = 2000.0;         ///< controller gain, eq. 3.9
+  int hops = 1;              ///< neighbourhood size (§4.4.8)
+  double max_step_m = 2.0;   ///< per-iteration step cap (§5.4)
+  int min_iterations = 20;   ///< the thesis' threshold_lim as chapter 5 uses it
+  int patience = 5;          ///< the thesis' turns_lim
+  double tolerance = 1e-5;   ///< quiet when H^R improves its best by at most this (normalized)
+  int max_iterations = 300;
+  Schedule schedule = Schedule::kSequential;
+};
+
+/// The convergence rule (erratum 6). An iteration is quiet when it did not improve the best
+/// normalized objective so far by more than `tolerance` (a steady state and a limit cycle of
+/// capped steps are both quiet); the run has converged after `patience` consecutive quiet
+/// iterations once at least `min_iterations` were made; it stops unconverged at
+/// `max_iterations`. Thesis names: threshold_lim → min_iterations, turns_lim → patience.
+class ConvergenceRule {
+ public:
+  explicit ConvergenceRule(const AdaptiveParams& params) : params_(params) {}
+  /// Feed the objective after iteration `iteration` (1-based); true when converged.
+  bool update(int iteration, double objective);
+  int quiet_count() const { return quiet_; }
+
+ private:
+  AdaptiveParams params_;
+  bool has_best_ = false;
+  double best_ = 0.0;
+  int quiet_ = 0;
+};
+
+/// One iteration's state, for the report and the figures.
+struct IterationRecord {
+  int iteration = 0;            ///< 0 = the initial layout
+  double objective = 0.0;       ///< H^R, eq. 4.23 (normalized)
+  double sensing = 0.0;         ///< H, eq. 4.1 (raw)
+  double path_cost_m = 0.0;     ///< P, eq. 4.3
+  double largest_move_m = 0.0;  ///< largest |Δz| of any node in the iteration
+  double posterior = 0.0;       ///< mean posterior error of sensors + waypoints
+};
+
+/// What a run of the controller produced.
+struct AdaptiveResult {
+  Layout initial;
+  Layout final;
+  bool converged = false;
+  int iterations = 0;
+  Normalization normalization;
+  std::vector<IterationRecord> history;
+};
+
+/// The normalization references for a layout's x positions (erratum 10): see adaptive.cpp.
+Normalization make_normalization(const SensingObjective& objective, const Layout& layout);
+
+/// H^R = (1 − α) H̄ + α P̄, eq. 4.23.
+double combined_objective(const SensingObjective& objective, const Normalization& norm, double alpha,
+                          const Layout& layout, double* sensing = nullptr, double* path_m = nullptr);
+
+/// dH^R/dz of one node, eq. 4.26 (arguments as for depth_step).
+double combined_gradient_z(const SensingObjective& objective, const AdaptiveParams& params, const Normalization& norm,
+                           const std::vector<Point>& known, size_t self, double x_lo_m, double x_hi_m, bool is_waypoint,
+                           const std::vector<Point>& chain);
+
+/// One node's move (UPDATEDEPTH, Alg. 4 lines 47-72 with eq. 4.8, 4.12, 4.26):
+/// Δz = clip(−k · dH^R/dz, ±max_step). `known` are the positions the node knows (itself at
+/// `self`), integrated over [x_lo_m, x_hi_m); `chain` holds, for a waypoint, the positions of its
+/// chain neighbours (empty for a sensor, whose path-cost gradient is 0).
+double depth_step(const SensingObjective& objective, const AdaptiveParams& params, const Normalization& norm,
+                  const std::vector<Point>& known, size_t self, double x_lo_m, double x_hi_m, bool is_waypoint,
+                  const std::vector<Point>& chain);
+
+/// One sensor's term of the sweep objective: (1 − α) H̄ over its slab with what it knows, plus
+/// α P̄ of the chain segments starting at its waypoints (`pairs`: (waypoint, next waypoint)).
+double local_objective(const SensingObjective& objective, const AdaptiveParams& params, const Normalization& norm,
+                       const std::vector<Point>& known, double slab_lo_m, double slab_hi_m,
+                       const std::vector<std::pair<Point, Point>>& pairs);
+/// Adds a sensor's term to the sum the token carries (float32 on the wire, rounded at every hop).
+inline float accumulate_objective(float partial, double term) { return static_cast<float>(static_cast<double>(partial) + term); }
+/// The sweep objective from the sum the last sensor holds: H^R with the constant offsets.
+double finish_objective(float partial, const AdaptiveParams& params, const Normalization& norm);
+
+/// Alg. 4 in-process, one iteration at a time: every node moves once (UPDATEDEPTH), in the
+/// schedule's order, each with its own neighbourhood's knowledge.
+class AdaptiveController {
+ public:
+  AdaptiveController(const SensingObjective& objective, const Layout& initial, const AdaptiveParams& params,
+                     const Normalization& norm);
+  /// What one iteration did.
+  struct Step {
+    double largest_move_m = 0.0;  ///< largest |Δz| of any node
+    double sweep_objective = 0.0; ///< the objective the convergence rule reads (local sums)
+  };
+  /// Moves every node once in the order a token visits a chain of sensors: out along the
+  /// sensors in ascending x (each moves itself), then back (each moves its waypoints in
+  /// descending x and adds its term of the sweep objective). The thesis' Alg. 4 line 37 moves
+  /// the waypoints in ascending x, which on a chain costs a token return of N - 1 frames per
+  /// iteration. Depths are quantized to the wire's 1 cm after every move, so the in-process
+  /// controller and the network compute on the same values.
+  Step iterate();
+  const Layout& layout() const { return layout_; }
+  const std::vector<Neighbourhood>& neighbourhoods() const { return hoods_; }
+
+ private:
+  const SensingObjective& objective_;
+  AdaptiveParams params_;
+  Normalization norm_;
+  Layout layout_;
+  Layout before_;
+  std::vector<Neighbourhood> hoods_;
+  std::vector<SensorShare> shares_;
+  std::vector<Point> known_;
+  std::vector<Point> chain_;
+  double move(size_t k);
+  double share_term(size_t s);
+};
+
+/// Runs Alg. 4 (with no waypoints and α = 0 it is Alg. 1) to convergence in-process.
+/// `progress` (may be empty) is called after every iteration.
+AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& initial, const AdaptiveParams& params,
+                            const Normalization& norm,
+                            const std::function<void(const IterationRecord&)>& progress = {},
+                            bool record_posterior = true);
+
+}  // namespace aquapath::core

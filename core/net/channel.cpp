@@ -1,0 +1,102 @@
+#include "core/net/channel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace aquapath::core {
+
+namespace {
+
+void require(bool ok, const std::string& field, double value, const std::string& accepted) {
+  if (!ok) {
+    throw std::invalid_argument("channel." + field + " = " + std::to_string(value) + ": must be " +
+                                accepted);
+  }
+}
+
+}  // namespace
+
+double thorp_absorption_db_per_km(double f_khz) {
+  const double f2 = f_khz * f_khz;
+  return 0.11 * f2 / (1.0 + f2) + 44.0 * f2 / (4100.0 + f2) + 2.75e-4 * f2 + 0.003;
+}
+
+AcousticChannel::AcousticChannel(const ChannelConfig& config, std::uint64_t seed)
+    : config_(config), rng_(seed) {
+  require(config.frame_overhead_bytes >= 0, "frame_overhead_bytes", config.frame_overhead_bytes,
+          ">= 0");
+  if (config.ideal) return;  // the physical parameters are not used
+  require(std::isfinite(config.bit_rate_bps) && config.bit_rate_bps > 0, "bit_rate_bps",
+          config.bit_rate_bps, "a finite number > 0");
+  require(std::isfinite(config.sound_speed_mps) && config.sound_speed_mps > 0, "sound_speed_mps",
+          config.sound_speed_mps, "a finite number > 0");
+  require(config.range_m >= 0, "range_m", config.range_m, ">= 0");
+  if (config.loss == LossModel::kFixed) {
+    require(config.loss_probability >= 0 && config.loss_probability <= 1, "loss.probability",
+            config.loss_probability, "in [0, 1]");
+  }
+  if (config.loss == LossModel::kSnr) {
+    require(std::isfinite(config.carrier_khz) && config.carrier_khz > 0, "carrier_khz",
+            config.carrier_khz, "a finite number > 0");
+    require(std::isfinite(config.source_level_db), "source_level_db", config.source_level_db,
+            "finite");
+    require(std::isfinite(config.noise_level_db), "noise_level_db", config.noise_level_db,
+            "finite");
+    require(std::isfinite(config.snr_threshold_db), "snr_threshold_db", config.snr_threshold_db,
+            "finite");
+  }
+}
+
+double AcousticChannel::airtime_s(std::size_t bytes) const {
+  if (config_.ideal) return 0.0;
+  return static_cast<double>(bytes) * 8.0 / config_.bit_rate_bps;
+}
+
+double AcousticChannel::delay_s(double distance_m) const {
+  if (config_.ideal) return 0.0;
+  return distance_m / config_.sound_speed_mps;
+}
+
+bool AcousticChannel::in_range(double distance_m) const {
+  if (config_.ideal) return true;
+  return distance_m <= config_.range_m;  // false for NaN
+}
+
+double AcousticChannel::transmission_loss_db(double distance_m) const {
+  // Spreading is only defined beyond the 1 m reference distance of the source level.
+  const double d_m = std::max(distance_m, 1.0);
+  return 20.0 * std::log10(d_m) + thorp_absorption_db_per_km(config_.carrier_khz) * d_m / 1000.0;
+}
+
+double AcousticChannel::snr_db(double distance_m) const {
+  return config_.source_level_db - transmission_loss_db(distance_m) - config_.noise_level_db;
+}
+
+double AcousticChannel::loss_probability(double distance_m) const {
+  if (config_.ideal) return 0.0;
+  switch (config_.loss) {
+    case LossModel::kNone:
+      return 0.0;
+    case LossModel::kFixed:
+      return config_.loss_probability;
+    case LossModel::kSnr:
+      // exp overflows to inf far above the threshold: p = 0, never NaN.
+      return 1.0 / (1.0 + std::exp(snr_db(distance_m) - config_.snr_threshold_db));
+  }
+  return 0.0;
+}
+
+bool AcousticChannel::lose(double p) {
+  if (!(p > 0.0)) return false;
+  if (p >= 1.0) return true;
+  return uniform01() < p;
+}
+
+double AcousticChannel::uniform01() {
+  const std::uint64_t raw = rng_();
+  return static_cast<double>(raw >> 11) * 0x1.0p-53;
+}
+
+}  // namespace aquapath::core

@@ -1,0 +1,73 @@
+#pragma once
+/// The acoustic channel model (DESIGN.md "The acoustic channel"): airtime, propagation delay,
+/// range and frame loss behind a small interface, as ns-3 keeps a UanPropModel behind
+/// GetPathLossDb / GetDelay. Pure and deterministic: the only state is the seeded generator.
+
+#include <cstddef>
+#include <cstdint>
+#include <random>
+
+
+namespace aquapath::core {
+
+/// Frame-loss model of the acoustic channel.
+enum class LossModel { kNone, kFixed, kSnr };
+
+/// The acoustic channel (SCENARIO.md `channel`); used by the network mode.
+struct ChannelConfig {
+  bool ideal = false;               ///< infinite rate, zero delay, unlimited range, no loss
+  double bit_rate_bps = 300.0;
+  int frame_overhead_bytes = 8;     ///< preamble, header, CRC per frame
+  double sound_speed_mps = 1500.0;
+  double range_m = 40.0;
+  LossModel loss = LossModel::kNone;
+  double loss_probability = 0.0;    ///< for `fixed`
+  double carrier_khz = 30.0;        ///< for `snr`: Thorp absorption at this carrier (the thesis' modem)
+  double source_level_db = 170.0;   ///< for `snr`: dB re 1 µPa at 1 m
+  double noise_level_db = 70.0;     ///< for `snr`: dB re 1 µPa in the band
+  double snr_threshold_db = 10.0;   ///< for `snr`: SNR at which half the frames are lost
+};
+
+
+/// Thorp's absorption, dB/km, at `f_khz`:
+/// 0.11 f²/(1+f²) + 44 f²/(4100+f²) + 2.75e-4 f² + 0.003 (≈ 8.28 dB/km at 30 kHz).
+double thorp_absorption_db_per_km(double f_khz);
+
+/// The medium: what a frame costs in time, whether it reaches, and whether it survives.
+class AcousticChannel {
+ public:
+  /// Throws std::invalid_argument naming the field when `config` cannot be used.
+  AcousticChannel(const ChannelConfig& config, std::uint64_t seed);
+
+  /// The configuration the channel was built from.
+  const ChannelConfig& config() const { return config_; }
+  /// Seconds a frame of `bytes` (overhead included) occupies a modem: bytes·8 / bit rate; 0 when
+  /// ideal.
+  double airtime_s(std::size_t bytes) const;
+  /// Propagation delay over `distance_m`: distance / sound speed; 0 when ideal.
+  double delay_s(double distance_m) const;
+  /// True when a receiver `distance_m` away hears the sender (distance ≤ range_m; always when
+  /// ideal).
+  bool in_range(double distance_m) const;
+  /// Transmission loss, dB: 20 log10(d) (spherical spreading) + Thorp(carrier)·d/1000, d = max(d, 1
+  /// m).
+  double transmission_loss_db(double distance_m) const;
+  /// Signal-to-noise ratio at the receiver, dB: source level − TL − noise level.
+  double snr_db(double distance_m) const;
+  /// Probability that a frame over `distance_m` is lost. none: 0; fixed: probability;
+  /// snr: logistic in the SNR with a 1 dB scale, 1 / (1 + exp(SNR − threshold)), 50 % at the
+  /// threshold; ideal: 0.
+  double loss_probability(double distance_m) const;
+  /// Draws a loss with probability `p`: one draw when 0 < p < 1; p ≤ 0 (or NaN) never and
+  /// p ≥ 1 always lose without consuming a draw.
+  bool lose(double p);
+  /// A uniform number in [0, 1) from the top 53 bits of one raw mt19937_64 output, so the
+  /// sequence is bit-identical across standard libraries (unlike std::uniform_real_distribution).
+  double uniform01();
+
+ private:
+  ChannelConfig config_;
+  std::mt19937_64 rng_;
+};
+
+}  // namespace aquapath::core

@@ -1,0 +1,90 @@
+#pragma once
+/// What travels on the acoustic medium: the in-process mirror of idl/aquapath.idl. Positions and
+/// depths are quantized as on the wire (x in decimetres, z in centimetres) so that the agents
+/// compute on exactly the values a real receiver decodes.
+
+#include <cstdint>
+#include <variant>
+#include <vector>
+
+#include "core/geometry/geometry.h"
+#include "core/geometry/quanta.h"
+
+namespace aquapath::core {
+
+/// Node ids on the medium: sensors keep their 1-based scenario ids.
+using NodeId = std::uint16_t;
+constexpr NodeId kBroadcast = 0xFFFF;
+constexpr NodeId kRobotId = 0xFFFE;
+constexpr NodeId kPlannerId = 0xFFFD;
+
+/// One node's depth: `node` is a sensor id, or kWaypointFlag | waypoint index (0-based).
+struct DepthEntry {
+  std::uint16_t node = 0;
+  std::uint16_t depth_cm = 0;
+};
+constexpr std::uint16_t kWaypointFlag = 0x8000;
+
+/// A position on the wire.
+struct WirePoint {
+  std::uint16_t x_dm = 0;
+  std::uint16_t z_cm = 0;
+};
+
+/// Depth controller state (Alg. 1 and Alg. 4): the sender's depth, its waypoints' depths and the
+/// depths it relays for nodes up to hops-1 away; the sweep token and its partial objective.
+struct DepthUpdate {
+  std::uint16_t iteration = 0;
+  std::uint8_t phase = 0;           ///< the token holder's task: 0 sensors move, 1 waypoints move, 2 return, 3 converged, 4 stopped
+  std::uint16_t token_to = 0;       ///< the sensor whose turn is next (0: none)
+  float objective_partial = 0.0f;   ///< running sum of the sweep's local objectives
+  std::vector<DepthEntry> entries;
+};
+
+/// VORONOI: positions convergecast towards the planner at the shore, hop by hop.
+struct PositionReport {
+  std::uint16_t relay_to = 0;   ///< next hop (a sensor id or kPlannerId)
+  std::vector<std::uint16_t> ids;
+  std::vector<WirePoint> positions;
+};
+
+/// TANBUG: the sensor the robot reached names the next one (id 0: none, head for the end).
+struct NextSensor {
+  std::uint16_t next_id = 0;
+  WirePoint position;
+};
+
+/// ADAPTIVE: a sensor hands the robot the waypoints it owns.
+struct WaypointHandoff {
+  std::vector<std::uint16_t> indices;  ///< 0-based waypoint indices, ascending
+  std::vector<WirePoint> waypoints;
+};
+
+/// The robot asks the sensor it is at for what it needs (next sensor or waypoints).
+struct RobotQuery {
+  std::uint8_t want = 0;  ///< 0: next sensor (TANBUG), 1: waypoints (ADAPTIVE)
+  WirePoint position;
+};
+
+/// Receipt of a frame with sequence number `seq` (for the retries).
+struct Ack {
+  std::uint16_t seq = 0;
+};
+
+using Payload = std::variant<DepthUpdate, PositionReport, NextSensor, WaypointHandoff, RobotQuery, Ack>;
+
+/// Message type names, in Payload's order, for the ledger.
+inline const char* payload_name(const Payload& p) {
+  static const char* names[] = {"DepthUpdate", "PositionReport", "NextSensor", "WaypointHandoff", "RobotQuery", "Ack"};
+  return names[p.index()];
+}
+
+/// One frame on the medium.
+struct Frame {
+  NodeId src = 0;
+  NodeId dst = kBroadcast;
+  std::uint16_t seq = 0;
+  Payload payload;
+};
+
+}  // namespace aquapath::core

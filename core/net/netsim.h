@@ -1,0 +1,106 @@
+#pragma once
+/// The in-process discrete-event network simulator: the agents (core/net/agent.h) over the acoustic
+/// channel (core/net/channel.h), on a simulated clock. It is the reference the DDS processes match.
+///
+/// Determinism: events are ordered by (time, insertion sequence): of two events at the same
+/// simulated time the one scheduled first runs first. on_start runs on every agent at t = 0 in
+/// the order they were added. Same agents, channel and seed ⇒ the same events and ledger.
+///
+/// Semantics (ns-3 uan style):
+/// - Modem: one per node, half duplex. send() starts the frame at once when the modem is free,
+///   otherwise queues it (FIFO) to start when the previous frame ends, back to back. A frame of
+///   B = payload bytes (the sizer) + frame_overhead_bytes lasts airtime_s(B); bytes_sent and
+///   frames_sent are counted when it starts. The modem stamps frame.src with its node's id.
+/// - Propagation: for every other node, d = distance between the sender's and the receiver's
+///   positions at the start of the transmission. Out of range: no reception at all (no
+///   interference either); if the frame was addressed to that node it counts as frames_lost
+///   (a broadcast out of range counts nothing). In range: the reception is the transmission
+///   [start, end = start + airtime] shifted by delay_s(d): [start + delay, end + delay], in that
+///   order of floating-point operations, so back-to-back frames stay exactly end to end.
+/// - Collisions: two receptions at one receiver whose intervals overlap (strictly: touching
+///   intervals do not) both collide, addressed or not. A reception overlapping the receiver's
+///   own transmission is lost to half duplex and counts as frames_collided too. With the ideal
+///   channel every interval is a point, so nothing collides.
+/// - Loss: at the end of an intended reception that did not collide, the channel draws a loss
+///   with the probability for d (draws in event order; only intended receptions draw).
+/// - Delivery: on_frame is called on the receiver at the end of the reception when frame.dst is
+///   kBroadcast or its id; other receivers hear the frame (it can collide) but are not called.
+///   delivered / lost / collided count once per intended reception, on the receiver.
+/// - Timers: set_timer(id, delay_s ≥ 0) replaces a pending timer with the same id; cancel_timer
+///   removes it. A cancelled or replaced timer does not count in events_processed.
+/// - send_surface: out of band, delivered to frame.dst (every other node for kBroadcast, dropped
+///   for an unknown id) as its own event at now(); not on the ledger.
+/// - End: when every agent is done() and no frame is in flight (queued, on air, being received
+///   or on the surface link), when the queue is empty, or before the first event later than
+///   max_sim_time_s (then end_time_s = max_sim_time_s). Pending timers do not keep a run alive
+///   once every agent is done.
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "core/net/agent.h"
+#include "core/net/channel.h"
+#include "core/net/ledger.h"
+#include "core/net/messages.h"
+
+namespace aquapath::core {
+
+/// Payload bytes of a frame (the CDR size of its IDL sample); the simulator adds the overhead.
+using FrameSizer = std::function<std::size_t(const Frame&)>;
+
+/// Limits of a run.
+struct SimOptions {
+  double max_sim_time_s = 1e7;  ///< events later than this are not processed
+  /// Called with an event's time before it is handled (the emulator's real-time pacing); the
+  /// agents never see it.
+  std::function<void(SimTime)> before_event;
+};
+
+/// Why a run ended (SimResult::reason).
+constexpr const char* kEndAllDone = "all_done";         ///< every agent done, nothing in flight
+constexpr const char* kEndQueueEmpty = "queue_empty";   ///< nothing left to happen
+constexpr const char* kEndMaxSimTime = "max_sim_time";  ///< the next event is past max_sim_time_s
+
+/// What run() returns.
+struct SimResult {
+  SimTime end_time_s = 0.0;            ///< simulated time when the run ended
+  bool all_done = false;               ///< every agent reported done() at the end
+  std::uint64_t events_processed = 0;  ///< frame, timer and surface events handled
+  std::string reason;                  ///< kEndAllDone, kEndQueueEmpty or kEndMaxSimTime
+};
+
+/// Runs agents over an AcousticChannel on a simulated clock; implements AgentContext for each.
+class NetworkSimulator {
+ public:
+  /// Throws std::invalid_argument for an empty sizer or a bad max_sim_time_s.
+  NetworkSimulator(AcousticChannel channel, FrameSizer payload_bytes, SimOptions options = {});
+  ~NetworkSimulator();
+  NetworkSimulator(NetworkSimulator&&) noexcept;
+  NetworkSimulator& operator=(NetworkSimulator&&) noexcept;
+  NetworkSimulator(const NetworkSimulator&) = delete;
+  NetworkSimulator& operator=(const NetworkSimulator&) = delete;
+
+  /// Adds an agent the simulator owns; throws std::invalid_argument on null or a duplicate id.
+  Agent& add_agent(std::unique_ptr<Agent> agent);
+  /// Adds an agent owned by the caller (it must outlive the simulator); same checks.
+  Agent& add_agent(Agent* agent);
+
+  /// Runs to the end (see the header comment); once per simulator (std::logic_error otherwise).
+  SimResult run();
+
+  /// The simulated time of the event being handled (or of the end of the run).
+  SimTime now() const;
+  /// The counts of the medium so far.
+  const Ledger& ledger() const;
+  /// The channel (its generator state included).
+  const AcousticChannel& channel() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace aquapath::core

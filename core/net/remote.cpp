@@ -1,0 +1,88 @@
+#include "core/net/remote.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace aquapath::core {
+
+namespace {
+/// Records an agent's actions instead of carrying them out.
+class RecordingContext : public AgentContext {
+ public:
+  RecordingContext(SimTime now, std::vector<Action>& out) : now_(now), out_(out) {}
+  SimTime now() const override { return now_; }
+  void send(const Frame& frame, Phase phase) override {
+    Action a;
+    a.kind = Action::Kind::kSend;
+    a.frame = frame;
+    a.phase = phase;
+    out_.push_back(a);
+  }
+  void set_timer(std::uint32_t id, SimTime delay_s) override {
+    Action a;
+    a.kind = Action::Kind::kSetTimer;
+    a.timer_id = id;
+    a.delay_s = delay_s;
+    out_.push_back(a);
+  }
+  void cancel_timer(std::uint32_t id) override {
+    Action a;
+    a.kind = Action::Kind::kCancelTimer;
+    a.timer_id = id;
+    out_.push_back(a);
+  }
+  void send_surface(const Frame& frame) override {
+    Action a;
+    a.kind = Action::Kind::kSurface;
+    a.frame = frame;
+    out_.push_back(a);
+  }
+
+ private:
+  SimTime now_;
+  std::vector<Action>& out_;
+};
+}  // namespace
+
+StepReply AgentHost::handle(const StepRequest& request) {
+  StepReply reply;
+  reply.node = agent_.id();
+  reply.step = request.step;
+  RecordingContext ctx(request.time_s, reply.actions);
+  switch (request.kind) {
+    case StepKind::kStart: agent_.on_start(ctx); break;
+    case StepKind::kFrame: agent_.on_frame(request.frame, ctx); break;
+    case StepKind::kTimer: agent_.on_timer(request.timer_id, ctx); break;
+  }
+  reply.motion = agent_.motion();
+  reply.done = agent_.done();
+  return reply;
+}
+
+void RemoteAgent::step(StepKind kind, std::uint32_t timer_id, const Frame* frame, AgentContext& ctx) {
+  StepRequest req;
+  req.node = id_;
+  req.step = ++step_;
+  req.kind = kind;
+  req.time_s = ctx.now();
+  req.timer_id = timer_id;
+  if (frame) req.frame = *frame;
+  const StepReply reply = transport_.step(req);
+  if (reply.node != id_ || reply.step != req.step) {
+    throw std::runtime_error("node " + std::to_string(id_) + " answered step " + std::to_string(reply.step) + " of node " +
+                             std::to_string(reply.node) + " instead of step " + std::to_string(req.step));
+  }
+  // Replay in the agent's order: the simulator sees exactly the calls the agent made.
+  for (const Action& a : reply.actions) {
+    switch (a.kind) {
+      case Action::Kind::kSend: ctx.send(a.frame, a.phase); break;
+      case Action::Kind::kSurface: ctx.send_surface(a.frame); break;
+      case Action::Kind::kSetTimer: ctx.set_timer(a.timer_id, a.delay_s); break;
+      case Action::Kind::kCancelTimer: ctx.cancel_timer(a.timer_id); break;
+    }
+  }
+  motion_ = reply.motion;
+  done_ = reply.done;
+}
+
+}  // namespace aquapath::core

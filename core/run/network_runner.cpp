@@ -1,0 +1,241 @@
+#include "core/run/network_runner.h"
+
+#include "core/protocols/agents.h"
+#include "core/io/ledger_json.h"
+#include "core/model/path_sampling.h"
+#include "core/model/posterior.h"
+
+namespace aquapath::core {
+
+namespace {
+Protocol protocol_of(Algorithm a) {
+  switch (a) {
+    case Algorithm::kDepth: return Protocol::kDepth;
+    case Algorithm::kVoronoi: return Protocol::kVoronoi;
+    case Algorithm::kTanBug: return Protocol::kTanBug;
+    default: return Protocol::kAdaptive;
+  }
+}
+}  // namespace
+
+ProtocolConfig protocol_config(const Scenario& scenario) {
+  ProtocolConfig c;
+  c.seed = scenario.seed;
+  c.adaptive = scenario.adaptive;
+  c.tanbug = scenario.tanbug;
+  c.voronoi = scenario.voronoi;
+  c.robot = scenario.robot;
+  c.channel = scenario.channel.value_or(ChannelConfig{});
+  return c;
+}
+
+SensorReport report_of(const SensorAgent& agent, const NetworkPlan& plan) {
+  SensorReport r;
+  r.id = agent.id();
+  const auto s = *plan.sensor_index(agent.id());
+  const size_t n = plan.sensor_count();
+  r.depths.emplace_back(static_cast<std::uint32_t>(s), agent.known_depth(s));
+  for (size_t w : plan.shares[s].owned) r.depths.emplace_back(static_cast<std::uint32_t>(n + w), agent.known_depth(n + w));
+  r.iterations = agent.iterations();
+  r.converged = agent.converged();
+  r.converged_at_s = agent.converged_at();
+  r.objectives = agent.objectives();
+  r.rejected = agent.rejected();
+  r.failed = agent.failed();
+  r.unanswered = agent.unanswered();
+  return r;
+}
+
+RobotReport report_of(const RobotAgent& agent) {
+  RobotReport r;
+  r.travelled = agent.travelled();
+  r.done = agent.done();
+  r.failed = agent.failed();
+  r.message = agent.message();
+  r.dive_s = agent.dive_time();
+  r.arrived_s = agent.arrived_at();
+  r.rejected = agent.rejected();
+  return r;
+}
+
+PlannerReport report_of(const PlannerAgent& agent) {
+  return {agent.planned(), agent.sensing_points(), agent.message()};
+}
+
+NetworkPlan make_run_plan(const Scenario& scenario, const SensingObjective& objective, Algorithm algorithm,
+                          const std::vector<double>& sense_at_x) {
+  const Protocol protocol = protocol_of(algorithm);
+  const bool controller = protocol == Protocol::kDepth || protocol == Protocol::kAdaptive;
+  NetworkPlan plan = NetworkPlan::make(protocol_config(scenario), objective, protocol, scenario.layout, controller);
+  plan.sense_at_x = sense_at_x;
+  return plan;
+}
+
+NetworkNodes make_nodes(const NetworkPlan& plan) {
+  NetworkNodes nodes;
+  for (size_t s = 0; s < plan.sensor_count(); ++s) nodes.sensors.push_back(std::make_unique<SensorAgent>(plan, s));
+  if (plan.protocol == Protocol::kVoronoi) nodes.planner = std::make_unique<PlannerAgent>(plan);
+  if (plan.protocol != Protocol::kDepth) nodes.robot = std::make_unique<RobotAgent>(plan);
+  return nodes;
+}
+
+RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const std::vector<double>& sense_at_x,
+                          const FrameSizer& payload_bytes, const RemoteNodes* remote) {
+  const SensingObjective objective(scenario.column, scenario.covariance);
+  const NetworkPlan plan = make_run_plan(scenario, objective, algorithm, sense_at_x);
+  SimOptions options;
+  if (remote) options.before_event = remote->pace;
+  NetworkSimulator sim(AcousticChannel(plan.config.channel, scenario.seed), payload_bytes, options);
+  std::vector<SensorReport> sensor_reports;
+  std::optional<RobotReport> robot_report;
+  std::optional<PlannerReport> planner_report;
+  if (!remote) {
+    NetworkNodes nodes = make_nodes(plan);
+    for (auto& a : nodes.sensors) sim.add_agent(a.get());
+    if (nodes.planner) sim.add_agent(nodes.planner.get());
+    if (nodes.robot) sim.add_agent(nodes.robot.get());
+    const SimResult res = sim.run();
+    for (const auto& a : nodes.sensors) sensor_reports.push_back(report_of(*a, plan));
+    if (nodes.robot) robot_report = report_of(*nodes.robot);
+    if (nodes.planner) planner_report = report_of(*nodes.planner);
+    return make_network_record(scenario, algorithm, plan, sensor_reports, robot_report, planner_report, res, sim.ledger());
+  }
+  // The same simulator, with proxies in the nodes' place (in the order the local run adds them).
+  std::vector<std::unique_ptr<RemoteAgent>> proxies;
+  std::vector<NodeId> ids;
+  for (size_t s = 0; s < plan.sensor_count(); ++s) ids.push_back(plan.sensor_id(s));
+  if (plan.protocol == Protocol::kVoronoi) ids.push_back(kPlannerId);
+  if (plan.protocol != Protocol::kDepth) ids.push_back(kRobotId);
+  for (NodeId id : ids) {
+    proxies.push_back(std::make_unique<RemoteAgent>(id, remote->initial_motion(id), remote->transport(id)));
+    sim.add_agent(proxies.back().get());
+  }
+  const SimResult res = sim.run();
+  remote->reports(sensor_reports, robot_report, planner_report);
+  return make_network_record(scenario, algorithm, plan, sensor_reports, robot_report, planner_report, res, sim.ledger());
+}
+
+RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, const NetworkPlan& plan,
+                              const std::vector<SensorReport>& sensors, const std::optional<RobotReport>& robot,
+                              const std::optional<PlannerReport>& planner, const SimResult& res, const Ledger& ledger) {
+  const Protocol protocol = plan.protocol;
+  const bool controller = plan.run_controller;
+  const std::vector<double>& sense_at_x = plan.sense_at_x;
+  const SensingObjective& objective = *plan.objective;
+  RunRecord rec;
+  rec.algorithm = to_string(algorithm);
+  rec.mode = "network";
+  rec.waypoints_per_gap = protocol == Protocol::kAdaptive || !sense_at_x.empty() ? scenario.waypoints_per_gap : 0;
+  const size_t n = plan.sensor_count();
+  rec.sensor_ids = plan.initial.sensor_ids;
+  rec.sensors_initial = plan.initial.sensors;
+  rec.waypoints_initial = plan.initial.waypoints;
+  // Every node's final depth as its owner reports it; a node whose owner did not report keeps
+  // its initial depth (and the run is marked failed below).
+  Layout final_layout = plan.initial;
+  std::vector<bool> reported(n, false);
+  const SensorReport* decider = nullptr;
+  for (const SensorReport& r : sensors) {
+    const auto s = plan.sensor_index(r.id);
+    if (!s) continue;
+    reported[*s] = true;
+    if (*s == 0) decider = &r;  // the first sensor closes each sweep and decides
+    for (const auto& [k, z] : r.depths) {
+      if (k < final_layout.node_count()) final_layout.node(k).z_m = z;
+    }
+  }
+  rec.sensors = final_layout.sensors;
+  rec.iterations = controller && decider ? decider->iterations : 0;
+  rec.converged = controller ? decider && decider->converged : true;
+  rec.sim_time_converged_s = controller && decider ? decider->converged_at_s : 0.0;
+  // Finished when the robot is at the end (or, without one, when the network fell silent).
+  rec.sim_time_s = res.end_time_s;
+  rec.sim_time_end_s = res.end_time_s;
+  rec.ledger = ledger.totals();
+  rec.ledger_breakdown = ledger_breakdown(ledger);
+  for (const SensorReport& r : sensors) rec.frames_rejected += r.rejected;
+  if (robot) rec.frames_rejected += robot->rejected;
+  if (decider) {
+    for (size_t i = 0; i < decider->objectives.size(); ++i) {
+      IterationRecord h;
+      h.iteration = static_cast<int>(i + 1);
+      h.objective = decider->objectives[i];
+      rec.history.push_back(h);
+    }
+  }
+
+  // Outcome and its reason.
+  for (size_t s = 0; s < n; ++s) {
+    if (!reported[s]) {
+      rec.status = "failed";
+      rec.message = "sensor " + std::to_string(plan.sensor_id(s)) + " did not report (its process ended)";
+    }
+  }
+  for (const SensorReport& r : sensors) {
+    if (r.failed) {
+      const NodeId who = r.unanswered;
+      const std::string name = who == kPlannerId ? "the planner" : who == kRobotId ? "the robot" : "sensor " + std::to_string(who);
+      rec.status = "failed";
+      rec.message = "sensor " + std::to_string(r.id) + " gave up after " + std::to_string(plan.max_retries) +
+                    " retries: no answer from " + name + " (out of range or lost)";
+    }
+  }
+  if (robot && robot->failed) {
+    rec.status = "failed";
+    rec.message = "robot: " + robot->message;
+  }
+  if (planner && !planner->message.empty()) {
+    rec.status = "no_path";
+    rec.message = planner->message;
+  }
+  if (rec.status == "ok" && protocol != Protocol::kDepth && (!robot || !robot->done)) {
+    rec.status = "failed";
+    rec.message = "the robot did not reach the end (" + std::string(res.reason) + ")";
+  }
+  if (rec.status == "ok" && !res.all_done) {
+    rec.status = "failed";
+    rec.message = std::string("the run ended (") + res.reason + ") before every node finished";
+  }
+
+  // What the robot sensed, judged as the reference mode judges it.
+  const PosteriorError posterior(scenario.column, scenario.covariance);
+  const std::vector<Point> initial_points = protocol == Protocol::kAdaptive ? plan.initial.nodes() : plan.initial.sensors;
+  rec.posterior_initial = posterior.mean(initial_points);
+  rec.posterior_final_without_robot = posterior.mean(final_layout.sensors);
+  if (robot) {
+    rec.robot_path = robot->travelled;
+    rec.sim_time_dive_s = robot->dive_s;
+    if (robot->done && !robot->failed) rec.sim_time_s = robot->arrived_s;
+    switch (protocol) {
+      case Protocol::kAdaptive: rec.sensing_points = final_layout.waypoints; break;
+      case Protocol::kVoronoi: rec.sensing_points = planner ? planner->sensing_points : std::vector<Point>{}; break;
+      default:
+        rec.sensing_points = sense_at_x.empty() ? every_nth_point(rec.robot_path, plan.config.tanbug.n_sense)
+                                                : points_at_x(rec.robot_path, sense_at_x);
+    }
+    rec.path_length_m = polyline_length_m(rec.robot_path);
+    rec.sensing_path_length_m = polyline_length_m(rec.sensing_points);
+    rec.travel_time_s = rec.path_length_m / scenario.robot.speed_mps;
+  }
+  std::vector<Point> all = final_layout.sensors;
+  all.insert(all.end(), rec.sensing_points.begin(), rec.sensing_points.end());
+  rec.posterior_final = posterior.mean(all);
+  if (protocol == Protocol::kDepth) rec.posterior_final = rec.posterior_final_without_robot;
+  if (controller) {
+    // The report's objectives are the global H^R, as in reference mode; the history holds the
+    // sweep objective the network decided on.
+    rec.objective_initial = combined_objective(objective, plan.norm, plan.params.alpha, plan.initial);
+    rec.objective_final = combined_objective(objective, plan.norm, plan.params.alpha, final_layout);
+    if (!rec.converged && rec.message.empty()) rec.message = "stopped at max_iterations without converging";
+  }
+  return rec;
+}
+
+Report run_network(const Scenario& scenario, Algorithm algorithm, const FrameSizer& payload_bytes) {
+  Report report = run_scenario(scenario, algorithm, [&](Algorithm a, const Scenario& sc, const std::vector<double>& xs) {
+    return run_network_one(sc, a, xs, payload_bytes);
+  });
+  return report;
+}
+
+}  // namespace aquapath::core

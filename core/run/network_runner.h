@@ -1,0 +1,92 @@
+#pragma once
+/// `--mode network`: the agents' protocols over the simulated acoustic channel. The nodes run in
+/// this process, or elsewhere behind RemoteAgent proxies (core/net/remote.h): the report is built
+/// the same way from what each node reports at the end.
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/protocols/agents.h"
+#include "core/net/netsim.h"
+#include "core/net/remote.h"
+#include "core/run/runner.h"
+
+namespace aquapath::core {
+
+/// What a sensor reports at the end of a run.
+struct SensorReport {
+  NodeId id = 0;
+  std::vector<std::pair<std::uint32_t, double>> depths;  ///< (node index, depth) of its own nodes
+  int iterations = 0;
+  bool converged = false;
+  SimTime converged_at_s = 0.0;
+  std::vector<double> objectives;  ///< the first sensor's sweep objectives
+  long long rejected = 0;
+  bool failed = false;
+  NodeId unanswered = 0;
+};
+
+/// What the robot reports at the end of a run.
+struct RobotReport {
+  std::vector<Point> travelled;
+  bool done = false;
+  bool failed = false;
+  std::string message;
+  SimTime dive_s = 0.0;
+  SimTime arrived_s = 0.0;
+  long long rejected = 0;
+};
+
+/// What the planner reports at the end of a run.
+struct PlannerReport {
+  bool planned = false;
+  std::vector<Point> sensing_points;
+  std::string message;
+};
+
+SensorReport report_of(const SensorAgent& agent, const NetworkPlan& plan);
+RobotReport report_of(const RobotAgent& agent);
+PlannerReport report_of(const PlannerAgent& agent);
+
+/// The nodes' configuration from a scenario (the channel: SCENARIO.md's defaults when it has none).
+ProtocolConfig protocol_config(const Scenario& scenario);
+
+/// The plan of one network run: protocol, controller on or off, §5.10 sensing positions.
+NetworkPlan make_run_plan(const Scenario& scenario, const SensingObjective& objective, Algorithm algorithm,
+                          const std::vector<double>& sense_at_x);
+
+/// The agents of a run, created from its plan (node processes create the one they host).
+struct NetworkNodes {
+  std::vector<std::unique_ptr<SensorAgent>> sensors;
+  std::unique_ptr<PlannerAgent> planner;  ///< VORONOI only
+  std::unique_ptr<RobotAgent> robot;      ///< all but depth
+};
+NetworkNodes make_nodes(const NetworkPlan& plan);
+
+/// The report of a run from its nodes' reports.
+RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, const NetworkPlan& plan,
+                              const std::vector<SensorReport>& sensors, const std::optional<RobotReport>& robot,
+                              const std::optional<PlannerReport>& planner, const SimResult& result, const Ledger& ledger);
+
+/// How a run reaches its nodes: nullptr runs them in this process; otherwise the transport of
+/// each node id, and a function that fetches the nodes' final reports after the run.
+struct RemoteNodes {
+  std::function<StepTransport&(NodeId)> transport;
+  std::function<Motion(NodeId)> initial_motion;
+  std::function<void(std::vector<SensorReport>&, std::optional<RobotReport>&, std::optional<PlannerReport>&)> reports;
+  /// Optional: called before each event with its simulated time (real-time pacing).
+  std::function<void(SimTime)> pace;
+};
+
+/// Runs `algorithm` as protocols over the scenario's channel (SCENARIO.md's defaults when it has
+/// none). `payload_bytes` sizes a frame's IDL sample (idl/wire.h's cdr_size in the tools).
+Report run_network(const Scenario& scenario, Algorithm algorithm, const FrameSizer& payload_bytes);
+
+/// One algorithm from the scenario's layout (see AlgorithmRunner); `remote` as above.
+RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const std::vector<double>& sense_at_x,
+                          const FrameSizer& payload_bytes, const RemoteNodes* remote = nullptr);
+
+}  // namespace aquapath::core

@@ -1,0 +1,176 @@
+#include "core/run/runner.h"
+
+#include "core/model/path_sampling.h"
+#include "core/model/posterior.h"
+#include "core/planners/tanbug_path.h"
+#include "core/planners/voronoi_path.h"
+
+namespace aquapath::core {
+
+std::vector<Point> route_through(const Scenario& scenario, const std::vector<Point>& sensors,
+                                 const std::vector<Point>& waypoints) {
+  const auto [start, end] = robot_route_ends(scenario.robot, scenario.column, sensors);
+  std::vector<Point> route{start};
+  route.insert(route.end(), waypoints.begin(), waypoints.end());
+  route.push_back(end);
+  return route;
+}
+
+namespace {
+
+RunRecord controller_run(const Scenario& scenario, const Layout& initial, AdaptiveParams params, const std::string& name,
+                         const ProgressFn& progress) {
+  const SensingObjective objective(scenario.column, scenario.covariance);
+  const PosteriorError posterior(scenario.column, scenario.covariance);
+  const Normalization norm = make_normalization(objective, initial);
+  auto on_iteration = [&](const IterationRecord& r) {
+    if (progress) progress(name, r);
+  };
+  const AdaptiveResult res = run_adaptive(objective, initial, params, norm, on_iteration, true);
+
+  RunRecord rec;
+  rec.algorithm = name;
+  rec.converged = res.converged;
+  rec.iterations = res.iterations;
+  rec.sensor_ids = initial.sensor_ids;
+  rec.sensors_initial = initial.sensors;
+  rec.sensors = res.final.sensors;
+  rec.waypoints_initial = initial.waypoints;
+  rec.posterior_initial = res.history.front().posterior;
+  rec.posterior_final = res.history.back().posterior;
+  rec.posterior_final_without_robot = posterior.mean(res.final.sensors);
+  rec.objective_initial = res.history.front().objective;
+  rec.objective_final = res.history.back().objective;
+  rec.history = res.history;
+  rec.waypoints_per_gap = initial.waypoints.empty() ? 0 : scenario.waypoints_per_gap;
+  if (!res.final.waypoints.empty()) {
+    rec.sensing_points = res.final.waypoints;
+    rec.robot_path = route_through(scenario, initial.sensors, res.final.waypoints);  // ends fixed before the dive
+    rec.path_length_m = polyline_length_m(rec.robot_path);
+    rec.sensing_path_length_m = path_cost(res.final.waypoints);
+    rec.travel_time_s = rec.path_length_m / scenario.robot.speed_mps;
+  }
+  if (!res.converged) rec.message = "stopped at max_iterations without converging";
+  return rec;
+}
+
+}  // namespace
+
+RunRecord run_depth(const Scenario& scenario, const ProgressFn& progress) {
+  // Algorithm 1: sensors only; the same controller with no waypoints and α = 0.
+  Layout sensors_only = scenario.layout;
+  sensors_only.waypoints.clear();
+  AdaptiveParams params = scenario.adaptive;
+  params.alpha = 0.0;
+  return controller_run(scenario, sensors_only, params, "depth", progress);
+}
+
+RunRecord run_adaptive_path(const Scenario& scenario, const ProgressFn& progress) {
+  return controller_run(scenario, scenario.layout, scenario.adaptive, "adaptive", progress);
+}
+
+namespace {
+
+/// Fills the posterior, path and time fields of a planner's record (sensors do not move).
+void finish_planner_record(const Scenario& scenario, const std::vector<Point>& sensors, const std::vector<int>& ids,
+                           const std::vector<Point>& path, std::vector<Point> sensing, RunRecord& rec) {
+  const PosteriorError posterior(scenario.column, scenario.covariance);
+  rec.sensor_ids = ids;
+  rec.sensors_initial = sensors;
+  rec.sensors = sensors;
+  rec.robot_path = path;
+  rec.sensing_points = std::move(sensing);
+  rec.path_length_m = polyline_length_m(path);
+  rec.sensing_path_length_m = polyline_length_m(rec.sensing_points);
+  rec.travel_time_s = rec.path_length_m / scenario.robot.speed_mps;
+  rec.posterior_initial = posterior.mean(sensors);
+  rec.posterior_final_without_robot = rec.posterior_initial;
+  std::vector<Point> all(sensors);
+  all.insert(all.end(), rec.sensing_points.begin(), rec.sensing_points.end());
+  rec.posterior_final = posterior.mean(all);
+  rec.converged = true;
+}
+
+/// A planner that found no path: the sensors as they are, the reason in the message.
+RunRecord no_path(RunRecord rec, const std::string& why, const std::vector<Point>& sensors, const std::vector<int>& ids) {
+  rec.status = "no_path";
+  rec.message = why;
+  rec.sensor_ids = ids;
+  rec.sensors = rec.sensors_initial = sensors;
+  return rec;
+}
+
+
+}  // namespace
+
+RunRecord run_voronoi(const Scenario& scenario, const std::vector<Point>& sensors, const std::vector<int>& ids,
+                      const std::vector<double>& sense_at_x) {
+  RunRecord rec;
+  rec.algorithm = "voronoi";
+  rec.waypoints_per_gap = sense_at_x.empty() ? 0 : scenario.waypoints_per_gap;
+  VoronoiOptions opt = scenario.voronoi;
+  opt.start = scenario.robot.start;
+  opt.end = scenario.robot.end;
+  const VoronoiPathResult res = voronoi_path(sensors, scenario.column, opt);
+  if (!res.ok) return no_path(rec, res.message, sensors, ids);
+  finish_planner_record(scenario, sensors, ids, res.path,
+                        sense_at_x.empty() ? res.sensing_points : points_at_x(res.path, sense_at_x), rec);
+  return rec;
+}
+
+RunRecord run_tanbug(const Scenario& scenario, const std::vector<Point>& sensors, const std::vector<int>& ids,
+                     const std::vector<double>& sense_at_x) {
+  RunRecord rec;
+  rec.algorithm = "tanbug";
+  rec.waypoints_per_gap = sense_at_x.empty() ? 0 : scenario.waypoints_per_gap;
+  TanBugParams params = scenario.tanbug;
+  std::tie(params.start, params.end) = robot_route_ends(scenario.robot, scenario.column, sensors);
+  if (auto bad = validate_tanbug_params(params, scenario.column)) {
+    rec.status = "failed";
+    rec.message = *bad;
+    return rec;
+  }
+  const TanBugResult res = tanbug_path(sensors, params, scenario.column);
+  if (!res.ok) return no_path(rec, res.message, sensors, ids);
+  finish_planner_record(scenario, sensors, ids, res.path,
+                        sense_at_x.empty() ? tanbug_sensing_points(res.path, scenario.tanbug.n_sense)
+                                           : points_at_x(res.path, sense_at_x),
+                        rec);
+  return rec;
+}
+
+Report run_scenario(const Scenario& scenario, Algorithm algorithm, const AlgorithmRunner& run) {
+  Report report;
+  report.scenario = scenario.source;
+  if (algorithm != Algorithm::kAll) {
+    report.runs.push_back(run(algorithm, scenario, {}));
+    return report;
+  }
+  // §5.10: Algorithm 1 lays the sensors out once; every V plans on that layout.
+  const RunRecord depth = run(Algorithm::kDepth, scenario, {});
+  report.runs.push_back(depth);
+  std::vector<int> sweep = scenario.comparison_per_gap;
+  if (sweep.empty()) sweep.push_back(scenario.waypoints_per_gap);
+  for (int v : sweep) {
+    Scenario laid = scenario.comparison_per_gap.empty() ? scenario : with_waypoints_per_gap(scenario, v);
+    laid.layout.sensors = depth.sensors;
+    std::vector<double> xs;
+    for (const Point& w : laid.layout.waypoints) xs.push_back(w.x_m);
+    for (Algorithm a : {Algorithm::kVoronoi, Algorithm::kTanBug, Algorithm::kAdaptive}) report.runs.push_back(run(a, laid, xs));
+  }
+  return report;
+}
+
+Report run_reference(const Scenario& scenario, Algorithm algorithm, const ProgressFn& progress) {
+  return run_scenario(scenario, algorithm, [&](Algorithm a, const Scenario& sc, const std::vector<double>& xs) {
+    const auto& l = sc.layout;
+    switch (a) {
+      case Algorithm::kDepth: return run_depth(sc, progress);
+      case Algorithm::kVoronoi: return run_voronoi(sc, l.sensors, l.sensor_ids, xs);
+      case Algorithm::kTanBug: return run_tanbug(sc, l.sensors, l.sensor_ids, xs);
+      default: return run_adaptive_path(sc, progress);
+    }
+  });
+}
+
+}  // namespace aquapath::core
