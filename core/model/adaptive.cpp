@@ -83,12 +83,7 @@ double combined_gradient_z(const SensingObjective& objective, const AdaptivePara
   const double dh = objective.gradient_z(known, self, x_lo_m, x_hi_m) * norm.h_scale();  // eq. 4.24
   double dp = 0.0;
   if (is_waypoint && params.alpha > 0.0) {
-    const Point me = known[self];
-    for (const Point& n : chain) {
-      const double d = distance_m(me, n);
-      if (d > 0.0) dp += (me.z_m - n.z_m) / d;  // eq. 4.12
-    }
-    dp *= norm.p_scale();  // eq. 4.25
+    dp = path_cost_gradient_z(known[self], chain) * norm.p_scale();  // eq. 4.12, 4.25
   }
   return (1.0 - params.alpha) * dh + params.alpha * dp;  // eq. 4.26
 }

@@ -30,7 +30,7 @@ double CovarianceModel::cov(const Point& p, const Point& q) const {
   const Sigmas& s = sigmas_at(q);
   const double dx = p.x_m - q.x_m;
   const double dz = p.z_m - q.z_m;
-  return amplitude_ * std::exp(-(dx * dx / (2.0 * s.sigma_s * s.sigma_s) + dz * dz / (2.0 * s.sigma_d * s.sigma_d)));
+  return amplitude_ * std::exp(gaussian_exponent(dx, dz, s));
 }
 
 }  // namespace aquapath::core

@@ -2,6 +2,7 @@
 /// The Gaussian covariance model of the water column (thesis eq. 3.11) with regions of interest
 /// that carry their own length scales (§5.9.6).
 
+#include <cmath>
 #include <vector>
 
 #include "core/geometry/geometry.h"
@@ -13,6 +14,15 @@ struct Sigmas {
   double sigma_s = 5.0;  ///< surface-distance scale σs
   double sigma_d = 4.0;  ///< depth scale σd
 };
+
+/// The exponent of eq. 3.11, −(dx² / 2σs² + dz² / 2σd²): the one Gaussian kernel of the model.
+inline double gaussian_exponent(double dx, double dz, const Sigmas& s) {
+  return -(dx * dx / (2.0 * s.sigma_s * s.sigma_s) + dz * dz / (2.0 * s.sigma_d * s.sigma_d));
+}
+
+/// One separable factor of the same kernel, exp(−d² / 2σ²), from the precomputed 1 / 2σ²; the
+/// objective multiplies an x factor by a z factor per cell.
+inline double gaussian_factor(double d, double inv_two_sigma2) { return std::exp(-d * d * inv_two_sigma2); }
 
 /// A rectangle of the slice with its own σs, σd (thesis §5.9.6); bounds inclusive.
 struct Region {

@@ -48,12 +48,12 @@ void SensingObjective::fill_factors(const std::vector<Point>& nodes, size_t c0, 
       double* px = &f.ex[(j * f.scales + s) * f.nxr];
       for (size_t ix = c0; ix < c1; ++ix) {
         const double dx = nodes[j].x_m - xs[ix];
-        px[ix - c0] = std::exp(-dx * dx * ax);
+        px[ix - c0] = gaussian_factor(dx, ax);
       }
       double* pz = &f.ez[(j * f.scales + s) * f.nz];
       for (size_t iz = 0; iz < f.nz; ++iz) {
         const double dz = nodes[j].z_m - zs[iz];
-        pz[iz] = std::exp(-dz * dz * az);
+        pz[iz] = gaussian_factor(dz, az);
       }
     }
   }
@@ -86,7 +86,7 @@ double SensingObjective::cell_log_sum(const std::vector<Point>& nodes, const Poi
   for (size_t j = 0; j < nodes.size(); ++j) {
     const double dx = nodes[j].x_m - q.x_m;
     const double dz = nodes[j].z_m - q.z_m;
-    e[j] = -(dx * dx / (2.0 * sg.sigma_s * sg.sigma_s) + dz * dz / (2.0 * sg.sigma_d * sg.sigma_d));
+    e[j] = gaussian_exponent(dx, dz, sg);
     best = std::max(best, e[j]);
   }
   double acc = 0.0;
@@ -184,7 +184,7 @@ double SensingObjective::gradient_z(const std::vector<Point>& nodes, size_t self
         const double dx = nodes[self].x_m - q.x_m;
         const double dz = z_self - q.z_m;
         const Sigmas& sg = covariance_.scales(static_cast<int>(s));
-        const double log_f = std::log(amp) - (dx * dx / (2.0 * sg.sigma_s * sg.sigma_s) + dz * dz / (2.0 * sg.sigma_d * sg.sigma_d));
+        const double log_f = std::log(amp) + gaussian_exponent(dx, dz, sg);
         g2f = std::exp(std::min(2.0 * log_g + log_f, kLogGCap));
       }
       grad += g2f * (z_self - zs[iz]) / (sd * sd);  // eq. 3.14
@@ -203,15 +203,20 @@ std::vector<double> SensingObjective::gradient_all(const std::vector<Point>& nod
 
 double path_cost(const std::vector<Point>& waypoints) { return polyline_length_m(waypoints); }
 
-double path_cost_gradient_z(const std::vector<Point>& waypoints, size_t i) {
+double path_cost_gradient_z(const Point& self, const std::vector<Point>& neighbours) {
   double grad = 0.0;
-  auto term = [&](size_t n) {
-    const double d = distance_m(waypoints[i], waypoints[n]);
-    if (d > 0.0) grad += (waypoints[i].z_m - waypoints[n].z_m) / d;  // eq. 4.12
-  };
-  if (i > 0) term(i - 1);
-  if (i + 1 < waypoints.size()) term(i + 1);
+  for (const Point& n : neighbours) {
+    const double d = distance_m(self, n);
+    if (d > 0.0) grad += (self.z_m - n.z_m) / d;  // eq. 4.12
+  }
   return grad;
+}
+
+double path_cost_gradient_z(const std::vector<Point>& waypoints, size_t i) {
+  std::vector<Point> neighbours;
+  if (i > 0) neighbours.push_back(waypoints[i - 1]);
+  if (i + 1 < waypoints.size()) neighbours.push_back(waypoints[i + 1]);
+  return path_cost_gradient_z(waypoints[i], neighbours);
 }
 
 }  // namespace aquapath::core

@@ -58,8 +58,11 @@ class SensingObjective {
 /// P, eq. 4.3: the length of the chain of robot waypoints, metres.
 double path_cost(const std::vector<Point>& waypoints);
 
-/// ∂P/∂z_i, eq. 4.12 (erratum 5: a sum of ratios over the chain neighbours of waypoint i).
-/// Coincident neighbours contribute 0 (the subgradient of |·| at 0), never NaN.
+/// ∂P/∂z of the waypoint at `self`, eq. 4.12 (erratum 5: a sum of ratios over its chain
+/// neighbours, in the order given). Coincident neighbours contribute 0 (the subgradient of |·| at
+/// 0), never NaN. The controller calls this with the neighbours it knows.
+double path_cost_gradient_z(const Point& self, const std::vector<Point>& neighbours);
+/// The same for waypoint i of a whole chain (its previous, then its next waypoint).
 double path_cost_gradient_z(const std::vector<Point>& waypoints, size_t i);
 
 /// The references of the normalization, eq. 4.20-4.21 (erratum 10: computed for the scenario).

@@ -51,7 +51,7 @@ std::vector<Point> resample_by_arc_length(const std::vector<Point>& path, double
     double s = spacing_m - carried_m;
     while (s <= seg) {
       const double t = s / seg;
-      out.push_back({a.x_m + t * (b.x_m - a.x_m), a.z_m + t * (b.z_m - a.z_m)});
+      out.push_back(lerp(a, b, t));
       s += spacing_m;
     }
     carried_m = seg - (s - spacing_m);

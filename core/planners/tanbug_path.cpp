@@ -28,8 +28,7 @@ constexpr long long kMaxStepsLimit = 10'000'000;
 Point along(const Point& from, const Point& to, double step_m) {
   const double d = distance_m(from, to);
   if (d == 0.0) return from;
-  const double t = step_m / d;
-  return {from.x_m + t * (to.x_m - from.x_m), from.z_m + t * (to.z_m - from.z_m)};
+  return lerp(from, to, step_m / d);
 }
 
 Point on_circle(const Point& c, double r_m, double angle_rad) {
@@ -55,12 +54,6 @@ bool in_column(const Point& p, const WaterColumn& col, double tol_m) {
 
 Point clamp_to_column(const Point& p, const WaterColumn& col) {
   return {std::clamp(p.x_m, col.x_min_m, col.x_max_m), col.clamp_depth(p.z_m)};
-}
-
-std::string point_text(const Point& p) {
-  std::ostringstream s;
-  s << "(" << p.x_m << ", " << p.z_m << ")";
-  return s.str();
 }
 
 }  // namespace
@@ -125,11 +118,11 @@ std::optional<std::string> validate_tanbug_params(const TanBugParams& p, const W
   if (p.max_steps_per_leg < 0)
     return bad("max_steps_per_leg", p.max_steps_per_leg, ">= 0 (0: derived)");
   if (!finite(p.start) || !in_column(p.start, col, kColumnTol_m)) {
-    return "tanbug: start = " + point_text(p.start) +
+    return "tanbug: start = " + to_string(p.start) +
            " is invalid; expected a point inside the water column";
   }
   if (!finite(p.end) || !in_column(p.end, col, kColumnTol_m)) {
-    return "tanbug: end = " + point_text(p.end) +
+    return "tanbug: end = " + to_string(p.end) +
            " is invalid; expected a point inside the water column";
   }
   return std::nullopt;
@@ -186,7 +179,7 @@ TanBugPlanner::Status TanBugPlanner::advance(std::vector<Point>& path_out) {
       mode_ = Mode::Failed;
       std::ostringstream s;
       s << "tanbug: no contact with the " << (to_end_ ? "end" : "next sensor") << " after "
-        << max_steps_ << " steps (robot at " << point_text(position_) << ")";
+        << max_steps_ << " steps (robot at " << to_string(position_) << ")";
       message_ = s.str();
       return Status::Failed;
     }
@@ -406,7 +399,7 @@ TanBugResult tanbug_path(const std::vector<Point>& sensors, const TanBugParams& 
     std::optional<Point> next;
     if (i < sensors.size()) next = sensors[i];
     if (!planner->set_next_sensor(next)) {
-      return fail("tanbug: sensor " + std::to_string(i) + " at " + point_text(sensors[i]) +
+      return fail("tanbug: sensor " + std::to_string(i) + " at " + to_string(sensors[i]) +
                   " is not a finite point inside the water column");
     }
     const auto status = planner->advance(result.path);

@@ -191,12 +191,6 @@ double nearest_sensor_m(const Point& p, const std::vector<Point>& sensors) {
   return best;
 }
 
-std::string describe(const Point& p) {
-  std::ostringstream out;
-  out << "(" << p.x_m << ", " << p.z_m << ")";
-  return out.str();
-}
-
 /// Join `node` (a start or an end) by straight segments to every other node in the closed
 /// Voronoi cell of its nearest sensor: the cell and the column are convex, so each join stays
 /// inside both and crosses no Voronoi edge. If that finds nothing, the 3 nearest nodes.
@@ -246,7 +240,7 @@ std::vector<Point> sensing_points_of(const std::vector<Point>& path, const Voron
       out.push_back(a);
       for (int k = 1; k <= n; ++k) {
         const double t = static_cast<double>(k) / (n + 1);
-        out.push_back({a.x_m + t * (b.x_m - a.x_m), a.z_m + t * (b.z_m - a.z_m)});
+        out.push_back(lerp(a, b, t));
       }
     }
     out.push_back(path.back());
@@ -305,13 +299,13 @@ VoronoiPathResult voronoi_path(const std::vector<Point>& sensors, const WaterCol
   }
   for (const auto& [name, p] : {std::pair{"start", options.start}, std::pair{"end", options.end}}) {
     if (p && (!finite(*p) || !inside(*p, column))) {
-      return failure(std::string(name) + " = " + describe(*p) + ": must lie inside the column");
+      return failure(std::string(name) + " = " + to_string(*p) + ": must lie inside the column");
     }
   }
 
   std::vector<Point> unique;
   for (const Point& s : sensors) {
-    if (!finite(s)) return failure("sensor at " + describe(s) + ": not finite");
+    if (!finite(s)) return failure("sensor at " + to_string(s) + ": not finite");
     const bool seen = std::any_of(unique.begin(), unique.end(), [&](const Point& u) {
       return distance_m(u, s) < kDuplicateTol_m;
     });
