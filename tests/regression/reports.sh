@@ -22,7 +22,10 @@ if ((${#scenarios[@]} == 0)); then
 fi
 for s in "${scenarios[@]}"; do
   name="$(basename "$s" .yaml)"
-  for mode in reference network; do
+  modes=(reference network)
+  # Reference mode computes the posterior error every iteration: minutes for 200 sensors.
+  [[ "$name" == scale-* ]] && modes=(network)
+  for mode in "${modes[@]}"; do
     for alg in "" all; do
       out="$dir/$name/$mode-${alg:-own}"
       mkdir -p "$out"
