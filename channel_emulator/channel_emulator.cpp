@@ -12,6 +12,7 @@
 #include "aquapathPubSubTypes.h"
 #include "dds/topics.h"
 #include "core/io/outputs.h"
+#include "core/run/roles.h"
 #include "dds/lockstep.h"
 #include "idl/wire.h"
 
@@ -20,15 +21,6 @@ namespace aquapath::channel {
 namespace {
 using std::chrono::milliseconds;
 milliseconds ms(double s) { return milliseconds(static_cast<long long>(s * 1000.0)); }
-
-/// The nodes that take part in a run of `a`, in the order the in-process run adds them.
-std::vector<core::NodeId> participants(const core::Scenario& sc, core::Algorithm a) {
-  std::vector<core::NodeId> ids;
-  for (int id : sc.layout.sensor_ids) ids.push_back(static_cast<core::NodeId>(id));
-  if (a == core::Algorithm::kVoronoi) ids.push_back(core::kPlannerId);
-  if (a != core::Algorithm::kDepth) ids.push_back(core::kRobotId);
-  return ids;
-}
 }  // namespace
 
 int run_emulator(const EmulatorConfig& config) {
@@ -41,10 +33,7 @@ int run_emulator(const EmulatorConfig& config) {
   dds::EmulatorLink link(participant, config.run, ms(config.step_timeout_s));
 
   // Every process this run needs must be up before the clock starts.
-  std::vector<core::NodeId> processes;
-  for (int id : scenario.layout.sensor_ids) processes.push_back(static_cast<core::NodeId>(id));
-  if (alg == core::Algorithm::kAll || alg == core::Algorithm::kVoronoi) processes.push_back(core::kPlannerId);
-  if (alg != core::Algorithm::kDepth) processes.push_back(core::kRobotId);
+  const std::vector<core::NodeId> processes = core::node_ids(scenario.layout.sensor_ids, alg);
   log->info("waiting for {} nodes of run '{}' on domain {}", processes.size(), config.run, config.domain);
   link.wait_hellos(dds::kProcessUp, processes, ms(config.startup_timeout_s));
   log->info("all nodes up; the virtual clock starts");
@@ -54,15 +43,13 @@ int run_emulator(const EmulatorConfig& config) {
   const core::Report report = core::run_scenario(scenario, alg, [&](core::Algorithm a, const core::Scenario& sc,
                                                                     const std::vector<double>& xs) {
     const std::uint32_t k = ++sub_run;
-    aquapath::RunOrder order;
-    order.run(k);
-    order.command(0);
+    aquapath::RunOrder order = dds::make_order(dds::OrderCommand::kPrepare, k);
     order.algorithm(static_cast<std::uint8_t>(a));
     order.per_gap(static_cast<std::uint16_t>(sc.waypoints_per_gap));
     for (const core::Point& p : sc.layout.sensors) order.sensor_depths_m().push_back(p.z_m);
     order.sense_at_x_m(xs);
     link.order(order);
-    const std::vector<core::NodeId> ids = participants(sc, a);
+    const std::vector<core::NodeId> ids = core::node_ids(sc.layout.sensor_ids, a);
     core::RunRecord rec;
     try {
       const auto motions = link.wait_hellos(k, ids, ms(config.startup_timeout_s));
@@ -111,9 +98,7 @@ int run_emulator(const EmulatorConfig& config) {
     return rec;
   });
 
-  aquapath::RunOrder bye;
-  bye.command(2);
-  link.order(bye);
+  link.order(dds::make_order(dds::OrderCommand::kShutdown));
 
   nlohmann::json extra;
   extra["distributed"] = true;
@@ -121,8 +106,7 @@ int run_emulator(const EmulatorConfig& config) {
   extra["domain"] = config.domain;
   nlohmann::json procs = nlohmann::json::array();
   for (const auto& [id, pid] : link.pids()) {
-    const std::string role = id == core::kRobotId ? "robot" : id == core::kPlannerId ? "planner" : "sensor";
-    procs.push_back({{"node", id}, {"role", role}, {"pid", pid}});
+    procs.push_back({{"node", id}, {"role", core::to_string(core::role_of(id))}, {"pid", pid}});
   }
   extra["processes"] = procs;
   std::cout << core::write_outputs(report, scenario, alg, config.out_dir, extra);

@@ -37,5 +37,5 @@ add_library(aquapath_io STATIC io/scenario.cpp io/report.cpp io/outputs.cpp io/f
 target_link_libraries(aquapath_io PUBLIC aquapath_model aquapath_planners aquapath_net nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
 
 # The runners: reference mode on the model, network mode over the simulated channel.
-add_library(aquapath_run STATIC run/runner.cpp run/network_runner.cpp)
+add_library(aquapath_run STATIC run/runner.cpp run/network_runner.cpp run/roles.cpp)
 target_link_libraries(aquapath_run PUBLIC aquapath_io aquapath_protocols)

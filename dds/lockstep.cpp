@@ -4,9 +4,13 @@
 
 #include <set>
 #include <stdexcept>
+#include <tuple>
+#include <type_traits>
+#include <utility>
 
 #include "aquapathPubSubTypes.h"
 #include "dds/topics.h"
+#include "idl/registry.h"
 #include "idl/wire.h"
 
 namespace aquapath::dds {
@@ -14,11 +18,14 @@ namespace aquapath::dds {
 namespace {
 using Clock = std::chrono::steady_clock;
 
-const char* medium_topic(std::size_t type_index) {
-  static const char* names[] = {topic::kDepthUpdate, topic::kPositionReport, topic::kNextSensor,
-                                topic::kWaypointHandoff, topic::kRobotQuery, topic::kAck};
-  return names[type_index];
-}
+// The IDL constants of RunOrder and their C++ names must agree: a mismatch is a build error.
+static_assert(static_cast<std::uint8_t>(OrderCommand::kPrepare) == aquapath::ORDER_PREPARE);
+static_assert(static_cast<std::uint8_t>(OrderCommand::kReport) == aquapath::ORDER_REPORT);
+static_assert(static_cast<std::uint8_t>(OrderCommand::kShutdown) == aquapath::ORDER_SHUTDOWN);
+static_assert(static_cast<std::uint8_t>(core::Algorithm::kDepth) == aquapath::ALGORITHM_DEPTH);
+static_assert(static_cast<std::uint8_t>(core::Algorithm::kAdaptive) == aquapath::ALGORITHM_ADAPTIVE);
+static_assert(static_cast<std::uint8_t>(core::Algorithm::kVoronoi) == aquapath::ALGORITHM_VORONOI);
+static_assert(static_cast<std::uint8_t>(core::Algorithm::kTanBug) == aquapath::ALGORITHM_TANBUG);
 
 /// Waits on `signal` until `poll` yields a value or `timeout` passes.
 template <typename F>
@@ -54,81 +61,82 @@ aquapath::MotionSegment to_idl(const core::Motion& m) {
 
 core::Motion from_idl(const aquapath::MotionSegment& s) { return {s.t0(), {s.x0(), s.z0()}, s.t1(), {s.x1(), s.z1()}}; }
 
+aquapath::RunOrder make_order(OrderCommand command, std::uint32_t run) {
+  aquapath::RunOrder o;
+  o.run(run);
+  o.command(static_cast<std::uint8_t>(command));
+  return o;
+}
+
+std::optional<OrderCommand> command_of(const aquapath::RunOrder& order) {
+  for (OrderCommand c : {OrderCommand::kPrepare, OrderCommand::kReport, OrderCommand::kShutdown}) {
+    if (order.command() == static_cast<std::uint8_t>(c)) return c;
+  }
+  return std::nullopt;
+}
+
 void MediumWriter::write(const core::Frame& frame) {
   const wire::Sample sample = wire::to_idl(frame);
   const std::size_t t = sample.index();
   auto it = writers_.find(t);
   if (it == writers_.end()) {
     fdds::DataWriter* w = nullptr;
-    switch (t) {
-      case 0: w = participant_.writer<aquapath::DepthUpdatePubSubType>(medium_topic(t), partition_); break;
-      case 1: w = participant_.writer<aquapath::PositionReportPubSubType>(medium_topic(t), partition_); break;
-      case 2: w = participant_.writer<aquapath::NextSensorPubSubType>(medium_topic(t), partition_); break;
-      case 3: w = participant_.writer<aquapath::WaypointHandoffPubSubType>(medium_topic(t), partition_); break;
-      case 4: w = participant_.writer<aquapath::RobotQueryPubSubType>(medium_topic(t), partition_); break;
-      default: w = participant_.writer<aquapath::AckPubSubType>(medium_topic(t), partition_); break;
-    }
+    wire::with_frame_type(t, [&](const auto& b) {
+      w = participant_.writer<typename std::decay_t<decltype(b)>::PubSubType>(b.topic, partition_);
+    });
     it = writers_.emplace(t, w).first;
   }
   std::visit([&](const auto& s) { it->second->write(const_cast<void*>(static_cast<const void*>(&s))); }, sample);
 }
 
 struct MediumReader::Impl {
-  explicit Impl(Signal* s) : d(s), p(s), n(s), w(s), q(s), a(s) {}
-  Inbox<aquapath::DepthUpdate> d;
-  Inbox<aquapath::PositionReport> p;
-  Inbox<aquapath::NextSensor> n;
-  Inbox<aquapath::WaypointHandoff> w;
-  Inbox<aquapath::RobotQuery> q;
-  Inbox<aquapath::Ack> a;
+  explicit Impl(Signal* s) : Impl(s, std::make_index_sequence<wire::kTypeCount>{}) {}
+  template <std::size_t... I>
+  Impl(Signal* s, std::index_sequence<I...>) : inboxes(((void)I, s)...) {}
+  /// One inbox per frame type.
+  wire::PerFrameType<Inbox> inboxes;
+  template <class Idl>
+  Inbox<Idl>& inbox() {
+    return std::get<Inbox<Idl>>(inboxes);
+  }
 };
 
 MediumReader::MediumReader(Participant& participant, const std::string& partition, Signal* signal)
     : impl_(std::make_shared<Impl>(signal)) {
-  participant.reader<aquapath::DepthUpdatePubSubType>(topic::kDepthUpdate, partition, impl_->d);
-  participant.reader<aquapath::PositionReportPubSubType>(topic::kPositionReport, partition, impl_->p);
-  participant.reader<aquapath::NextSensorPubSubType>(topic::kNextSensor, partition, impl_->n);
-  participant.reader<aquapath::WaypointHandoffPubSubType>(topic::kWaypointHandoff, partition, impl_->w);
-  participant.reader<aquapath::RobotQueryPubSubType>(topic::kRobotQuery, partition, impl_->q);
-  participant.reader<aquapath::AckPubSubType>(topic::kAck, partition, impl_->a);
+  wire::for_each_frame_type([&](const auto& b) {
+    using B = std::decay_t<decltype(b)>;
+    participant.reader<typename B::PubSubType>(b.topic, partition, impl_->inbox<typename B::IdlType>());
+  });
 }
 
 std::optional<core::Frame> MediumReader::try_take(std::size_t type_index, core::NodeId src, std::uint16_t seq) {
   // Malformed samples (a foreign participant on the run's partitions) are dropped and counted as
   // they arrive, whatever their src and seq.
-  auto purge = [&](auto& inbox) {
-    inbox.drop([&](const auto& x) {
-      const bool bad = !wire::from_idl(x);
-      rejected_ += bad ? 1 : 0;
-      return bad;
-    });
-  };
-  purge(impl_->d);
-  purge(impl_->p);
-  purge(impl_->n);
-  purge(impl_->w);
-  purge(impl_->q);
-  purge(impl_->a);
-  auto take = [&](auto& inbox) -> std::optional<core::Frame> {
-    using T = typename std::decay_t<decltype(inbox)>;
-    (void)sizeof(T);
+  std::apply(
+      [&](auto&... inbox) {
+        (inbox.drop([&](const auto& x) {
+          const bool bad = !wire::from_idl(x);
+          rejected_ += bad ? 1 : 0;
+          return bad;
+        }),
+         ...);
+      },
+      impl_->inboxes);
+  std::optional<core::Frame> out;
+  wire::with_frame_type(type_index, [&](const auto& b) {
+    auto& inbox = impl_->inbox<typename std::decay_t<decltype(b)>::IdlType>();
     for (;;) {
       auto s = inbox.try_take([&](const auto& x) { return x.src() == src && x.seq() == seq; });
-      if (!s) return std::nullopt;
+      if (!s) return;
       wire::Decoded d = wire::from_idl(*s);
-      if (d) return d.frame;
+      if (d) {
+        out = std::move(d.frame);
+        return;
+      }
       ++rejected_;  // malformed: drop it and look for another
     }
-  };
-  switch (type_index) {
-    case 0: return take(impl_->d);
-    case 1: return take(impl_->p);
-    case 2: return take(impl_->n);
-    case 3: return take(impl_->w);
-    case 4: return take(impl_->q);
-    case 5: return take(impl_->a);
-    default: return std::nullopt;
-  }
+  });
+  return out;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -250,10 +258,7 @@ core::StepTransport& EmulatorLink::transport(std::uint32_t run, core::NodeId id)
 void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& ids, std::vector<core::SensorReport>& sensors,
                            std::optional<core::RobotReport>& robot, std::optional<core::PlannerReport>& planner,
                            std::chrono::milliseconds timeout) {
-  aquapath::RunOrder o;
-  o.run(run);
-  o.command(1);
-  order(o);
+  order(make_order(OrderCommand::kReport, run));
   std::set<core::NodeId> missing(ids.begin(), ids.end());
   const auto deadline = Clock::now() + timeout;
   while (!missing.empty() && Clock::now() < deadline) {

@@ -22,10 +22,19 @@ namespace aquapath::dds {
 /// Sub-run id of a NodeHello that only says "the process is up".
 constexpr std::uint32_t kProcessUp = 0xFFFFFFFFu;
 
+/// What a RunOrder tells the node processes (RunOrder.command, the IDL's ORDER_* constants).
+enum class OrderCommand : std::uint8_t { kPrepare = 0, kReport = 1, kShutdown = 2 };
+
+/// An order with `command` for sub-run `run`; the other fields are left to the caller.
+aquapath::RunOrder make_order(OrderCommand command, std::uint32_t run = 0);
+
+/// The command of an order, or nullopt when it is none of OrderCommand's.
+std::optional<OrderCommand> command_of(const aquapath::RunOrder& order);
+
 aquapath::MotionSegment to_idl(const core::Motion& m);
 core::Motion from_idl(const aquapath::MotionSegment& m);
 
-/// Writers of the six medium types in one partition (created on first use).
+/// Writers of the medium types (idl/registry.h) in one partition (created on first use).
 class MediumWriter {
  public:
   MediumWriter(Participant& participant, std::string partition) : participant_(participant), partition_(std::move(partition)) {}
@@ -37,7 +46,7 @@ class MediumWriter {
   std::map<std::size_t, fdds::DataWriter*> writers_;
 };
 
-/// Readers of the six medium types in one partition; frames are validated (idl/wire.h).
+/// Readers of the medium types (idl/registry.h) in one partition; frames are validated (idl/wire.h).
 class MediumReader {
  public:
   MediumReader(Participant& participant, const std::string& partition, Signal* signal);

@@ -46,7 +46,7 @@ std::vector<core::NodeId> parse_id_list(const std::string& text) {
   return ids;
 }
 
-int node_process_main(int argc, char** argv, Role role, const std::string& description) {
+int node_process_main(int argc, char** argv, core::Role role, const std::string& description) {
   NodeProcessConfig config;
   config.role = role;
   CLI::App app{description};
@@ -58,13 +58,13 @@ int node_process_main(int argc, char** argv, Role role, const std::string& descr
   app.add_option("--idle-timeout", config.idle_timeout_s, "seconds of silence from the emulator before giving up")
       ->check(CLI::PositiveNumber);
   std::string sensors;
-  if (role == Role::kSensors) {
+  if (role == core::Role::kSensor) {
     app.add_option("--sensors", sensors, "sensor ids this process hosts: 3, 1-10 or 1,4,7-9")->required();
   }
   CLI11_PARSE(app, argc, argv);
   const std::string name = argc > 0 ? std::string(argv[0]) : "aquapath-node";
   try {
-    if (role == Role::kSensors) config.sensor_ids = parse_id_list(sensors);
+    if (role == core::Role::kSensor) config.sensor_ids = parse_id_list(sensors);
     return run_node_process(config, install_stop_handlers());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
@@ -75,8 +75,8 @@ int node_process_main(int argc, char** argv, Role role, const std::string& descr
 int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& stop) {
   std::vector<core::NodeId> hosted = config.sensor_ids;
   std::string name = "aquapath-node";
-  if (config.role == Role::kRobot) hosted = {core::kRobotId}, name = "aquapath-robot";
-  if (config.role == Role::kPlanner) hosted = {core::kPlannerId}, name = "aquapath-planner";
+  if (config.role == core::Role::kRobot) hosted = {core::kRobotId}, name = "aquapath-robot";
+  if (config.role == core::Role::kPlanner) hosted = {core::kPlannerId}, name = "aquapath-planner";
   auto log = spdlog::stderr_color_mt(name + "-" + std::to_string(hosted.front()));
   log->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
 
@@ -112,11 +112,16 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
     last_contact = now;
     if (next.order) {
       const aquapath::RunOrder& o = *next.order;
-      if (o.command() == 2) {
+      const std::optional<OrderCommand> command = command_of(o);
+      if (!command) {
+        log->warn("order with unknown command {} for sub-run {}: ignored", o.command(), o.run());
+        continue;
+      }
+      if (*command == OrderCommand::kShutdown) {
         log->info("shutdown ordered");
         return 0;
       }
-      if (o.command() == 1) {
+      if (*command == OrderCommand::kReport) {
         if (!sub || o.run() != current) continue;
         for (auto& [id, host] : sub->hosts) {
           if (id == core::kRobotId) {
@@ -131,7 +136,7 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
         }
         continue;
       }
-      // prepare
+      // OrderCommand::kPrepare
       auto s = std::make_unique<SubRun>();
       core::Scenario sc = o.per_gap() == scenario.waypoints_per_gap ? scenario : core::with_waypoints_per_gap(scenario, o.per_gap());
       if (o.sensor_depths_m().size() != sc.layout.sensors.size()) {
@@ -149,8 +154,8 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
       for (auto& a : s->nodes.sensors) {
         if (std::find(hosted.begin(), hosted.end(), a->id()) != hosted.end()) s->hosts[a->id()] = std::make_unique<core::AgentHost>(*a);
       }
-      if (s->nodes.robot && config.role == Role::kRobot) s->hosts[core::kRobotId] = std::make_unique<core::AgentHost>(*s->nodes.robot);
-      if (s->nodes.planner && config.role == Role::kPlanner) {
+      if (s->nodes.robot && config.role == core::Role::kRobot) s->hosts[core::kRobotId] = std::make_unique<core::AgentHost>(*s->nodes.robot);
+      if (s->nodes.planner && config.role == core::Role::kPlanner) {
         s->hosts[core::kPlannerId] = std::make_unique<core::AgentHost>(*s->nodes.planner);
       }
       sub = std::move(s);

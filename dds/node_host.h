@@ -7,19 +7,17 @@
 #include <vector>
 
 #include "core/net/messages.h"
+#include "core/run/roles.h"
 
 namespace aquapath::dds {
-
-/// What a node process hosts.
-enum class Role { kSensors, kRobot, kPlanner };
 
 /// One node process's configuration (parsed and checked once in main).
 struct NodeProcessConfig {
   std::string scenario_path;
   std::string run = "aquapath";
   int domain = 0;
-  Role role = Role::kSensors;
-  std::vector<core::NodeId> sensor_ids;  ///< kSensors: the sensors this process hosts
+  core::Role role = core::Role::kSensor;
+  std::vector<core::NodeId> sensor_ids;  ///< kSensor: the sensors this process hosts
   double idle_timeout_s = 600.0;         ///< give up when the emulator is silent this long
 };
 
@@ -31,7 +29,7 @@ std::vector<core::NodeId> parse_id_list(const std::string& text);
 
 /// The whole main of a node process: parses and checks the command line (`--help` lists it),
 /// installs the signal handlers, runs, and returns the exit code.
-int node_process_main(int argc, char** argv, Role role, const std::string& description);
+int node_process_main(int argc, char** argv, core::Role role, const std::string& description);
 
 /// Installs SIGINT/SIGTERM handlers that only set the flag.
 const std::atomic<bool>& install_stop_handlers();

@@ -5,14 +5,9 @@
 
 namespace aquapath::dds {
 
-/// Topic names: one per IDL type.
+/// Topic names: one per IDL type. The medium's (one per frame type, "aquapath/<type>") are bound
+/// to their types in idl/registry.h's list (wire::binding_of<T>().topic); the out-of-band ones:
 namespace topic {
-constexpr const char* kDepthUpdate = "aquapath/DepthUpdate";
-constexpr const char* kPositionReport = "aquapath/PositionReport";
-constexpr const char* kNextSensor = "aquapath/NextSensor";
-constexpr const char* kWaypointHandoff = "aquapath/WaypointHandoff";
-constexpr const char* kRobotQuery = "aquapath/RobotQuery";
-constexpr const char* kAck = "aquapath/Ack";
 constexpr const char* kStepRequest = "aquapath/StepRequest";
 constexpr const char* kStepReply = "aquapath/StepReply";
 constexpr const char* kNodeHello = "aquapath/NodeHello";

@@ -38,9 +38,11 @@ exe() { find "$bin" -name "$1" -type f | head -1; }
 
 mapfile -t ids < <("$(exe aquapath-sim)" sensor-ids "$scenario") || { echo "run.sh: cannot read the scenario" >&2; exit 2; }
 [[ ${#ids[@]} -gt 0 ]] || { echo "run.sh: the scenario has no sensors" >&2; exit 2; }
-alg="$algorithm"
-[[ -n "$alg" ]] || alg="$(grep -E '^algorithm:' "$scenario" | awk '{print $2}')"
-[[ -n "$alg" ]] || alg=adaptive
+# The processes the run needs: the same answer the channel emulator waits for (core/run/roles.h).
+roles_text="$("$(exe aquapath-sim)" roles "$scenario" ${algorithm:+--algorithm "$algorithm"})" ||
+  { echo "run.sh: cannot tell the roles of the scenario's run" >&2; exit 2; }
+mapfile -t roles <<<"$roles_text"
+needs() { local r; for r in "${roles[@]}"; do [[ "$r" == "$1" ]] && return 0; done; return 1; }
 
 mkdir -p "$out/logs"
 rm -f "$out/report.json"
@@ -100,16 +102,18 @@ fi
 "$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" --step-timeout "$step_timeout" --real-time "$real_time" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
 channel=$!
 pids+=("$channel")
-if [[ "$alg" == all || "$alg" == voronoi ]]; then
+if needs planner; then
   "$(exe aquapath-planner)" "${common[@]}" 2>"$out/logs/planner.log" & pids+=("$!")
 fi
-if [[ "$alg" != depth ]]; then
+if needs robot; then
   "$(exe aquapath-robot)" "${common[@]}" 2>"$out/logs/robot.log" & pids+=("$!")
 fi
-for ((i = 0; i < ${#ids[@]}; i += per_process)); do
-  group=$(IFS=,; echo "${ids[*]:i:per_process}")
-  "$(exe aquapath-node)" "${common[@]}" --sensors "$group" 2>"$out/logs/node-${group//,/_}.log" & pids+=("$!")
-done
+if needs sensor; then
+  for ((i = 0; i < ${#ids[@]}; i += per_process)); do
+    group=$(IFS=,; echo "${ids[*]:i:per_process}")
+    "$(exe aquapath-node)" "${common[@]}" --sensors "$group" 2>"$out/logs/node-${group//,/_}.log" & pids+=("$!")
+  done
+fi
 echo "run.sh: run '$run' on domain $domain: ${#pids[@]} processes (channel pid $channel); logs in $out/logs" >&2
 
 wait "$channel"

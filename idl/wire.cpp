@@ -1,5 +1,6 @@
 #include "idl/wire.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <type_traits>
@@ -19,46 +20,7 @@ static_assert(idl::NODE_BROADCAST == core::kBroadcast);
 static_assert(idl::NODE_ROBOT == core::kRobotId);
 static_assert(idl::NODE_PLANNER == core::kPlannerId);
 static_assert(idl::WAYPOINT_FLAG == core::kWaypointFlag);
-static_assert(std::variant_size_v<core::Payload> == kTypeCount);
-
-template <class P>
-struct IdlOf;
-template <>
-struct IdlOf<core::DepthUpdate> {
-  using type = idl::DepthUpdate;
-};
-template <>
-struct IdlOf<core::PositionReport> {
-  using type = idl::PositionReport;
-};
-template <>
-struct IdlOf<core::NextSensor> {
-  using type = idl::NextSensor;
-};
-template <>
-struct IdlOf<core::WaypointHandoff> {
-  using type = idl::WaypointHandoff;
-};
-template <>
-struct IdlOf<core::RobotQuery> {
-  using type = idl::RobotQuery;
-};
-template <>
-struct IdlOf<core::Ack> {
-  using type = idl::Ack;
-};
-
-template <std::size_t... I>
-constexpr bool same_order(std::index_sequence<I...>) {
-  return (std::is_same_v<typename IdlOf<std::variant_alternative_t<I, core::Payload>>::type,
-                         std::variant_alternative_t<I, Sample>> &&
-          ...);
-}
-static_assert(same_order(std::make_index_sequence<kTypeCount>{}), "Sample must follow core::Payload's order");
-
-constexpr const char* kTypeNames[kTypeCount] = {"aquapath::DepthUpdate",     "aquapath::PositionReport",
-                                                "aquapath::NextSensor",      "aquapath::WaypointHandoff",
-                                                "aquapath::RobotQuery",      "aquapath::Ack"};
+// The order of the frame types is idl/registry.h's, checked there against core::Payload.
 
 // ---- core → IDL ----
 
@@ -345,31 +307,30 @@ Error check(const core::RobotQuery& p, const Limits& l) {
 
 Error check(const core::Ack&, const Limits&) { return std::nullopt; }
 
+/// An empty IDL sample of frame type `index` (< kTypeCount).
 Sample make_sample(std::size_t index) {
-  switch (index) {
-    case 0: return idl::DepthUpdate{};
-    case 1: return idl::PositionReport{};
-    case 2: return idl::NextSensor{};
-    case 3: return idl::WaypointHandoff{};
-    case 4: return idl::RobotQuery{};
-    default: return idl::Ack{};
-  }
+  Sample sample;
+  with_frame_type(index, [&](const auto& b) { sample.emplace<typename std::decay_t<decltype(b)>::IdlType>(); });
+  return sample;
 }
 
 }  // namespace
 
-const char* type_name(std::size_t index) { return index < kTypeCount ? kTypeNames[index] : "unknown"; }
+const char* type_name(std::size_t index) {
+  // The names fastddsgen gave the types: what DDS registers and other vendors' tools see.
+  static const std::array<std::string, kTypeCount> names = [] {
+    std::array<std::string, kTypeCount> n;
+    std::size_t i = 0;
+    for_each_frame_type([&](const auto& b) { n[i++] = typename std::decay_t<decltype(b)>::PubSubType().getName(); });
+    return n;
+  }();
+  return index < kTypeCount ? names[index].c_str() : "unknown";
+}
 
 Sample to_idl(const core::Frame& frame) {
   return std::visit([&](const auto& p) -> Sample { return to_sample(frame, p); }, frame.payload);
 }
 
-Decoded from_idl(const idl::DepthUpdate& sample, const Limits& limits) { return decode(sample, limits); }
-Decoded from_idl(const idl::PositionReport& sample, const Limits& limits) { return decode(sample, limits); }
-Decoded from_idl(const idl::NextSensor& sample, const Limits& limits) { return decode(sample, limits); }
-Decoded from_idl(const idl::WaypointHandoff& sample, const Limits& limits) { return decode(sample, limits); }
-Decoded from_idl(const idl::RobotQuery& sample, const Limits& limits) { return decode(sample, limits); }
-Decoded from_idl(const idl::Ack& sample, const Limits& limits) { return decode(sample, limits); }
 Decoded from_idl(const Sample& sample, const Limits& limits) {
   return std::visit([&](const auto& s) { return decode(s, limits); }, sample);
 }

@@ -13,6 +13,7 @@
 
 #include "core/io/outputs.h"
 #include "core/run/network_runner.h"
+#include "core/run/roles.h"
 #include "idl/wire.h"
 #include "core/model/posterior.h"
 #include "core/run/runner.h"
@@ -21,6 +22,9 @@
 namespace {
 
 namespace core = aquapath::core;
+
+/// The values of --algorithm.
+const std::vector<std::string> kAlgorithms = {"depth", "adaptive", "voronoi", "tanbug", "all"};
 
 int run_command(const std::string& scenario_path, const std::string& algorithm, const std::string& mode,
                 const std::string& out_dir, bool quiet) {
@@ -72,6 +76,13 @@ int compare_reports(const std::string& a_path, const std::string& b_path, const 
   return differences ? 1 : 0;
 }
 
+int roles_command(const std::string& scenario_path, const std::string& algorithm) {
+  const core::Scenario scenario = core::load_scenario(scenario_path);
+  const core::Algorithm alg = algorithm.empty() ? scenario.algorithm : core::parse_algorithm(algorithm, "--algorithm");
+  for (core::Role role : core::roles_of(alg)) std::cout << core::to_string(role) << "\n";
+  return 0;
+}
+
 int posterior_command(const std::string& scenario_path, bool as_json) {
   const core::Scenario scenario = core::load_scenario(scenario_path);
   const core::PosteriorError posterior(scenario.column, scenario.covariance);
@@ -99,7 +110,7 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a scenario's algorithms and write DIR/report.json");
   run->add_option("scenario", scenario_path, "scenario YAML (see docs/scenario.md)")->required()->check(CLI::ExistingFile);
   run->add_option("--algorithm", algorithm, "depth | adaptive | voronoi | tanbug | all (default: the scenario's `algorithm`)")
-      ->check(CLI::IsMember({"depth", "adaptive", "voronoi", "tanbug", "all"}));
+      ->check(CLI::IsMember(kAlgorithms));
   run->add_option("--mode", mode, "reference: the algorithms on the model, no channel; network: the protocols over the simulated "
                   "acoustic channel (default when the scenario has a `channel` section)")->check(CLI::IsMember({"reference", "network"}));
   run->add_option("--out", out_dir, "output folder (default: out)");
@@ -111,6 +122,11 @@ int main(int argc, char** argv) {
 
   auto* ids = app.add_subcommand("sensor-ids", "print the ids of the scenario's present sensors (for deploy/run.sh)");
   ids->add_option("scenario", scenario_path, "scenario YAML")->required()->check(CLI::ExistingFile);
+
+  auto* roles = app.add_subcommand("roles", "print the roles a run needs, one a line: sensor, planner, robot (for deploy/run.sh)");
+  roles->add_option("scenario", scenario_path, "scenario YAML")->required()->check(CLI::ExistingFile);
+  roles->add_option("--algorithm", algorithm, "as for run (default: the scenario's `algorithm`)")
+      ->check(CLI::IsMember(kAlgorithms));
 
   std::string report_a, report_b;
   auto* cmp = app.add_subcommand("compare-reports", "exit 0 when two report.json have the same runs (the system tests' check)");
@@ -129,6 +145,7 @@ int main(int argc, char** argv) {
       for (int id : scenario.layout.sensor_ids) std::cout << id << "\n";
       return 0;
     }
+    if (*roles) return roles_command(scenario_path, algorithm);
   } catch (const core::ScenarioError& e) {
     log->error("bad scenario: {}", e.what());
     return 2;

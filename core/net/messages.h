@@ -4,6 +4,7 @@
 /// compute on exactly the values a real receiver decodes.
 
 #include <cstdint>
+#include <iterator>
 #include <variant>
 #include <vector>
 
@@ -73,11 +74,13 @@ struct Ack {
 
 using Payload = std::variant<DepthUpdate, PositionReport, NextSensor, WaypointHandoff, RobotQuery, Ack>;
 
-/// Message type names, in Payload's order, for the ledger.
-inline const char* payload_name(const Payload& p) {
-  static const char* names[] = {"DepthUpdate", "PositionReport", "NextSensor", "WaypointHandoff", "RobotQuery", "Ack"};
-  return names[p.index()];
-}
+/// The name of each message type, in Payload's order: the ledger's, and the IDL's without "aquapath::".
+inline constexpr const char* kPayloadNames[] = {"DepthUpdate",     "PositionReport", "NextSensor",
+                                                "WaypointHandoff", "RobotQuery",     "Ack"};
+static_assert(std::size(kPayloadNames) == std::variant_size_v<Payload>, "one name per Payload type");
+
+/// The name of the payload's message type, for the ledger.
+inline const char* payload_name(const Payload& p) { return kPayloadNames[p.index()]; }
 
 /// One frame on the medium.
 struct Frame {

@@ -4,6 +4,7 @@
 #include "core/io/ledger_json.h"
 #include "core/model/path_sampling.h"
 #include "core/model/posterior.h"
+#include "core/run/roles.h"
 
 namespace aquapath::core {
 
@@ -102,11 +103,7 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   }
   // The same simulator, with proxies in the nodes' place (in the order the local run adds them).
   std::vector<std::unique_ptr<RemoteAgent>> proxies;
-  std::vector<NodeId> ids;
-  for (size_t s = 0; s < plan.sensor_count(); ++s) ids.push_back(plan.sensor_id(s));
-  if (plan.protocol == Protocol::kVoronoi) ids.push_back(kPlannerId);
-  if (plan.protocol != Protocol::kDepth) ids.push_back(kRobotId);
-  for (NodeId id : ids) {
+  for (NodeId id : node_ids(plan.initial.sensor_ids, algorithm)) {
     proxies.push_back(std::make_unique<RemoteAgent>(id, remote->initial_motion(id), remote->transport(id)));
     sim.add_agent(proxies.back().get());
   }

@@ -156,7 +156,7 @@ Report run_scenario(const Scenario& scenario, Algorithm algorithm, const Algorit
     laid.layout.sensors = depth.sensors;
     std::vector<double> xs;
     for (const Point& w : laid.layout.waypoints) xs.push_back(w.x_m);
-    for (Algorithm a : {Algorithm::kVoronoi, Algorithm::kTanBug, Algorithm::kAdaptive}) report.runs.push_back(run(a, laid, xs));
+    for (Algorithm a : kComparisonPlanners) report.runs.push_back(run(a, laid, xs));
   }
   return report;
 }

@@ -29,6 +29,9 @@ RunRecord run_tanbug(const Scenario& scenario, const std::vector<Point>& sensors
 /// executes it — reference on the model, or network over the channel; `sense_at_x`: see above.
 using AlgorithmRunner = std::function<RunRecord(Algorithm, const Scenario&, const std::vector<double>& sense_at_x)>;
 
+/// The algorithms the §5.10 comparison runs for each V, in order, after Algorithm 1 laid the sensors out.
+inline constexpr Algorithm kComparisonPlanners[] = {Algorithm::kVoronoi, Algorithm::kTanBug, Algorithm::kAdaptive};
+
 /// Runs `algorithm`; kAll is the thesis' comparison protocol (§5.10): Algorithm 1 lays the
 /// sensors out from the scenario's depths; VORONOI and TANBUG plan on that layout and sense at
 /// the x of the robot waypoints; ADAPTIVE starts from that layout with the waypoints — for each

@@ -19,6 +19,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -27,6 +28,7 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 
 #include "aquapathPubSubTypes.h"
+#include "idl/registry.h"
 #include "idl/wire.h"
 
 namespace aquapath::wire {
@@ -204,14 +206,9 @@ void expect_same_as_fast_dds(const Frame& f) {
 TEST(WireSize, CdrSizeIsTheSerializedLengthAndWhatFastDdsSends) {
   for (const Frame& f : all_samples()) {
     EXPECT_EQ(cdr_size(f), serialize(f).size()) << describe(f);
-    switch (f.payload.index()) {
-      case 0: expect_same_as_fast_dds<::aquapath::DepthUpdatePubSubType>(f); break;
-      case 1: expect_same_as_fast_dds<::aquapath::PositionReportPubSubType>(f); break;
-      case 2: expect_same_as_fast_dds<::aquapath::NextSensorPubSubType>(f); break;
-      case 3: expect_same_as_fast_dds<::aquapath::WaypointHandoffPubSubType>(f); break;
-      case 4: expect_same_as_fast_dds<::aquapath::RobotQueryPubSubType>(f); break;
-      default: expect_same_as_fast_dds<::aquapath::AckPubSubType>(f); break;
-    }
+    EXPECT_TRUE(with_frame_type(f.payload.index(), [&](const auto& b) {
+      expect_same_as_fast_dds<typename std::decay_t<decltype(b)>::PubSubType>(f);
+    }));
   }
 }
 
@@ -272,6 +269,54 @@ TEST(WireTypes, NamesFollowThePayloadOrder) {
   EXPECT_STREQ(type_name(0), "aquapath::DepthUpdate");
   EXPECT_STREQ(type_name(5), "aquapath::Ack");
   EXPECT_STREQ(type_name(kTypeCount), "unknown");
+}
+
+// ---- the registry (idl/registry.h) ----
+
+TEST(Registry, EachLineBindsOneTypeUnderOneName) {
+  // The core name, the IDL type's DDS name and the topic all name the same type.
+  std::size_t i = 0;
+  for_each_frame_type([&](const auto& b) {
+    using B = std::decay_t<decltype(b)>;
+    const std::string name = core::kPayloadNames[i];
+    EXPECT_EQ(type_name(i), "aquapath::" + name);
+    EXPECT_STREQ(typename B::PubSubType().getName(), type_name(i));
+    EXPECT_EQ(b.topic, "aquapath/" + name);
+    EXPECT_EQ(kIndexOf<typename B::IdlType>, i);
+    EXPECT_EQ(binding_of<typename B::IdlType>().topic, b.topic);
+    ++i;
+  });
+  EXPECT_EQ(i, kTypeCount);
+  EXPECT_EQ(kTypeCount, std::variant_size_v<core::Payload>);
+}
+
+TEST(Registry, TopicsAreDistinct) {
+  std::vector<std::string> topics;
+  for_each_frame_type([&](const auto& b) { topics.emplace_back(b.topic); });
+  std::sort(topics.begin(), topics.end());
+  EXPECT_EQ(std::adjacent_find(topics.begin(), topics.end()), topics.end());
+}
+
+TEST(Registry, WithFrameTypeCallsExactlyTheIndexedOne) {
+  for (std::size_t index = 0; index < kTypeCount; ++index) {
+    int calls = 0;
+    std::size_t seen = kTypeCount;
+    EXPECT_TRUE(with_frame_type(index, [&](const auto& b) {
+      ++calls;
+      seen = kIndexOf<typename std::decay_t<decltype(b)>::IdlType>;
+    }));
+    EXPECT_EQ(calls, 1);
+    EXPECT_EQ(seen, index);
+  }
+  EXPECT_FALSE(with_frame_type(kTypeCount, [](const auto&) { ADD_FAILURE() << "called for no type"; }));
+}
+
+TEST(Registry, SamplesFollowThePayloadOrder) {
+  for (const Frame& f : all_samples()) {
+    const Sample s = to_idl(f);
+    EXPECT_EQ(s.index(), f.payload.index());
+    EXPECT_STREQ(type_name(s.index()), ("aquapath::" + std::string(core::payload_name(f.payload))).c_str());
+  }
 }
 
 // ---- validation ----

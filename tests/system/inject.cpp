@@ -10,6 +10,7 @@
 #include "aquapathPubSubTypes.h"
 #include "dds/participant.h"
 #include "dds/topics.h"
+#include "idl/registry.h"
 
 int main(int argc, char** argv) {
   std::string run;
@@ -24,9 +25,12 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   namespace d = aquapath::dds;
   d::Participant participant(domain, "aquapath-inject");
-  auto* rx_updates = participant.writer<aquapath::DepthUpdatePubSubType>(d::topic::kDepthUpdate, d::modem_rx(run, node));
-  auto* tx_updates = participant.writer<aquapath::DepthUpdatePubSubType>(d::topic::kDepthUpdate, d::modem_tx(run));
-  auto* rx_handoffs = participant.writer<aquapath::WaypointHandoffPubSubType>(d::topic::kWaypointHandoff, d::modem_rx(run, node));
+  namespace w = aquapath::wire;
+  const char* updates = w::binding_of<aquapath::DepthUpdate>().topic;
+  const char* handoffs = w::binding_of<aquapath::WaypointHandoff>().topic;
+  auto* rx_updates = participant.writer<aquapath::DepthUpdatePubSubType>(updates, d::modem_rx(run, node));
+  auto* tx_updates = participant.writer<aquapath::DepthUpdatePubSubType>(updates, d::modem_tx(run));
+  auto* rx_handoffs = participant.writer<aquapath::WaypointHandoffPubSubType>(handoffs, d::modem_rx(run, node));
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   int sent = 0;
   while (std::chrono::steady_clock::now() < end && sent < count) {
