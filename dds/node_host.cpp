@@ -154,7 +154,9 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
       for (auto& a : s->nodes.sensors) {
         if (std::find(hosted.begin(), hosted.end(), a->id()) != hosted.end()) s->hosts[a->id()] = std::make_unique<core::AgentHost>(*a);
       }
-      if (s->nodes.robot && config.role == core::Role::kRobot) s->hosts[core::kRobotId] = std::make_unique<core::AgentHost>(*s->nodes.robot);
+      if (s->nodes.robot && config.role == core::Role::kRobot) {
+        s->hosts[core::kRobotId] = std::make_unique<core::AgentHost>(*s->nodes.robot);
+      }
       if (s->nodes.planner && config.role == core::Role::kPlanner) {
         s->hosts[core::kPlannerId] = std::make_unique<core::AgentHost>(*s->nodes.planner);
       }

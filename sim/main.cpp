@@ -123,7 +123,8 @@ int main(int argc, char** argv) {
   auto* ids = app.add_subcommand("sensor-ids", "print the ids of the scenario's present sensors (for deploy/run.sh)");
   ids->add_option("scenario", scenario_path, "scenario YAML")->required()->check(CLI::ExistingFile);
 
-  auto* roles = app.add_subcommand("roles", "print the roles a run needs, one a line: sensor, planner, robot (for deploy/run.sh)");
+  auto* roles = app.add_subcommand("roles", "print the roles a run needs, one a line: sensor, planner, robot "
+                                   "(for deploy/run.sh)");
   roles->add_option("scenario", scenario_path, "scenario YAML")->required()->check(CLI::ExistingFile);
   roles->add_option("--algorithm", algorithm, "as for run (default: the scenario's `algorithm`)")
       ->check(CLI::IsMember(kAlgorithms));

@@ -43,7 +43,8 @@ TEST(Roles, NamesAndIds) {
 
 TEST(Roles, AQuotedVoronoiGetsThePlanner) {
   // deploy/run.sh once grepped `^algorithm:` and missed the planner of a quoted name.
-  const Scenario s = parse_scenario("sensors: {spacing_m: 15, depths_m: [10, 12, 10]}\nalgorithm: \"voronoi\"\n", "test");
+  const Scenario s =
+      parse_scenario("sensors: {spacing_m: 15, depths_m: [10, 12, 10]}\nalgorithm: \"voronoi\"\n", "test");
   ASSERT_EQ(s.algorithm, Algorithm::kVoronoi);
   const std::vector<Role> roles = roles_of(s.algorithm);
   EXPECT_NE(std::find(roles.begin(), roles.end(), Role::kPlanner), roles.end());

@@ -67,7 +67,8 @@ case "$case_name" in
     AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/small.yaml" --algorithm adaptive --run "$run" --domain "$domain" \
       --out "$work/dds" >/dev/null &
     runsh=$!
-    "$build/tests/aquapath-inject" --run "$run" --domain "$domain" --node 2 --count 20 --seconds 3 || fail "the injector failed"
+    "$build/tests/aquapath-inject" --run "$run" --domain "$domain" --node 2 --count 20 --seconds 60 ||
+      fail "the injector failed"
     wait $runsh || fail "run.sh exited $?"
     "$sim" run "$work/small.yaml" --algorithm adaptive --mode network --quiet --out "$work/sim" >/dev/null
     "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" --ignore frames_rejected || fail "results changed"

@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain)->required();
   app.add_option("--node", node, "node whose modem/rx partition is targeted");
   app.add_option("--count", count, "samples of each kind");
-  app.add_option("--seconds", seconds, "how long to keep publishing");
+  app.add_option("--seconds", seconds, "how long to wait for the run's readers before publishing anyway");
   CLI11_PARSE(app, argc, argv);
   namespace d = aquapath::dds;
   d::Participant participant(domain, "aquapath-inject");
@@ -31,9 +31,20 @@ int main(int argc, char** argv) {
   auto* rx_updates = participant.writer<aquapath::DepthUpdatePubSubType>(updates, d::modem_rx(run, node));
   auto* tx_updates = participant.writer<aquapath::DepthUpdatePubSubType>(updates, d::modem_tx(run));
   auto* rx_handoffs = participant.writer<aquapath::WaypointHandoffPubSubType>(handoffs, d::modem_rx(run, node));
+  // Publish once the run's readers have matched: a sample written before discovery is lost when
+  // this process ends (TRANSIENT_LOCAL keeps it only while its writer lives), and on a loaded
+  // machine discovery can take longer than the whole injection.
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  auto matched = [](eprosima::fastdds::dds::DataWriter* w) {
+    eprosima::fastdds::dds::PublicationMatchedStatus status;
+    return w->get_publication_matched_status(status) == ReturnCode_t::RETCODE_OK && status.current_count > 0;
+  };
+  auto all_matched = [&] { return matched(rx_updates) && matched(tx_updates) && matched(rx_handoffs); };
+  while (std::chrono::steady_clock::now() < end && !all_matched()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   int sent = 0;
-  while (std::chrono::steady_clock::now() < end && sent < count) {
+  while (sent < count) {
     aquapath::DepthUpdate bad;
     bad.src(1);
     bad.dst(0xFFFF);
@@ -52,6 +63,8 @@ int main(int argc, char** argv) {
     ++sent;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let reliable delivery finish
+  // Let reliable delivery finish before the writers go.
+  const eprosima::fastrtps::Duration_t ack_wait(5, 0);
+  for (auto* w : {rx_updates, tx_updates, rx_handoffs}) w->wait_for_acknowledgments(ack_wait);
   return 0;
 }
