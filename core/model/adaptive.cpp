@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <stdexcept>
 
 #include "core/geometry/quanta.h"
 #include "core/model/posterior.h"
@@ -116,10 +117,32 @@ double finish_objective(float partial, const AdaptiveParams& params, const Norma
          params.alpha * norm.p_min * norm.p_scale();
 }
 
+std::optional<FieldError> validate(const AdaptiveParams& p) {
+  namespace lim = adaptive_limits;
+  for (auto error : {check_field("alpha", p.alpha, lim::kAlpha), check_field("k", p.k, lim::kK),
+                     check_field("hops", p.hops, lim::kHops), check_field("max_step_m", p.max_step_m, lim::kMaxStep_m),
+                     check_field("min_iterations", p.min_iterations, lim::kMinIterations),
+                     check_field("patience", p.patience, lim::kPatience),
+                     check_field("tolerance", p.tolerance, lim::kTolerance),
+                     check_field("max_iterations", p.max_iterations, lim::kMaxIterations)}) {
+    if (error) return error;
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+const AdaptiveParams& checked(const AdaptiveParams& params) {
+  if (auto bad = validate(params)) throw std::invalid_argument(describe(*bad, "adaptive"));
+  return params;
+}
+
+}  // namespace
+
 AdaptiveController::AdaptiveController(const SensingObjective& objective, const Layout& initial,
                                        const AdaptiveParams& params, const Normalization& norm)
     : objective_(objective),
-      params_(params),
+      params_(checked(params)),
       norm_(norm),
       layout_(initial),
       hoods_(make_neighbourhoods(initial, params.hops, objective.column().x_min_m, objective.column().x_max_m)),

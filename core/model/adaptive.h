@@ -3,9 +3,11 @@
 /// (ADAPTIVE_PATH: sensors and robot waypoints, §4.4), with the errata of DESIGN.md applied.
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "core/geometry/interval.h"
 #include "core/model/layout.h"
 #include "core/model/objective.h"
 
@@ -29,6 +31,22 @@ struct AdaptiveParams {
   int max_iterations = 300;
   Schedule schedule = Schedule::kSequential;
 };
+
+/// What validate(AdaptiveParams) accepts, field by field; the scenario key table documents these.
+/// The iteration counts fit the wire's 16-bit iteration field.
+namespace adaptive_limits {
+inline constexpr Interval kAlpha = Interval::closed(0.0, 1.0);
+inline constexpr Interval kK = Interval::above(0.0);
+inline constexpr Interval kHops = Interval::closed(1.0, 100000.0);
+inline constexpr Interval kMaxStep_m = Interval::above(0.0);
+inline constexpr Interval kMinIterations = Interval::closed(0.0, 65535.0);
+inline constexpr Interval kPatience = Interval::closed(1.0, 1000000.0);
+inline constexpr Interval kTolerance = Interval::at_least(0.0);
+inline constexpr Interval kMaxIterations = Interval::closed(1.0, 65535.0);
+}  // namespace adaptive_limits
+
+/// The first field of `params` that cannot be used (name, value, what is accepted), or nullopt.
+std::optional<FieldError> validate(const AdaptiveParams& params);
 
 /// The convergence rule (erratum 6). An iteration is quiet when it did not improve the best
 /// normalized objective so far by more than `tolerance` (a steady state and a limit cycle of
@@ -103,6 +121,7 @@ double finish_objective(float partial, const AdaptiveParams& params, const Norma
 /// schedule's order, each with its own neighbourhood's knowledge.
 class AdaptiveController {
  public:
+  /// Throws std::invalid_argument naming the field when validate(params) fails.
   AdaptiveController(const SensingObjective& objective, const Layout& initial, const AdaptiveParams& params,
                      const Normalization& norm);
   /// What one iteration did.

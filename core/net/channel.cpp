@@ -7,16 +7,21 @@
 
 namespace aquapath::core {
 
-namespace {
-
-void require(bool ok, const std::string& field, double value, const std::string& accepted) {
-  if (!ok) {
-    throw std::invalid_argument("channel." + field + " = " + std::to_string(value) + ": must be " +
-                                accepted);
+std::optional<FieldError> validate(const ChannelConfig& c) {
+  namespace lim = channel_limits;
+  for (auto error : {check_field("bit_rate_bps", c.bit_rate_bps, lim::kBitRate_bps),
+                     check_field("frame_overhead_bytes", c.frame_overhead_bytes, lim::kFrameOverhead_bytes),
+                     check_field("sound_speed_mps", c.sound_speed_mps, lim::kSoundSpeed_mps),
+                     check_field("range_m", c.range_m, lim::kRange_m),
+                     check_field("loss.probability", c.loss_probability, lim::kLossProbability),
+                     check_field("loss.carrier_khz", c.carrier_khz, lim::kCarrier_khz),
+                     check_field("loss.source_level_db", c.source_level_db, Interval::any()),
+                     check_field("loss.noise_level_db", c.noise_level_db, Interval::any()),
+                     check_field("loss.snr_threshold_db", c.snr_threshold_db, Interval::any())}) {
+    if (error) return error;
   }
+  return std::nullopt;
 }
-
-}  // namespace
 
 double thorp_absorption_db_per_km(double f_khz) {
   const double f2 = f_khz * f_khz;
@@ -25,28 +30,7 @@ double thorp_absorption_db_per_km(double f_khz) {
 
 AcousticChannel::AcousticChannel(const ChannelConfig& config, std::uint64_t seed)
     : config_(config), rng_(seed) {
-  require(config.frame_overhead_bytes >= 0, "frame_overhead_bytes", config.frame_overhead_bytes,
-          ">= 0");
-  if (config.ideal) return;  // the physical parameters are not used
-  require(std::isfinite(config.bit_rate_bps) && config.bit_rate_bps > 0, "bit_rate_bps",
-          config.bit_rate_bps, "a finite number > 0");
-  require(std::isfinite(config.sound_speed_mps) && config.sound_speed_mps > 0, "sound_speed_mps",
-          config.sound_speed_mps, "a finite number > 0");
-  require(config.range_m >= 0, "range_m", config.range_m, ">= 0");
-  if (config.loss == LossModel::kFixed) {
-    require(config.loss_probability >= 0 && config.loss_probability <= 1, "loss.probability",
-            config.loss_probability, "in [0, 1]");
-  }
-  if (config.loss == LossModel::kSnr) {
-    require(std::isfinite(config.carrier_khz) && config.carrier_khz > 0, "carrier_khz",
-            config.carrier_khz, "a finite number > 0");
-    require(std::isfinite(config.source_level_db), "source_level_db", config.source_level_db,
-            "finite");
-    require(std::isfinite(config.noise_level_db), "noise_level_db", config.noise_level_db,
-            "finite");
-    require(std::isfinite(config.snr_threshold_db), "snr_threshold_db", config.snr_threshold_db,
-            "finite");
-  }
+  if (auto bad = validate(config)) throw std::invalid_argument(describe(*bad, "channel"));
 }
 
 double AcousticChannel::airtime_s(std::size_t bytes) const {

@@ -5,8 +5,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <random>
 
+#include "core/geometry/interval.h"
 
 namespace aquapath::core {
 
@@ -28,6 +30,22 @@ struct ChannelConfig {
   double snr_threshold_db = 10.0;   ///< for `snr`: SNR at which half the frames are lost
 };
 
+/// What validate(ChannelConfig) accepts, field by field; the scenario key table documents these.
+namespace channel_limits {
+inline constexpr Interval kBitRate_bps = Interval::above(0.0);
+inline constexpr Interval kFrameOverhead_bytes = Interval::closed(0.0, 65535.0);
+inline constexpr Interval kSoundSpeed_mps = Interval::above(0.0);
+/// > 0: a channel over which no two nodes apart can ever hear each other is a mistake;
+/// unlimited range is `ideal`.
+inline constexpr Interval kRange_m = Interval::above(0.0);
+inline constexpr Interval kLossProbability = Interval::closed(0.0, 1.0);
+inline constexpr Interval kCarrier_khz = Interval::above(0.0);
+}  // namespace channel_limits
+
+/// The first field of `config` that cannot be used (name, value, what is accepted), or nullopt.
+/// Every field is checked, whatever `ideal` and `loss` select, so that one rule holds everywhere.
+std::optional<FieldError> validate(const ChannelConfig& config);
+
 
 /// Thorp's absorption, dB/km, at `f_khz`:
 /// 0.11 f²/(1+f²) + 44 f²/(4100+f²) + 2.75e-4 f² + 0.003 (≈ 8.28 dB/km at 30 kHz).
@@ -36,7 +54,7 @@ double thorp_absorption_db_per_km(double f_khz);
 /// The medium: what a frame costs in time, whether it reaches, and whether it survives.
 class AcousticChannel {
  public:
-  /// Throws std::invalid_argument naming the field when `config` cannot be used.
+  /// Throws std::invalid_argument naming the field when validate(config) fails.
   AcousticChannel(const ChannelConfig& config, std::uint64_t seed);
 
   /// The configuration the channel was built from.

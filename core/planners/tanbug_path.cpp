@@ -106,6 +106,17 @@ bool segment_enters_disc(const Point& a, const Point& b, const Point& centre, do
 
 }  // namespace tanbug
 
+std::optional<FieldError> validate(const TanBugParams& p) {
+  namespace lim = tanbug_limits;
+  for (auto error : {check_field("r_s_m", p.r_s_m, lim::kRs_m), check_field("r_r_m", p.r_r_m, lim::kRr_m),
+                     check_field("interval_m", p.interval_m, lim::kInterval_m),
+                     check_field("max_steps_per_leg", p.max_steps_per_leg, lim::kMaxStepsPerLeg),
+                     check_field("n_sense", p.n_sense, lim::kNSense)}) {
+    if (error) return error;
+  }
+  return std::nullopt;
+}
+
 std::optional<std::string> validate_tanbug_params(const TanBugParams& p, const WaterColumn& col) {
   auto bad = [](const char* field, double value, const char* accepted) {
     std::ostringstream s;
@@ -117,13 +128,7 @@ std::optional<std::string> validate_tanbug_params(const TanBugParams& p, const W
   if (!(col.x_max_m > col.x_min_m) || !std::isfinite(col.x_min_m) || !std::isfinite(col.x_max_m)) {
     return bad("column.x_max_m", col.x_max_m, "finite and > column.x_min_m");
   }
-  if (!(p.r_s_m > 0.0) || !std::isfinite(p.r_s_m)) return bad("r_s_m", p.r_s_m, "finite and > 0");
-  if (!(p.r_r_m > 0.0) || !std::isfinite(p.r_r_m)) return bad("r_r_m", p.r_r_m, "finite and > 0");
-  if (!(p.interval_m > 0.0) || !std::isfinite(p.interval_m)) {
-    return bad("interval_m", p.interval_m, "finite and > 0");
-  }
-  if (p.max_steps_per_leg < 0)
-    return bad("max_steps_per_leg", p.max_steps_per_leg, ">= 0 (0: derived)");
+  if (auto error = validate(p)) return bad(error->field.c_str(), error->value, error->accepted.c_str());
   if (!finite(p.start) || !in_column(p.start, col, kColumnTol_m)) {
     return "tanbug: start = " + point_text(p.start) +
            " is invalid; expected a point inside the water column";

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "core/geometry/geometry.h"
+#include "core/geometry/interval.h"
 #include "core/model/water_column.h"
 
 namespace aquapath::core {
@@ -49,7 +50,21 @@ struct TanBugParams {
   int n_sense = 9;            ///< the robot senses at every floor(N_path / n_sense)-th path point
 };
 
-/// Why `params` cannot be used in `column` (naming the field and value), or nullopt when they can.
+/// What validate(TanBugParams) accepts, field by field; the scenario key table documents these.
+namespace tanbug_limits {
+inline constexpr Interval kRs_m = Interval::above(0.0);
+inline constexpr Interval kRr_m = Interval::above(0.0);
+inline constexpr Interval kInterval_m = Interval::above(0.0);
+inline constexpr Interval kMaxStepsPerLeg = Interval::at_least(0.0);
+inline constexpr Interval kNSense = Interval::closed(1.0, 100000.0);
+}  // namespace tanbug_limits
+
+/// The first field of `params` (start and end aside: they need a column) that cannot be used, or
+/// nullopt.
+std::optional<FieldError> validate(const TanBugParams& params);
+
+/// Why `params` cannot be used in `column` (naming the field and value), or nullopt when they can:
+/// the column, validate(params), then start and end inside the column.
 std::optional<std::string> validate_tanbug_params(const TanBugParams& params,
                                                   const WaterColumn& column);
 

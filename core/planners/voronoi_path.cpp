@@ -281,6 +281,19 @@ std::vector<Point> sensing_points_of(const std::vector<Point>& path, const Voron
 
 }  // namespace
 
+std::optional<FieldError> validate(const VoronoiOptions& o) {
+  namespace lim = voronoi_limits;
+  for (auto error : {check_field("points_per_edge", o.points_per_edge, lim::kPointsPerEdge),
+                     check_field("spacing_m", o.spacing_m, lim::kSpacing_m),
+                     check_field("boundary_weight_factor", o.boundary_weight_factor, lim::kBoundaryWeightFactor)}) {
+    if (error) return error;
+  }
+  if (o.points_per_edge > 0 && o.spacing_m > 0.0) {
+    return FieldError{"spacing_m", o.spacing_m, "0 when points_per_edge is set (set at most one)"};
+  }
+  return std::nullopt;
+}
+
 VoronoiPathResult voronoi_path(const std::vector<Point>& sensors, const WaterColumn& column,
                                const VoronoiOptions& options) {
   // Expected outcomes, not exceptions: the planner reports them and carries on.
@@ -289,20 +302,12 @@ VoronoiPathResult voronoi_path(const std::vector<Point>& sensors, const WaterCol
       !std::isfinite(column.x_max_m)) {
     return failure("water column: need 0 < depth_m and x_min_m < x_max_m, all finite");
   }
-  if (options.points_per_edge < 0) {
-    return failure("points_per_edge = " + std::to_string(options.points_per_edge) +
-                   ": must be >= 0");
+  if (auto bad = validate(options)) {
+    std::ostringstream what;
+    what << bad->field << " = " << bad->value << ": must be " << bad->accepted;
+    return failure(what.str());
   }
-  if (!(options.spacing_m >= 0.0) || !std::isfinite(options.spacing_m)) {
-    return failure("spacing_m = " + std::to_string(options.spacing_m) + ": must be >= 0");
-  }
-  if (options.points_per_edge > 0 && options.spacing_m > 0.0) {
-    return failure("points_per_edge and spacing_m are both set: set at most one");
-  }
-  if (!(options.boundary_weight_factor > 0.0) || !std::isfinite(options.boundary_weight_factor)) {
-    return failure("boundary_weight_factor = " + std::to_string(options.boundary_weight_factor) +
-                   ": must be > 0 and finite");
-  }
+
   for (const auto& [name, p] : {std::pair{"start", options.start}, std::pair{"end", options.end}}) {
     if (p && (!finite(*p) || !inside(*p, column))) {
       return failure(std::string(name) + " = " + describe(*p) + ": must lie inside the column");

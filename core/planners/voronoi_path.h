@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/geometry/geometry.h"
+#include "core/geometry/interval.h"
 #include "core/model/water_column.h"
 
 namespace aquapath::core {
@@ -37,6 +38,17 @@ struct VoronoiOptions {
   /// their Voronoi vertices and uses the walls where edges are truncated (§5.7, Fig 5.11).
   double boundary_weight_factor = 2.0;
 };
+
+/// What validate(VoronoiOptions) accepts, field by field; the scenario key table documents these.
+namespace voronoi_limits {
+inline constexpr Interval kPointsPerEdge = Interval::closed(0.0, 10000.0);
+inline constexpr Interval kSpacing_m = Interval::at_least(0.0);
+inline constexpr Interval kBoundaryWeightFactor = Interval::above(0.0);
+}  // namespace voronoi_limits
+
+/// The first field of `options` that cannot be used (name, value, what is accepted), or nullopt;
+/// points_per_edge and spacing_m both set is refused as `spacing_m`.
+std::optional<FieldError> validate(const VoronoiOptions& options);
 
 /// What VORONOI_PATH returns; ok = false (with a message) when there is no path, never a throw.
 struct VoronoiPathResult {
