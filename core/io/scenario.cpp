@@ -5,98 +5,16 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <iomanip>
+#include <map>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 namespace aquapath::core {
 
 namespace {
-
-/// A YAML mapping being read: remembers its dotted path and which keys were consumed, so that
-/// an unknown key (a typo) is refused instead of silently ignored.
-class Section {
- public:
-  Section(YAML::Node node, std::string path, std::string source)
-      : node_(std::move(node)), path_(std::move(path)), source_(std::move(source)) {
-    if (node_ && !node_.IsNull() && !node_.IsMap()) fail(path_.empty() ? "(top level)" : path_, "must be a mapping");
-  }
-
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw ScenarioError(source_ + ": " + key + ": " + what);
-  }
-  std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
-  bool has(const std::string& k) const { return node_ && node_.IsMap() && node_[k] && !node_[k].IsNull(); }
-  YAML::Node raw(const std::string& k) {
-    used_.insert(k);
-    return has(k) ? node_[k] : YAML::Node();
-  }
-  Section section(const std::string& k) { return Section(raw(k), key(k), source_); }
-
-  std::string text(const YAML::Node& n) const {
-    std::ostringstream out;
-    out << n;
-    return out.str();
-  }
-
-  double number(const std::string& k, double fallback) {
-    if (!has(k)) return (used_.insert(k), fallback);
-    return as_number(raw(k), key(k));
-  }
-  double as_number(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(key, "'" + text(n) + "' is not a number");
-    try {
-      const double v = n.as<double>();
-      if (!std::isfinite(v)) fail(key, "'" + text(n) + "' is not a finite number");
-      return v;
-    } catch (const YAML::Exception&) {
-      fail(key, "'" + text(n) + "' is not a number");
-    }
-  }
-  long long integer(const std::string& k, long long fallback) {
-    if (!has(k)) return (used_.insert(k), fallback);
-    return as_integer(raw(k), key(k));
-  }
-  long long as_integer(const YAML::Node& n, const std::string& key) const {
-    const double v = as_number(n, key);
-    if (v != std::floor(v) || std::abs(v) > 9e15) fail(key, "'" + text(n) + "' is not a whole number");
-    return static_cast<long long>(v);
-  }
-  bool boolean(const std::string& k, bool fallback) {
-    if (!has(k)) return (used_.insert(k), fallback);
-    const YAML::Node n = raw(k);
-    try {
-      if (n.IsScalar()) return n.as<bool>();
-    } catch (const YAML::Exception&) {
-    }
-    fail(key(k), "'" + text(n) + "' is not true or false");
-  }
-  std::string string(const std::string& k, const std::string& fallback) {
-    if (!has(k)) return (used_.insert(k), fallback);
-    const YAML::Node n = raw(k);
-    if (!n.IsScalar()) fail(key(k), "'" + text(n) + "' is not a string");
-    return n.as<std::string>();
-  }
-
-  /// Refuses any key that was not read.
-  void finish() const {
-    if (!node_ || !node_.IsMap()) return;
-    for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
-      if (!used_.count(k)) fail(key(k), "unknown key (see docs/scenario.md for the accepted keys)");
-    }
-  }
-
-  const std::string& source() const { return source_; }
-
- private:
-  YAML::Node node_;
-  std::string path_;
-  std::string source_;
-  std::set<std::string> used_;
-};
-
-/// A key that is there and not null (a default YAML::Node converts to true: it is a defined null).
-bool present(const YAML::Node& n) { return n.IsDefined() && !n.IsNull(); }
 
 std::string show(double v) {
   std::ostringstream out;
@@ -104,21 +22,587 @@ std::string show(double v) {
   return out.str();
 }
 
-void require(bool ok, const Section& s, const std::string& key, double value, const std::string& accepted) {
-  if (!ok) s.fail(key, show(value) + " is out of range: " + accepted);
+/// A default as documentation writes it: 1e-05 → 1e-5.
+std::string show_default(double v) {
+  std::string s = show(v);
+  const size_t e = s.find("e-0");
+  if (e != std::string::npos) s.erase(e + 2, 1);
+  return s;
 }
 
-Point read_point(Section& parent, const std::string& k, const WaterColumn& column) {
-  Section p = parent.section(k);
-  if (!parent.has(k)) parent.fail(parent.key(k), "missing");
-  Point out{p.number("x_m", 0.0), p.number("z_m", 0.0)};
-  require(out.z_m >= 0.0 && out.z_m <= column.depth_m, p, p.key("z_m"), out.z_m,
-          "must lie in the water column [0, " + show(column.depth_m) + "] m");
-  p.finish();
+/// Writes a parsed value (a number, 0/1 for a bool, a choice's index) into the scenario.
+using Assign = std::function<void(Scenario&, double)>;
+
+template <class T>
+T convert(double v) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return v != 0.0;
+  } else if constexpr (std::is_enum_v<T>) {
+    return static_cast<T>(static_cast<int>(v));  // a choice's index, in the enum's order
+  } else {
+    return static_cast<T>(v);
+  }
+}
+
+template <class T>
+Assign into(T Scenario::*field) {
+  return [field](Scenario& s, double v) { s.*field = convert<T>(v); };
+}
+template <class S, class T>
+Assign into(S Scenario::*section, T S::*field) {
+  return [section, field](Scenario& s, double v) { (s.*section).*field = convert<T>(v); };
+}
+template <class S, class T>
+Assign into(std::optional<S> Scenario::*section, T S::*field) {  // only when the section is there
+  return [section, field](Scenario& s, double v) {
+    if (s.*section) (*(s.*section)).*field = convert<T>(v);
+  };
+}
+
+/// A key's description and, for a key that maps onto one field, where its value goes; the other
+/// keys are read by the cross-key steps of parse_scenario.
+struct Entry {
+  ScenarioKey key;
+  Assign assign;
+
+  Entry& range(Interval r) { key.range = r; return *this; }
+  Entry& unit(std::string u) { key.unit = std::move(u); return *this; }
+  Entry& fallback(double v) { key.fallback = v; return *this; }
+  Entry& shown_default(std::string t) { key.default_text = std::move(t); return *this; }
+  Entry& accepting(std::string t) { key.accepted_text = std::move(t); return *this; }
+  Entry& choices(std::vector<std::string> names) { return key.choices = std::move(names), *this; }
+  Entry& doc(std::string d) { key.doc = std::move(d); return *this; }
+  Entry& to(Assign a) { assign = std::move(a); return *this; }
+};
+
+Entry key(std::string path, KeyType type) {
+  Entry e;
+  e.key.path = std::move(path);
+  e.key.type = type;
+  return e;
+}
+
+constexpr Algorithm kAlgorithms[] = {Algorithm::kDepth, Algorithm::kAdaptive, Algorithm::kVoronoi, Algorithm::kTanBug,
+                                     Algorithm::kAll};
+
+std::vector<std::string> algorithm_names() {
+  std::vector<std::string> names;
+  for (Algorithm a : kAlgorithms) names.push_back(to_string(a));
+  return names;
+}
+
+/// The table: every key of SCENARIO.md and the ones aquapath adds.
+const std::vector<Entry>& entries() {
+  using K = KeyType;
+  using I = Interval;
+  using S = Scenario;
+  namespace ad = adaptive_limits;
+  namespace tb = tanbug_limits;
+  namespace vo = voronoi_limits;
+  namespace ch = channel_limits;
+  const std::string in_column = "[0, water_column.depth_m]";
+  static const std::vector<Entry> table = {
+      key("seed", K::kInteger).range(I::at_least(0)).fallback(1).to(into(&S::seed))
+          .doc("seed of every random generator (channel loss in network mode)"),
+      key("water_column.depth_m", K::kNumber).range(I::above(0)).unit("m").fallback(30)
+          .to(into(&S::column, &WaterColumn::depth_m)).doc("z from 0 (surface) to depth_m (bottom)"),
+      key("water_column.grid_m", K::kNumber).range(I::above(0)).unit("m").fallback(1).accepting("(0, depth_m]")
+          .to(into(&S::column, &WaterColumn::grid_m)).doc("integration / evaluation grid step"),
+      key("water_column.x_min_m", K::kNumber).unit("m").doc("left edge of the grid"),
+      key("water_column.x_max_m", K::kNumber).unit("m").accepting("> x_min_m")
+          .shown_default("last sensor x + spacing (or + first sensor's margin for `positions`)")
+          .doc("right edge (exclusive): 10 sensors 15 m apart give x = 0 … 164"),
+      key("covariance.sigma_s", K::kNumber).range(I::above(0)).unit("m").fallback(5)
+          .doc("horizontal (surface-distance) scale of eq. 3.11"),
+      key("covariance.sigma_d", K::kNumber).range(I::above(0)).unit("m").fallback(4)
+          .doc("vertical (depth) scale of eq. 3.11"),
+      key("covariance.amplitude", K::kNumber).range(I::above(0)).fallback(1).doc("A of eq. 3.11"),
+      key("covariance.regions", K::kMappingList).shown_default("none").accepting("at most 250")
+          .doc("regions of interest (§5.9.6): a point of interest inside uses the region's σs, σd (first match wins)"),
+      key("covariance.regions[].x_min_m", K::kNumber).unit("m").doc("left edge of the region"),
+      key("covariance.regions[].x_max_m", K::kNumber).unit("m").accepting("> x_min_m").doc("right edge of the region"),
+      key("covariance.regions[].z_min_m", K::kNumber).unit("m").doc("top of the region"),
+      key("covariance.regions[].z_max_m", K::kNumber).unit("m").shown_default("water_column.depth_m")
+          .accepting("> z_min_m").doc("bottom of the region"),
+      key("covariance.regions[].sigma_s", K::kNumber).range(I::above(0)).unit("m")
+          .shown_default("covariance.sigma_s").doc("horizontal scale inside the region"),
+      key("covariance.regions[].sigma_d", K::kNumber).range(I::above(0)).unit("m")
+          .shown_default("covariance.sigma_d").doc("vertical scale inside the region"),
+      key("sensors.spacing_m", K::kNumber).range(I::above(0)).unit("m").fallback(15)
+          .doc("sensor i (1-based) at x = spacing_m · i"),
+      key("sensors.depths_m", K::kNumberList).unit("m").shown_default("—").accepting("each in " + in_column)
+          .doc("one initial depth per sensor"),
+      key("sensors.positions", K::kMappingList).shown_default("—").accepting("non-empty, ascending x")
+          .doc("instead of spacing_m / depths_m"),
+      key("sensors.positions[].x_m", K::kNumber).unit("m").doc("the sensor's x"),
+      key("sensors.positions[].z_m", K::kNumber).unit("m").accepting(in_column).doc("the sensor's initial depth"),
+      key("sensors.count", K::kInteger).shown_default("—")
+          .doc("optional check: must equal the number of depths / positions"),
+      key("sensors.missing", K::kIntegerList).shown_default("[]").accepting("distinct sensor ids, 1-based")
+          .doc("absent sensors (§5.9.5); their waypoints stay"),
+      key("robot_waypoints.per_gap", K::kInteger).range(I::closed(0, 1000)).fallback(3).to(into(&S::waypoints_per_gap))
+          .doc("V waypoints evenly spaced in x between neighbouring deployed sensors"),
+      key("robot_waypoints.depths_m", K::kNumberOrList).unit("m").shown_default("10 (depth_m if shallower)")
+          .accepting("each in " + in_column + "; one for all, or one per waypoint").doc("initial waypoint depths"),
+      key("algorithm", K::kChoice).choices(algorithm_names()).fallback(1).to(into(&S::algorithm))
+          .doc("what `run` executes without `--algorithm`"),
+      key("adaptive.alpha", K::kNumber).range(ad::kAlpha).fallback(0.1).to(into(&S::adaptive, &AdaptiveParams::alpha))
+          .doc("weight of the path cost (eq. 4.23)"),
+      key("adaptive.k", K::kNumber).range(ad::kK).fallback(2000).to(into(&S::adaptive, &AdaptiveParams::k))
+          .doc("controller gain (eq. 3.9)"),
+      key("adaptive.hops", K::kInteger).range(ad::kHops).fallback(1).to(into(&S::adaptive, &AdaptiveParams::hops))
+          .doc("neighbourhood size (§4.4.8; see algorithms.md)"),
+      key("adaptive.max_step_m", K::kNumber).range(ad::kMaxStep_m).unit("m").fallback(2)
+          .to(into(&S::adaptive, &AdaptiveParams::max_step_m)).doc("per-iteration step cap"),
+      key("adaptive.min_iterations", K::kInteger).range(ad::kMinIterations).fallback(20)
+          .to(into(&S::adaptive, &AdaptiveParams::min_iterations))
+          .doc("the thesis' threshold_lim as chapter 5 uses it (the wire carries a 16-bit iteration)"),
+      key("adaptive.patience", K::kInteger).range(ad::kPatience).fallback(5)
+          .to(into(&S::adaptive, &AdaptiveParams::patience)).doc("the thesis' turns_lim"),
+      key("adaptive.tolerance", K::kNumber).range(ad::kTolerance).fallback(1e-5)
+          .to(into(&S::adaptive, &AdaptiveParams::tolerance))
+          .doc("an iteration is quiet when it improves the best normalized objective by at most this"),
+      key("adaptive.max_iterations", K::kInteger).range(ad::kMaxIterations).fallback(300)
+          .to(into(&S::adaptive, &AdaptiveParams::max_iterations))
+          .doc("stop unconverged after this many (the wire carries a 16-bit iteration)"),
+      key("adaptive.schedule", K::kChoice).choices({"sequential", "synchronous"}).fallback(0)
+          .to(into(&S::adaptive, &AdaptiveParams::schedule))
+          .doc("one node after another as a token visits them (sensors in ascending x, then waypoints in descending "
+               "x; see algorithms.md), or every node from the iteration's previous state"),
+      key("tanbug.r_s_m", K::kNumber).range(tb::kRs_m).unit("m").fallback(5)
+          .to(into(&S::tanbug, &TanBugParams::r_s_m)).doc("sensor bubble radius"),
+      key("tanbug.r_r_m", K::kNumber).range(tb::kRr_m).unit("m").fallback(5)
+          .to(into(&S::tanbug, &TanBugParams::r_r_m)).doc("robot look-ahead radius"),
+      key("tanbug.interval_m", K::kNumber).range(tb::kInterval_m).unit("m").fallback(1)
+          .to(into(&S::tanbug, &TanBugParams::interval_m)).doc("step along the direction of travel (clamped to r_r_m)"),
+      key("tanbug.n_sense", K::kInteger).range(tb::kNSense).fallback(9).to(into(&S::tanbug, &TanBugParams::n_sense))
+          .doc("the robot senses at every floor(N_path / n_sense)-th path point"),
+      key("voronoi.points_per_edge", K::kInteger).range(vo::kPointsPerEdge).fallback(0)
+          .to(into(&S::voronoi, &VoronoiOptions::points_per_edge))
+          .doc("intermediate sensing points per path segment"),
+      key("voronoi.spacing_m", K::kNumber).range(vo::kSpacing_m).unit("m").fallback(0)
+          .accepting(">= 0; 0 when points_per_edge is set").to(into(&S::voronoi, &VoronoiOptions::spacing_m))
+          .doc("or one sensing point every spacing_m along the path (0: off)"),
+      key("robot.speed_mps", K::kNumber).range(robot_limits::kSpeed_mps).unit("m/s").fallback(1)
+          .to(into(&S::robot, &RobotConfig::speed_mps)).doc("travel time = path length / speed"),
+      key("robot.start.x_m", K::kNumber).unit("m")
+          .doc("the robot's start (without `robot.start`: VORONOI takes the first vertex, TANBUG the column's left "
+               "end at the first sensor's depth)"),
+      key("robot.start.z_m", K::kNumber).unit("m").accepting(in_column).doc("the robot's start depth"),
+      key("robot.end.x_m", K::kNumber).unit("m")
+          .doc("the robot's end (without `robot.end`: the last vertex, or the column's right end at the last "
+               "sensor's depth)"),
+      key("robot.end.z_m", K::kNumber).unit("m").accepting(in_column).doc("the robot's end depth"),
+      key("channel.ideal", K::kBool).to(into(&S::channel, &ChannelConfig::ideal))
+          .doc("network mode: infinite rate, zero delay, unlimited range, no loss"),
+      key("channel.bit_rate_bps", K::kNumber).range(ch::kBitRate_bps).unit("bps").fallback(300)
+          .to(into(&S::channel, &ChannelConfig::bit_rate_bps)).doc("modem bit rate"),
+      key("channel.frame_overhead_bytes", K::kInteger).range(ch::kFrameOverhead_bytes).unit("bytes").fallback(8)
+          .to(into(&S::channel, &ChannelConfig::frame_overhead_bytes)).doc("preamble, header, CRC per frame"),
+      key("channel.sound_speed_mps", K::kNumber).range(ch::kSoundSpeed_mps).unit("m/s").fallback(1500)
+          .to(into(&S::channel, &ChannelConfig::sound_speed_mps)).doc("propagation delay = distance / speed"),
+      key("channel.range_m", K::kNumber).range(ch::kRange_m).unit("m").fallback(40)
+          .to(into(&S::channel, &ChannelConfig::range_m)).doc("frames beyond it are never delivered"),
+      key("channel.loss.model", K::kChoice).choices({"none", "fixed", "snr"}).fallback(0)
+          .to(into(&S::channel, &ChannelConfig::loss)).doc("frame loss model"),
+      key("channel.loss.probability", K::kNumber).range(ch::kLossProbability).fallback(0)
+          .to(into(&S::channel, &ChannelConfig::loss_probability)).doc("`fixed`: loss probability per frame"),
+      key("channel.loss.carrier_khz", K::kNumber).range(ch::kCarrier_khz).unit("kHz").fallback(30)
+          .to(into(&S::channel, &ChannelConfig::carrier_khz)).doc("`snr`: Thorp absorption at this carrier"),
+      key("channel.loss.source_level_db", K::kNumber).unit("dB re 1 µPa at 1 m").fallback(170)
+          .to(into(&S::channel, &ChannelConfig::source_level_db)).doc("`snr`: source level"),
+      key("channel.loss.noise_level_db", K::kNumber).unit("dB re 1 µPa").fallback(70)
+          .to(into(&S::channel, &ChannelConfig::noise_level_db)).doc("`snr`: noise level in the band"),
+      key("channel.loss.snr_threshold_db", K::kNumber).unit("dB").fallback(10)
+          .to(into(&S::channel, &ChannelConfig::snr_threshold_db)).doc("`snr`: SNR at which half the frames are lost"),
+      key("comparison.per_gap", K::kIntegerList).range(I::closed(1, 1000)).shown_default("none")
+          .accepting("non-empty, each in [1, 1000]")
+          .doc("`--algorithm all` runs the §5.10 protocol once per V and prints Table 5.13"),
+  };
+  return table;
+}
+
+const Entry* find_entry(const std::string& path) {
+  for (const Entry& e : entries()) {
+    if (e.key.path == path) return &e;
+  }
+  return nullptr;
+}
+
+/// Whether `path` names a mapping of the table (`channel`, `robot.start`, `covariance.regions[]`).
+bool is_section(const std::string& path) {
+  for (const Entry& e : entries()) {
+    if (e.key.path.compare(0, path.size() + 1, path + ".") == 0) return true;
+  }
+  return false;
+}
+
+/// The keys of a list's elements, for a message: "{x_m, z_m}".
+std::string element_keys(const std::string& list_path) {
+  std::string out;
+  const std::string prefix = list_path + "[].";
+  for (const Entry& e : entries()) {
+    if (e.key.path.compare(0, prefix.size(), prefix) != 0) continue;
+    out += (out.empty() ? "" : ", ") + e.key.path.substr(prefix.size());
+  }
+  return "{" + out + "}";
+}
+
+std::string text(const YAML::Node& n) {
+  std::ostringstream out;
+  out << n;
+  return out.str();
+}
+
+/// The scenario's values after the table's checks, by the dotted path of each (with indices:
+/// `sensors.depths_m[2]`): types, ranges and unknown keys are refused while they are read.
+class Values {
+ public:
+  Values(const YAML::Node& root, std::string source) : source_(std::move(source)) { read_mapping(root, "", ""); }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw ScenarioError(source_ + ": " + key + ": " + what);
+  }
+  /// Whether the key (or section) is there and not null.
+  bool present(const std::string& path) const { return present_.count(path) > 0; }
+  /// The value at `path`, or `fallback` when absent.
+  double at(const std::string& path, double fallback) const {
+    const auto it = numbers_.find(path);
+    return it == numbers_.end() ? fallback : it->second;
+  }
+  /// The value of a table key, or its default.
+  double value(const std::string& path) const { return at(path, find_entry(path)->key.fallback); }
+  /// The number of elements of a list (0 when absent).
+  size_t size(const std::string& path) const {
+    const auto it = sizes_.find(path);
+    return it == sizes_.end() ? 0 : it->second;
+  }
+  /// Whether the value at `path` was given as a list.
+  bool is_list(const std::string& path) const { return sizes_.count(path) > 0; }
+
+ private:
+  void read_mapping(const YAML::Node& node, const std::string& table_path, const std::string& path) {
+    if (!node.IsMap()) fail(path.empty() ? "(top level)" : path, "must be a mapping");
+    for (const auto& kv : node) {
+      const std::string k = kv.first.as<std::string>();
+      const std::string tp = table_path.empty() ? k : table_path + "." + k;
+      const std::string p = path.empty() ? k : path + "." + k;
+      const Entry* e = find_entry(tp);
+      if (!e && !is_section(tp)) fail(p, "unknown key (see docs/scenario.md for the accepted keys)");
+      if (!kv.second || kv.second.IsNull()) continue;  // null: as if absent
+      present_.insert(p);
+      if (e) {
+        read(e->key, kv.second, p);
+      } else {
+        read_mapping(kv.second, tp, p);
+      }
+    }
+  }
+
+  void read(const ScenarioKey& key, const YAML::Node& n, const std::string& path) {
+    switch (key.type) {
+      case KeyType::kNumber: return store(key, path, number(n, path));
+      case KeyType::kInteger: return store(key, path, integer(n, path));
+      case KeyType::kBool: return store(key, path, boolean(n, path));
+      case KeyType::kChoice: return store(key, path, choice(key, n, path));
+      case KeyType::kNumberOrList:
+        if (!n.IsSequence()) return store(key, path, number(n, path));
+        [[fallthrough]];
+      case KeyType::kNumberList:
+      case KeyType::kIntegerList: {
+        if (!n.IsSequence()) fail(path, "'" + text(n) + "' is not a list");
+        for (size_t i = 0; i < n.size(); ++i) {
+          const std::string p = path + "[" + std::to_string(i) + "]";
+          store(key, p, key.type == KeyType::kIntegerList ? integer(n[i], p) : number(n[i], p));
+        }
+        sizes_[path] = n.size();
+        return;
+      }
+      case KeyType::kMappingList:
+        if (!n.IsSequence()) fail(path, "'" + text(n) + "' is not a list of " + element_keys(key.path));
+        for (size_t i = 0; i < n.size(); ++i) read_mapping(n[i], key.path + "[]", path + "[" + std::to_string(i) + "]");
+        sizes_[path] = n.size();
+        return;
+    }
+  }
+
+  void store(const ScenarioKey& key, const std::string& path, double v) {
+    if (!key.range.contains(v)) {
+      const bool whole = key.type == KeyType::kInteger || key.type == KeyType::kIntegerList;
+      fail(path, (whole ? std::to_string(static_cast<long long>(v)) : show(v)) + " is out of range: must be " +
+                     key.range.requirement());
+    }
+    numbers_[path] = v;
+  }
+
+  double number(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar()) fail(path, "'" + text(n) + "' is not a number");
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(path, "'" + text(n) + "' is not a number");
+    }
+    if (!std::isfinite(v)) fail(path, "'" + text(n) + "' is not a finite number");
+    return v;
+  }
+  double integer(const YAML::Node& n, const std::string& path) const {
+    const double v = number(n, path);
+    if (v != std::floor(v) || std::abs(v) > 9e15) fail(path, "'" + text(n) + "' is not a whole number");
+    return v;
+  }
+  double boolean(const YAML::Node& n, const std::string& path) const {
+    try {
+      if (n.IsScalar()) return n.as<bool>() ? 1.0 : 0.0;
+    } catch (const YAML::Exception&) {
+    }
+    fail(path, "'" + text(n) + "' is not true or false");
+  }
+  double choice(const ScenarioKey& key, const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar()) fail(path, "'" + text(n) + "' is not a string");
+    const std::string name = n.as<std::string>();
+    const auto it = std::find(key.choices.begin(), key.choices.end(), name);
+    if (it == key.choices.end()) {
+      std::string names;
+      for (const std::string& c : key.choices) names += (names.empty() ? "" : " | ") + c;
+      fail(path, "'" + name + "' is not one of: " + names);
+    }
+    return static_cast<double>(it - key.choices.begin());
+  }
+
+  std::string source_;
+  std::map<std::string, double> numbers_;
+  std::map<std::string, size_t> sizes_;
+  std::set<std::string> present_;
+};
+
+void require_in_column(const Values& v, const WaterColumn& column, const std::string& key, double z_m) {
+  if (!(z_m >= 0.0 && z_m <= column.depth_m)) {
+    v.fail(key, show(z_m) + " is out of range: must lie in the water column [0, " + show(column.depth_m) + "] m");
+  }
+}
+
+/// V waypoints evenly spaced in x between each pair of neighbouring sensors at `xs`, all at z_m.
+std::vector<Point> evenly_spaced_waypoints(const std::vector<double>& xs, int per_gap, double z_m) {
+  std::vector<Point> out;
+  for (size_t i = 0; i + 1 < xs.size(); ++i) {
+    for (int v = 1; v <= per_gap; ++v) {
+      const double t = static_cast<double>(v) / static_cast<double>(per_gap + 1);
+      out.push_back({xs[i] + t * (xs[i + 1] - xs[i]), z_m});
+    }
+  }
   return out;
 }
 
+/// The covariance model: the base sigmas and amplitude, and the regions with their own.
+void read_covariance(const Values& v, Scenario& sc) {
+  const Sigmas base{v.value("covariance.sigma_s"), v.value("covariance.sigma_d")};
+  std::vector<Region> regions;
+  for (size_t i = 0; i < v.size("covariance.regions"); ++i) {
+    const std::string r = "covariance.regions[" + std::to_string(i) + "].";
+    Region out;
+    out.x_min_m = v.at(r + "x_min_m", 0.0);
+    out.x_max_m = v.at(r + "x_max_m", 0.0);
+    out.z_min_m = v.at(r + "z_min_m", 0.0);
+    out.z_max_m = v.at(r + "z_max_m", sc.column.depth_m);
+    out.sigmas = {v.at(r + "sigma_s", base.sigma_s), v.at(r + "sigma_d", base.sigma_d)};
+    if (!(out.x_max_m > out.x_min_m)) v.fail(r + "x_max_m", show(out.x_max_m) + " is out of range: must be > x_min_m");
+    if (!(out.z_max_m > out.z_min_m)) v.fail(r + "z_max_m", show(out.z_max_m) + " is out of range: must be > z_min_m");
+    regions.push_back(out);
+  }
+  if (regions.size() > 250) v.fail("covariance.regions", "at most 250 regions");
+  sc.covariance = CovarianceModel(base, regions, v.value("covariance.amplitude"));
+}
+
+/// Every deployed sensor, missing ones included: by `positions`, or by `spacing_m` and `depths_m`.
+std::vector<Point> read_sensors(const Values& v, Scenario& sc) {
+  if (!v.present("sensors")) v.fail("sensors", "missing: give spacing_m and depths_m, or positions");
+  std::vector<Point> all;
+  const bool by_position = v.present("sensors.positions");
+  if (by_position) {
+    if (v.present("sensors.depths_m") || v.present("sensors.spacing_m")) {
+      v.fail("sensors.positions", "give either positions or spacing_m/depths_m, not both");
+    }
+    if (v.size("sensors.positions") == 0) v.fail("sensors.positions", "must be a non-empty list of {x_m, z_m}");
+    for (size_t i = 0; i < v.size("sensors.positions"); ++i) {
+      const std::string p = "sensors.positions[" + std::to_string(i) + "].";
+      const Point pt{v.at(p + "x_m", 0.0), v.at(p + "z_m", 0.0)};
+      require_in_column(v, sc.column, p + "z_m", pt.z_m);
+      if (i > 0 && !(pt.x_m > all.back().x_m)) {
+        v.fail(p + "x_m", show(pt.x_m) + " is out of range: positions must be in ascending x");
+      }
+      all.push_back(pt);
+    }
+    sc.sensor_spacing_m = 0.0;
+  } else {
+    sc.sensor_spacing_m = v.value("sensors.spacing_m");
+    if (v.size("sensors.depths_m") == 0) v.fail("sensors.depths_m", "must be a non-empty list, one depth per sensor");
+    for (size_t i = 0; i < v.size("sensors.depths_m"); ++i) {
+      const std::string k = "sensors.depths_m[" + std::to_string(i) + "]";
+      require_in_column(v, sc.column, k, v.at(k, 0.0));
+      all.push_back({sc.sensor_spacing_m * static_cast<double>(i + 1), v.at(k, 0.0)});
+    }
+  }
+  const long long count = static_cast<long long>(v.value("sensors.count"));
+  if (v.present("sensors.count") && count != static_cast<long long>(all.size())) {
+    v.fail("sensors.count", std::to_string(count) + " disagrees with the " + std::to_string(all.size()) +
+                                (by_position ? " positions" : " depths_m") + " given");
+  }
+  for (size_t i = 0; i < v.size("sensors.missing"); ++i) {
+    const std::string k = "sensors.missing[" + std::to_string(i) + "]";
+    const long long id = static_cast<long long>(v.at(k, 0.0));
+    if (id < 1 || id > static_cast<long long>(all.size())) {
+      v.fail(k, std::to_string(id) + " is out of range: must be a sensor id in [1, " + std::to_string(all.size()) +
+                    "]");
+    }
+    if (std::count(sc.missing.begin(), sc.missing.end(), id)) v.fail(k, std::to_string(id) + " is listed twice");
+    sc.missing.push_back(static_cast<int>(id));
+  }
+  if (sc.missing.size() >= all.size()) v.fail("sensors.missing", "leaves no sensor in the network");
+  for (const Point& p : all) sc.deployment_x_m.push_back(p.x_m);
+  return all;
+}
+
+/// The grid's x range: x = 0 … x_last + spacing - 1 (thesis §5.5), unless given; every sensor inside.
+void set_column_x(const Values& v, const std::vector<Point>& all, Scenario& sc) {
+  sc.column.x_min_m = v.at("water_column.x_min_m", 0.0);
+  const double margin = sc.sensor_spacing_m == 0.0 ? all.front().x_m - sc.column.x_min_m : sc.sensor_spacing_m;
+  sc.column.x_max_m = v.at("water_column.x_max_m", all.back().x_m + std::max(margin, sc.column.grid_m));
+  if (!(sc.column.x_max_m > sc.column.x_min_m)) {
+    v.fail("water_column.x_max_m", show(sc.column.x_max_m) + " is out of range: must be > x_min_m");
+  }
+  for (size_t i = 0; i < all.size(); ++i) {
+    const double x = all[i].x_m;
+    if (x < sc.column.x_min_m || x > sc.column.x_max_m) {
+      v.fail("sensors", "sensor " + std::to_string(i + 1) + " at x = " + show(x) +
+                            " lies outside water_column x range [" + show(sc.column.x_min_m) + ", " +
+                            show(sc.column.x_max_m) + "]");
+    }
+  }
+}
+
+/// The initial layout: the present sensors, and V waypoints per gap of the full deployment
+/// (missing sensors leave their waypoints in place, thesis §5.9.5) at the given depths.
+void set_layout(const Values& v, const std::vector<Point>& all, Scenario& sc) {
+  const std::string key = "robot_waypoints.depths_m";
+  if (!v.present(key)) sc.waypoint_start_depth_m = std::min(10.0, sc.column.depth_m);
+  if (v.present(key) && !v.is_list(key)) sc.waypoint_start_depth_m = v.at(key, 0.0);
+  std::vector<Point> waypoints =
+      evenly_spaced_waypoints(sc.deployment_x_m, sc.waypoints_per_gap, sc.waypoint_start_depth_m);
+  if (v.is_list(key)) {
+    if (v.size(key) != waypoints.size()) {
+      v.fail(key, "has " + std::to_string(v.size(key)) + " depths for " + std::to_string(waypoints.size()) +
+                      " waypoints (per_gap x gaps); give one number for all or one per waypoint");
+    }
+    for (size_t i = 0; i < waypoints.size(); ++i) waypoints[i].z_m = v.at(key + "[" + std::to_string(i) + "]", 0.0);
+  }
+  for (size_t i = 0; i < waypoints.size(); ++i) {
+    require_in_column(v, sc.column, v.is_list(key) ? key + "[" + std::to_string(i) + "]" : key, waypoints[i].z_m);
+  }
+  for (size_t i = 0; i < all.size(); ++i) {
+    const int id = static_cast<int>(i + 1);
+    if (std::count(sc.missing.begin(), sc.missing.end(), id)) continue;
+    sc.layout.sensors.push_back(all[i]);
+    sc.layout.sensor_ids.push_back(id);
+  }
+  sc.layout.waypoints = waypoints;
+}
+
+/// The robot's route ends, when given.
+void set_robot_ends(const Values& v, Scenario& sc) {
+  for (const auto& [name, end] : {std::pair{"robot.start", &sc.robot.start}, std::pair{"robot.end", &sc.robot.end}}) {
+    const std::string k = name;
+    if (v.present(k)) *end = Point{v.at(k + ".x_m", 0.0), v.at(k + ".z_m", 0.0)};
+  }
+}
+
+/// Each component's own validation (the planners', the model's, the channel's): the one rule it
+/// applies itself. The table holds the same intervals, so this catches the cross-field rules.
+void validate_components(const Values& v, const Scenario& sc) {
+  auto check = [&](const std::string& section, const std::optional<FieldError>& error) {
+    if (!error) return;
+    v.fail(section + "." + error->field, show(error->value) + " is out of range: must be " + error->accepted);
+  };
+  check("adaptive", validate(sc.adaptive));
+  check("tanbug", validate(sc.tanbug));
+  check("voronoi", validate(sc.voronoi));
+  check("robot", validate(sc.robot, sc.column));
+  if (sc.channel) check("channel", validate(*sc.channel));
+}
+
+std::string type_name(KeyType t) {
+  switch (t) {
+    case KeyType::kNumber: return "number";
+    case KeyType::kInteger: return "integer";
+    case KeyType::kBool: return "bool";
+    case KeyType::kChoice: return "choice";
+    case KeyType::kNumberList: return "list of numbers";
+    case KeyType::kIntegerList: return "list of integers";
+    case KeyType::kNumberOrList: return "number or list";
+    case KeyType::kMappingList: return "list of mappings";
+  }
+  return "?";
+}
+
+std::string default_text(const ScenarioKey& k) {
+  if (!k.default_text.empty()) return k.default_text;
+  if (k.type == KeyType::kBool) return k.fallback != 0.0 ? "true" : "false";
+  if (k.type == KeyType::kChoice) return k.choices.at(static_cast<size_t>(k.fallback));
+  return show_default(k.fallback);
+}
+
+std::string accepted_text(const ScenarioKey& k) {
+  if (!k.accepted_text.empty()) return k.accepted_text;
+  if (k.type == KeyType::kBool) return "true, false";
+  if (k.type == KeyType::kChoice) {
+    std::string out;
+    for (const std::string& c : k.choices) out += (out.empty() ? "" : ", ") + c;
+    return out;
+  }
+  return k.range.unbounded() ? "any" : k.range.text();
+}
+
 }  // namespace
+
+const std::vector<ScenarioKey>& scenario_keys() {
+  static const std::vector<ScenarioKey> keys = [] {
+    std::vector<ScenarioKey> out;
+    for (const Entry& e : entries()) out.push_back(e.key);
+    return out;
+  }();
+  return keys;
+}
+
+std::string scenario_keys_table(bool markdown) {
+  const std::vector<std::string> header = {"key", "type", "default", "accepted", "unit", "meaning"};
+  std::vector<std::vector<std::string>> rows;
+  for (const ScenarioKey& k : scenario_keys()) {
+    rows.push_back({markdown ? "`" + k.path + "`" : k.path, type_name(k.type), default_text(k), accepted_text(k),
+                    k.unit, k.doc});
+  }
+  std::ostringstream out;
+  if (markdown) {
+    auto line = [&](const std::vector<std::string>& cells) {
+      for (const std::string& c : cells) out << "| " << c << " ";
+      out << "|\n";
+    };
+    line(header);
+    out << "|---|---|---|---|---|---|\n";
+    for (const auto& r : rows) line(r);
+    return out.str();
+  }
+  // Aligned columns, the meaning last and unpadded (widths in bytes: good enough for a terminal).
+  std::vector<size_t> width(header.size() - 1, 0);
+  for (const auto& r : rows) {
+    for (size_t i = 0; i + 1 < r.size(); ++i) width[i] = std::max({width[i], r[i].size(), header[i].size()});
+  }
+  rows.insert(rows.begin(), header);
+  for (const auto& r : rows) {
+    for (size_t i = 0; i + 1 < r.size(); ++i) out << std::left << std::setw(static_cast<int>(width[i] + 2)) << r[i];
+    out << r.back() << "\n";
+  }
+  return out.str();
+}
 
 std::string to_string(Algorithm a) {
   switch (a) {
@@ -132,7 +616,7 @@ std::string to_string(Algorithm a) {
 }
 
 Algorithm parse_algorithm(const std::string& name, const std::string& key) {
-  for (Algorithm a : {Algorithm::kDepth, Algorithm::kAdaptive, Algorithm::kVoronoi, Algorithm::kTanBug, Algorithm::kAll}) {
+  for (Algorithm a : kAlgorithms) {
     if (name == to_string(a)) return a;
   }
   throw ScenarioError(key + ": '" + name + "' is not an algorithm: depth | adaptive | voronoi | tanbug | all");
@@ -146,302 +630,36 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
     throw ScenarioError(source + ": not valid YAML: " + e.what());
   }
   if (!root || root.IsNull()) throw ScenarioError(source + ": empty scenario");
-  Section top(root, "", source);
+  const Values values(root, source);  // the table: types, ranges, unknown keys
   Scenario sc;
   sc.source = source;
-
-  const long long seed = top.integer("seed", 1);
-  require(seed >= 0, top, "seed", static_cast<double>(seed), "must be >= 0");
-  sc.seed = static_cast<std::uint64_t>(seed);
-
-  // water_column
-  Section wc = top.section("water_column");
-  sc.column.depth_m = wc.number("depth_m", 30.0);
-  require(sc.column.depth_m > 0.0, wc, wc.key("depth_m"), sc.column.depth_m, "must be > 0");
-  sc.column.grid_m = wc.number("grid_m", 1.0);
-  require(sc.column.grid_m > 0.0 && sc.column.grid_m <= sc.column.depth_m, wc, wc.key("grid_m"), sc.column.grid_m,
-          "must be > 0 and <= depth_m");
-  const bool has_x_min = wc.has("x_min_m");
-  const bool has_x_max = wc.has("x_max_m");
-  const double x_min = wc.number("x_min_m", 0.0);
-  const double x_max = wc.number("x_max_m", 0.0);
-  wc.finish();
-
-  // covariance
-  Section cv = top.section("covariance");
-  Sigmas base{cv.number("sigma_s", 5.0), cv.number("sigma_d", 4.0)};
-  require(base.sigma_s > 0.0, cv, cv.key("sigma_s"), base.sigma_s, "must be > 0");
-  require(base.sigma_d > 0.0, cv, cv.key("sigma_d"), base.sigma_d, "must be > 0");
-  const double amplitude = cv.number("amplitude", 1.0);
-  require(amplitude > 0.0, cv, cv.key("amplitude"), amplitude, "must be > 0");
-  std::vector<Region> regions;
-  const YAML::Node reg = cv.raw("regions");
-  if (present(reg)) {
-    if (!reg.IsSequence()) cv.fail(cv.key("regions"), "must be a list of {x_min_m, x_max_m, z_min_m, z_max_m, sigma_s, sigma_d}");
-    for (size_t i = 0; i < reg.size(); ++i) {
-      Section r(reg[i], cv.key("regions[" + std::to_string(i) + "]"), source);
-      Region out;
-      out.x_min_m = r.number("x_min_m", 0.0);
-      out.x_max_m = r.number("x_max_m", 0.0);
-      out.z_min_m = r.number("z_min_m", 0.0);
-      out.z_max_m = r.number("z_max_m", sc.column.depth_m);
-      out.sigmas = {r.number("sigma_s", base.sigma_s), r.number("sigma_d", base.sigma_d)};
-      require(out.x_max_m > out.x_min_m, r, r.key("x_max_m"), out.x_max_m, "must be > x_min_m");
-      require(out.z_max_m > out.z_min_m, r, r.key("z_max_m"), out.z_max_m, "must be > z_min_m");
-      require(out.sigmas.sigma_s > 0.0, r, r.key("sigma_s"), out.sigmas.sigma_s, "must be > 0");
-      require(out.sigmas.sigma_d > 0.0, r, r.key("sigma_d"), out.sigmas.sigma_d, "must be > 0");
-      r.finish();
-      regions.push_back(out);
-    }
-    if (regions.size() > 250) cv.fail(cv.key("regions"), "at most 250 regions");
+  if (values.present("channel")) sc.channel.emplace();
+  for (const Entry& e : entries()) {
+    if (e.assign) e.assign(sc, values.value(e.key.path));
   }
-  cv.finish();
-  sc.covariance = CovarianceModel(base, regions, amplitude);
-
-  // sensors
-  Section ss = top.section("sensors");
-  if (!top.has("sensors")) top.fail("sensors", "missing: give spacing_m and depths_m, or positions");
-  std::vector<Point> all_sensors;
-  const bool by_position = ss.has("positions");
-  if (by_position) {
-    if (ss.has("depths_m") || ss.has("spacing_m")) ss.fail(ss.key("positions"), "give either positions or spacing_m/depths_m, not both");
-    const YAML::Node pos = ss.raw("positions");
-    if (!pos.IsSequence() || pos.size() == 0) ss.fail(ss.key("positions"), "must be a non-empty list of {x_m, z_m}");
-    for (size_t i = 0; i < pos.size(); ++i) {
-      Section p(pos[i], ss.key("positions[" + std::to_string(i) + "]"), source);
-      Point pt{p.number("x_m", 0.0), p.number("z_m", 0.0)};
-      require(pt.z_m >= 0.0 && pt.z_m <= sc.column.depth_m, p, p.key("z_m"), pt.z_m,
-              "must lie in the water column [0, " + show(sc.column.depth_m) + "] m");
-      if (i > 0) require(pt.x_m > all_sensors.back().x_m, p, p.key("x_m"), pt.x_m, "positions must be in ascending x");
-      p.finish();
-      all_sensors.push_back(pt);
-    }
-    sc.sensor_spacing_m = 0.0;
-  } else {
-    sc.sensor_spacing_m = ss.number("spacing_m", 15.0);
-    require(sc.sensor_spacing_m > 0.0, ss, ss.key("spacing_m"), sc.sensor_spacing_m, "must be > 0");
-    const YAML::Node depths = ss.raw("depths_m");
-    if (!present(depths) || !depths.IsSequence() || depths.size() == 0) ss.fail(ss.key("depths_m"), "must be a non-empty list, one depth per sensor");
-    for (size_t i = 0; i < depths.size(); ++i) {
-      const std::string k = ss.key("depths_m[" + std::to_string(i) + "]");
-      const double z = ss.as_number(depths[i], k);
-      require(z >= 0.0 && z <= sc.column.depth_m, ss, k, z, "must lie in the water column [0, " + show(sc.column.depth_m) + "] m");
-      all_sensors.push_back({sc.sensor_spacing_m * static_cast<double>(i + 1), z});
-    }
+  // The cross-key rules.
+  if (!(sc.column.grid_m <= sc.column.depth_m)) {
+    values.fail("water_column.grid_m", show(sc.column.grid_m) + " is out of range: must be > 0 and <= depth_m");
   }
-  if (ss.has("count")) {
-    const long long count = ss.integer("count", 0);
-    if (count != static_cast<long long>(all_sensors.size())) {
-      ss.fail(ss.key("count"), std::to_string(count) + " disagrees with the " + std::to_string(all_sensors.size()) +
-                                   (by_position ? " positions" : " depths_m") + " given");
-    }
-  } else {
-    ss.integer("count", 0);
+  read_covariance(values, sc);
+  const std::vector<Point> sensors = read_sensors(values, sc);
+  set_column_x(values, sensors, sc);
+  set_layout(values, sensors, sc);
+  set_robot_ends(values, sc);
+  validate_components(values, sc);
+  for (size_t i = 0; i < values.size("comparison.per_gap"); ++i) {
+    sc.comparison_per_gap.push_back(static_cast<int>(values.at("comparison.per_gap[" + std::to_string(i) + "]", 0.0)));
   }
-  const YAML::Node missing = ss.raw("missing");
-  if (present(missing)) {
-    if (!missing.IsSequence()) ss.fail(ss.key("missing"), "must be a list of 1-based sensor ids");
-    for (size_t i = 0; i < missing.size(); ++i) {
-      const std::string k = ss.key("missing[" + std::to_string(i) + "]");
-      const long long id = ss.as_integer(missing[i], k);
-      require(id >= 1 && id <= static_cast<long long>(all_sensors.size()), ss, k, static_cast<double>(id),
-              "must be a sensor id in [1, " + std::to_string(all_sensors.size()) + "]");
-      if (std::count(sc.missing.begin(), sc.missing.end(), id)) ss.fail(k, std::to_string(id) + " is listed twice");
-      sc.missing.push_back(static_cast<int>(id));
-    }
+  if (values.present("comparison.per_gap") && sc.comparison_per_gap.empty()) {
+    values.fail("comparison.per_gap", "must be a non-empty list of waypoints-per-gap values");
   }
-  ss.finish();
-  if (sc.missing.size() >= all_sensors.size()) top.fail("sensors.missing", "leaves no sensor in the network");
-
-  // The grid: x = 0 … x_last + spacing - 1 (thesis §5.5), unless given.
-  sc.column.x_min_m = has_x_min ? x_min : 0.0;
-  const double margin = by_position ? all_sensors.front().x_m - sc.column.x_min_m : sc.sensor_spacing_m;
-  sc.column.x_max_m = has_x_max ? x_max : all_sensors.back().x_m + std::max(margin, sc.column.grid_m);
-  require(sc.column.x_max_m > sc.column.x_min_m, wc, "water_column.x_max_m", sc.column.x_max_m, "must be > x_min_m");
-  for (size_t i = 0; i < all_sensors.size(); ++i) {
-    const double x = all_sensors[i].x_m;
-    if (x < sc.column.x_min_m || x > sc.column.x_max_m) {
-      top.fail("sensors", "sensor " + std::to_string(i + 1) + " at x = " + show(x) + " lies outside water_column x range [" +
-                              show(sc.column.x_min_m) + ", " + show(sc.column.x_max_m) + "]");
-    }
-  }
-
-  // robot_waypoints: V evenly spaced in x between each pair of neighbouring sensors of the full
-  // deployment (missing sensors leave their waypoints in place, thesis §5.9.5).
-  Section rw = top.section("robot_waypoints");
-  const long long per_gap = rw.integer("per_gap", 3);
-  require(per_gap >= 0 && per_gap <= 1000, rw, rw.key("per_gap"), static_cast<double>(per_gap), "must be in [0, 1000]");
-  sc.waypoints_per_gap = static_cast<int>(per_gap);
-  std::vector<Point> waypoints;
-  for (size_t i = 0; i + 1 < all_sensors.size(); ++i) {
-    for (long long v = 1; v <= per_gap; ++v) {
-      const double t = static_cast<double>(v) / static_cast<double>(per_gap + 1);
-      waypoints.push_back({all_sensors[i].x_m + t * (all_sensors[i + 1].x_m - all_sensors[i].x_m), 10.0});
-    }
-  }
-  const YAML::Node wdepth = rw.raw("depths_m");
-  if (!present(wdepth)) {
-    for (Point& w : waypoints) w.z_m = std::min(10.0, sc.column.depth_m);
-    sc.waypoint_start_depth_m = std::min(10.0, sc.column.depth_m);
-  } else if (wdepth.IsSequence()) {
-    if (wdepth.size() != waypoints.size()) {
-      rw.fail(rw.key("depths_m"), "has " + std::to_string(wdepth.size()) + " depths for " + std::to_string(waypoints.size()) +
-                                      " waypoints (per_gap x gaps); give one number for all or one per waypoint");
-    }
-    for (size_t i = 0; i < waypoints.size(); ++i) waypoints[i].z_m = rw.as_number(wdepth[i], rw.key("depths_m[" + std::to_string(i) + "]"));
-  } else {
-    const double z = rw.as_number(wdepth, rw.key("depths_m"));
-    for (Point& w : waypoints) w.z_m = z;
-    sc.waypoint_start_depth_m = z;
-  }
-  for (size_t i = 0; i < waypoints.size(); ++i) {
-    require(waypoints[i].z_m >= 0.0 && waypoints[i].z_m <= sc.column.depth_m, rw, rw.key("depths_m[" + std::to_string(i) + "]"),
-            waypoints[i].z_m, "must lie in the water column [0, " + show(sc.column.depth_m) + "] m");
-  }
-  rw.finish();
-
-  for (size_t i = 0; i < all_sensors.size(); ++i) {
-    const int id = static_cast<int>(i + 1);
-    if (std::count(sc.missing.begin(), sc.missing.end(), id)) continue;
-    sc.layout.sensors.push_back(all_sensors[i]);
-    sc.layout.sensor_ids.push_back(id);
-  }
-  sc.layout.waypoints = waypoints;
-  for (const Point& p : all_sensors) sc.deployment_x_m.push_back(p.x_m);
-
-  sc.algorithm = parse_algorithm(top.string("algorithm", "adaptive"), source + ": algorithm");
-
-  // adaptive
-  Section ad = top.section("adaptive");
-  AdaptiveParams& a = sc.adaptive;
-  a.alpha = ad.number("alpha", 0.1);
-  require(a.alpha >= 0.0 && a.alpha <= 1.0, ad, ad.key("alpha"), a.alpha, "must be in [0, 1]");
-  a.k = ad.number("k", 2000.0);
-  require(a.k > 0.0, ad, ad.key("k"), a.k, "must be > 0");
-  const long long hops = ad.integer("hops", 1);
-  require(hops >= 1 && hops <= 100000, ad, ad.key("hops"), static_cast<double>(hops), "must be an integer >= 1");
-  a.hops = static_cast<int>(hops);
-  a.max_step_m = ad.number("max_step_m", 2.0);
-  require(a.max_step_m > 0.0, ad, ad.key("max_step_m"), a.max_step_m, "must be > 0");
-  const long long min_it = ad.integer("min_iterations", 20);
-  require(min_it >= 0 && min_it <= 65535, ad, ad.key("min_iterations"), static_cast<double>(min_it),
-          "must be in [0, 65535] (the wire carries a 16-bit iteration)");
-  a.min_iterations = static_cast<int>(min_it);
-  const long long patience = ad.integer("patience", 5);
-  require(patience >= 1 && patience <= 1000000, ad, ad.key("patience"), static_cast<double>(patience), "must be >= 1");
-  a.patience = static_cast<int>(patience);
-  a.tolerance = ad.number("tolerance", 1e-5);
-  require(a.tolerance >= 0.0, ad, ad.key("tolerance"), a.tolerance, "must be >= 0");
-  const long long max_it = ad.integer("max_iterations", 300);
-  require(max_it >= 1 && max_it <= 65535, ad, ad.key("max_iterations"), static_cast<double>(max_it),
-          "must be in [1, 65535] (the wire carries a 16-bit iteration)");
-  a.max_iterations = static_cast<int>(max_it);
-  const std::string schedule = ad.string("schedule", "sequential");
-  if (schedule == "sequential") {
-    a.schedule = Schedule::kSequential;
-  } else if (schedule == "synchronous") {
-    a.schedule = Schedule::kSynchronous;
-  } else {
-    ad.fail(ad.key("schedule"), "'" + schedule + "' is not a schedule: sequential | synchronous");
-  }
-  ad.finish();
-
-  // tanbug
-  Section tb = top.section("tanbug");
-  sc.tanbug.r_s_m = tb.number("r_s_m", 5.0);
-  require(sc.tanbug.r_s_m > 0.0, tb, tb.key("r_s_m"), sc.tanbug.r_s_m, "must be > 0");
-  sc.tanbug.r_r_m = tb.number("r_r_m", 5.0);
-  require(sc.tanbug.r_r_m > 0.0, tb, tb.key("r_r_m"), sc.tanbug.r_r_m, "must be > 0");
-  sc.tanbug.interval_m = tb.number("interval_m", 1.0);
-  require(sc.tanbug.interval_m > 0.0, tb, tb.key("interval_m"), sc.tanbug.interval_m, "must be > 0");
-  const long long n_sense = tb.integer("n_sense", 9);
-  require(n_sense >= 1 && n_sense <= 100000, tb, tb.key("n_sense"), static_cast<double>(n_sense), "must be >= 1");
-  sc.tanbug.n_sense = static_cast<int>(n_sense);
-  tb.finish();
-
-  // voronoi
-  Section vo = top.section("voronoi");
-  const long long ppe = vo.integer("points_per_edge", 0);
-  require(ppe >= 0 && ppe <= 10000, vo, vo.key("points_per_edge"), static_cast<double>(ppe), "must be in [0, 10000]");
-  sc.voronoi.points_per_edge = static_cast<int>(ppe);
-  sc.voronoi.spacing_m = vo.number("spacing_m", 0.0);
-  require(sc.voronoi.spacing_m >= 0.0, vo, vo.key("spacing_m"), sc.voronoi.spacing_m, "must be >= 0 (0: off)");
-  vo.finish();
-
-  // robot
-  Section rb = top.section("robot");
-  sc.robot.speed_mps = rb.number("speed_mps", 1.0);
-  require(sc.robot.speed_mps > 0.0, rb, rb.key("speed_mps"), sc.robot.speed_mps, "must be > 0");
-  if (rb.has("start")) sc.robot.start = read_point(rb, "start", sc.column); else rb.raw("start");
-  if (rb.has("end")) sc.robot.end = read_point(rb, "end", sc.column); else rb.raw("end");
-  rb.finish();
-
-  // channel
-  if (top.has("channel")) {
-    Section ch = top.section("channel");
-    ChannelConfig c;
-    c.ideal = ch.boolean("ideal", false);
-    c.bit_rate_bps = ch.number("bit_rate_bps", 300.0);
-    require(c.bit_rate_bps > 0.0, ch, ch.key("bit_rate_bps"), c.bit_rate_bps, "must be > 0");
-    const long long overhead = ch.integer("frame_overhead_bytes", 8);
-    require(overhead >= 0 && overhead <= 65535, ch, ch.key("frame_overhead_bytes"), static_cast<double>(overhead), "must be in [0, 65535]");
-    c.frame_overhead_bytes = static_cast<int>(overhead);
-    c.sound_speed_mps = ch.number("sound_speed_mps", 1500.0);
-    require(c.sound_speed_mps > 0.0, ch, ch.key("sound_speed_mps"), c.sound_speed_mps, "must be > 0");
-    c.range_m = ch.number("range_m", 40.0);
-    require(c.range_m > 0.0, ch, ch.key("range_m"), c.range_m, "must be > 0");
-    Section loss = ch.section("loss");
-    const std::string model = loss.string("model", "none");
-    if (model == "none") {
-      c.loss = LossModel::kNone;
-    } else if (model == "fixed") {
-      c.loss = LossModel::kFixed;
-    } else if (model == "snr") {
-      c.loss = LossModel::kSnr;
-    } else {
-      loss.fail(loss.key("model"), "'" + model + "' is not a loss model: none | fixed | snr");
-    }
-    c.loss_probability = loss.number("probability", 0.0);
-    require(c.loss_probability >= 0.0 && c.loss_probability <= 1.0, loss, loss.key("probability"), c.loss_probability, "must be in [0, 1]");
-    c.carrier_khz = loss.number("carrier_khz", 30.0);
-    require(c.carrier_khz > 0.0, loss, loss.key("carrier_khz"), c.carrier_khz, "must be > 0");
-    c.source_level_db = loss.number("source_level_db", 170.0);
-    c.noise_level_db = loss.number("noise_level_db", 70.0);
-    c.snr_threshold_db = loss.number("snr_threshold_db", 10.0);
-    loss.finish();
-    ch.finish();
-    sc.channel = c;
-  } else {
-    top.raw("channel");
-  }
-  // comparison: the thesis' §5.10 sweep over V for `--algorithm all`
-  Section cmp = top.section("comparison");
-  const YAML::Node per = cmp.raw("per_gap");
-  if (present(per)) {
-    if (!per.IsSequence() || per.size() == 0) cmp.fail(cmp.key("per_gap"), "must be a non-empty list of waypoints-per-gap values");
-    for (size_t i = 0; i < per.size(); ++i) {
-      const std::string k = cmp.key("per_gap[" + std::to_string(i) + "]");
-      const long long v = cmp.as_integer(per[i], k);
-      require(v >= 1 && v <= 1000, cmp, k, static_cast<double>(v), "must be in [1, 1000]");
-      sc.comparison_per_gap.push_back(static_cast<int>(v));
-    }
-  }
-  cmp.finish();
-  top.finish();
   return sc;
 }
 
 Scenario with_waypoints_per_gap(const Scenario& scenario, int per_gap) {
   Scenario out = scenario;
   out.waypoints_per_gap = per_gap;
-  out.layout.waypoints.clear();
-  const auto& xs = scenario.deployment_x_m;
-  for (size_t i = 0; i + 1 < xs.size(); ++i) {
-    for (int v = 1; v <= per_gap; ++v) {
-      const double t = static_cast<double>(v) / static_cast<double>(per_gap + 1);
-      out.layout.waypoints.push_back({xs[i] + t * (xs[i + 1] - xs[i]), scenario.waypoint_start_depth_m});
-    }
-  }
+  out.layout.waypoints = evenly_spaced_waypoints(scenario.deployment_x_m, per_gap, scenario.waypoint_start_depth_m);
   return out;
 }
 

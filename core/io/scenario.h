@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/geometry/interval.h"
 #include "core/model/adaptive.h"
 #include "core/model/covariance.h"
 #include "core/model/layout.h"
@@ -56,6 +57,38 @@ Scenario with_waypoints_per_gap(const Scenario& scenario, int per_gap);
 Scenario load_scenario(const std::string& path);
 /// The same from YAML text (`source` names it in messages).
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
+
+/// The kind of value a scenario key takes.
+enum class KeyType {
+  kNumber,         ///< a finite number
+  kInteger,        ///< a whole number
+  kBool,           ///< true or false
+  kChoice,         ///< one of a few names
+  kNumberList,     ///< a list of numbers
+  kIntegerList,    ///< a list of whole numbers
+  kNumberOrList,   ///< one number, or a list of numbers
+  kMappingList,    ///< a list of mappings, whose keys are described as `path[].key`
+};
+
+/// One scenario key, described once (as a ROS 2 parameter descriptor): this drives parsing,
+/// validation, the error message and the table in docs/scenario.md.
+struct ScenarioKey {
+  std::string path;                  ///< dotted; `[]` stands for every element of a list
+  KeyType type = KeyType::kNumber;   ///< what the value must be
+  Interval range;                    ///< numbers and integers (each element, for lists)
+  std::vector<std::string> choices;  ///< kChoice: the accepted names
+  std::string unit;                  ///< "m", "bps", ...; empty when none
+  double fallback = 0.0;             ///< the default: a number, 0/1 for a bool, the index of a choice
+  std::string default_text;          ///< the default as documented, when `fallback` does not say it
+  std::string accepted_text;         ///< what is accepted, when `range` does not say it all
+  std::string doc;                   ///< one line: what the key means
+};
+
+/// Every scenario key, in the order docs/scenario.md lists them.
+const std::vector<ScenarioKey>& scenario_keys();
+
+/// The key table from scenario_keys(): a Markdown table (docs/scenario.md), or aligned text.
+std::string scenario_keys_table(bool markdown);
 
 /// "depth", "adaptive", ... and back; parse throws ScenarioError.
 std::string to_string(Algorithm a);

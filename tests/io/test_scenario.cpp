@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include "core/model/posterior.h"
@@ -100,6 +103,127 @@ TEST(Scenario, RefusesListsThatDisagreeWithTheirCount) {
   expect_refused("sensors: {spacing_m: 15, depths_m: [10, 10], missing: [3]}", "sensors.missing[0]", "3");
   expect_refused("sensors: {spacing_m: 15, depths_m: [10, 10], missing: [1, 2]}", "sensors.missing", "no sensor");
   expect_refused("seed: 1", "sensors", "missing");
+}
+
+/// YAML giving `value` to one key of the table: "a.b[].c" -> "a: {b: [{c: value}]}".
+std::string yaml_with(const std::string& path, const std::string& value) {
+  std::string out, close;
+  size_t from = 0;
+  while (true) {
+    const size_t dot = path.find('.', from);
+    std::string part = path.substr(from, dot == std::string::npos ? std::string::npos : dot - from);
+    const bool list = part.size() > 2 && part.compare(part.size() - 2, 2, "[]") == 0;
+    if (list) part.resize(part.size() - 2);
+    if (dot == std::string::npos) return out + part + ": " + value + close;
+    out += part + ": " + (list ? "[{" : "{");
+    close = (list ? "}]" : "}") + close;
+    from = dot + 1;
+  }
+}
+
+/// The key as a message names it: the first element of a list.
+std::string message_key(std::string path) {
+  for (size_t at; (at = path.find("[]")) != std::string::npos;) path.replace(at, 2, "[0]");
+  return path;
+}
+
+TEST(ScenarioKeys, EveryKeyIsDocumentedOnceAndAccepted) {
+  const std::string table = scenario_keys_table(true);
+  std::set<std::string> seen;
+  for (const ScenarioKey& k : scenario_keys()) {
+    EXPECT_TRUE(seen.insert(k.path).second) << k.path << " is described twice";
+    EXPECT_FALSE(k.doc.empty()) << k.path << " has no doc line";
+    EXPECT_NE(table.find("| `" + k.path + "` |"), std::string::npos) << k.path << " is not in the table";
+    // A described key is never refused as unknown.
+    EXPECT_EQ(refusal(yaml_with(k.path, "~")).find("unknown key"), std::string::npos) << k.path;
+  }
+  EXPECT_NE(scenario_keys_table(false).find("adaptive.tolerance"), std::string::npos);
+  EXPECT_NE(table.find("| 1e-5 |"), std::string::npos) << "the default of adaptive.tolerance as written";
+}
+
+TEST(ScenarioKeys, DefaultsAreTheStructsDefaults) {
+  // The table's defaults, parsed, give the components' own defaults, to the bit.
+  const Scenario s = parse_scenario(kMinimal + "channel: {}", "t");
+  EXPECT_EQ(s.adaptive.tolerance, AdaptiveParams{}.tolerance);
+  EXPECT_EQ(s.adaptive.alpha, AdaptiveParams{}.alpha);
+  EXPECT_EQ(s.adaptive.max_iterations, AdaptiveParams{}.max_iterations);
+  EXPECT_EQ(s.tanbug.n_sense, TanBugParams{}.n_sense);
+  EXPECT_EQ(s.tanbug.r_s_m, TanBugParams{}.r_s_m);
+  EXPECT_EQ(s.voronoi.spacing_m, VoronoiOptions{}.spacing_m);
+  EXPECT_EQ(s.robot.speed_mps, RobotConfig{}.speed_mps);
+  ASSERT_TRUE(s.channel.has_value());
+  EXPECT_EQ(s.channel->range_m, ChannelConfig{}.range_m);
+  EXPECT_EQ(s.channel->snr_threshold_db, ChannelConfig{}.snr_threshold_db);
+  EXPECT_EQ(s.channel->frame_overhead_bytes, ChannelConfig{}.frame_overhead_bytes);
+  EXPECT_EQ(s.channel->loss, ChannelConfig{}.loss);
+  EXPECT_EQ(s.channel->ideal, ChannelConfig{}.ideal);
+}
+
+TEST(ScenarioKeys, AValueOfTheWrongTypeNamesTheKey) {
+  for (const ScenarioKey& k : scenario_keys()) {
+    std::string bad;
+    switch (k.type) {
+      case KeyType::kNumber:
+      case KeyType::kNumberOrList: bad = "deep"; break;
+      case KeyType::kInteger: bad = "1.5"; break;
+      case KeyType::kBool: bad = "maybe"; break;
+      case KeyType::kChoice: bad = "nonsense"; break;
+      case KeyType::kNumberList:
+      case KeyType::kIntegerList: bad = "twelve"; break;
+      case KeyType::kMappingList: bad = "7"; break;
+    }
+    expect_refused(yaml_with(k.path, bad), message_key(k.path), bad);
+  }
+}
+
+TEST(ScenarioKeys, AValueOutOfRangeNamesTheKeyAndWhatIsAccepted) {
+  int checked = 0;
+  for (const ScenarioKey& k : scenario_keys()) {
+    if (k.range.unbounded()) continue;
+    const double bad = std::isinf(k.range.lo) ? k.range.hi + 1 : (k.range.lo_open ? k.range.lo : k.range.lo - 1);
+    std::ostringstream text;
+    text << bad;
+    const bool list = k.type == KeyType::kNumberList || k.type == KeyType::kIntegerList;
+    const std::string msg = refusal(yaml_with(k.path, list ? "[" + text.str() + "]" : text.str()));
+    const std::string key = message_key(k.path) + (list ? "[0]" : "");
+    EXPECT_NE(msg.find(key + ": " + text.str() + " is out of range: must be " + k.range.requirement()), std::string::npos)
+        << k.path << ": " << msg;
+    ++checked;
+  }
+  EXPECT_GT(checked, 25);
+}
+
+TEST(ScenarioKeys, ComponentsValidateTheirOwnStructsWithTheTablesRules) {
+  ChannelConfig c;
+  c.range_m = 0.0;  // one rule everywhere: a range must be > 0 (unlimited is `ideal`)
+  ASSERT_TRUE(validate(c).has_value());
+  EXPECT_EQ(validate(c)->field, "range_m");
+  EXPECT_EQ(validate(c)->value, 0.0);
+  expect_refused(kMinimal + "channel: {range_m: 0}", "channel.range_m", "0");
+  AdaptiveParams a;
+  a.max_iterations = 70000;
+  EXPECT_EQ(validate(a).value_or(FieldError{}).field, "max_iterations");
+  TanBugParams t;
+  t.n_sense = 0;
+  EXPECT_EQ(validate(t).value_or(FieldError{}).field, "n_sense");
+  VoronoiOptions v;
+  v.points_per_edge = 2;
+  v.spacing_m = 3.0;
+  EXPECT_EQ(validate(v).value_or(FieldError{}).field, "spacing_m");
+  expect_refused(kMinimal + "voronoi: {points_per_edge: 2, spacing_m: 3}", "voronoi.spacing_m", "points_per_edge");
+  RobotConfig r;
+  r.end = Point{10.0, 31.0};
+  EXPECT_EQ(validate(r, WaterColumn{}).value_or(FieldError{}).field, "end.z_m");
+}
+
+TEST(Scenario, WaypointsPerGapPlacesAsTheParserDoes) {
+  const Scenario s = load_scenario(std::string(AQUAPATH_SOURCE_DIR) + "/deploy/scenarios/default.yaml");
+  const Scenario same = with_waypoints_per_gap(s, s.waypoints_per_gap);
+  ASSERT_EQ(same.layout.waypoints.size(), s.layout.waypoints.size());
+  for (size_t i = 0; i < s.layout.waypoints.size(); ++i) {
+    EXPECT_EQ(same.layout.waypoints[i].x_m, s.layout.waypoints[i].x_m) << i;  // exact: one function
+  }
+  EXPECT_EQ(with_waypoints_per_gap(s, 1).layout.waypoints.front().x_m, 22.5);
 }
 
 TEST(Scenario, PosteriorOfDefaultScenarioMatchesTable57) {
