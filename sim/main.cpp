@@ -112,6 +112,10 @@ int main(int argc, char** argv) {
   auto* ids = app.add_subcommand("sensor-ids", "print the ids of the scenario's present sensors (for deploy/run.sh)");
   ids->add_option("scenario", scenario_path, "scenario YAML")->required()->check(CLI::ExistingFile);
 
+  bool markdown = false;
+  auto* keys = app.add_subcommand("scenario-keys", "print every scenario key: type, default, accepted values, unit, meaning");
+  keys->add_flag("--markdown", markdown, "as the Markdown table of docs/scenario.md");
+
   std::string report_a, report_b;
   auto* cmp = app.add_subcommand("compare-reports", "exit 0 when two report.json have the same runs (the system tests' check)");
   cmp->add_option("a", report_a, "report.json")->required()->check(CLI::ExistingFile);
@@ -124,6 +128,10 @@ int main(int argc, char** argv) {
     if (*run) return run_command(scenario_path, algorithm, mode, out_dir, quiet);
     if (*post) return posterior_command(scenario_path, as_json);
     if (*cmp) return compare_reports(report_a, report_b, ignore_keys);
+    if (*keys) {
+      std::cout << core::scenario_keys_table(markdown);
+      return 0;
+    }
     if (*ids) {
       const core::Scenario scenario = core::load_scenario(scenario_path);
       for (int id : scenario.layout.sensor_ids) std::cout << id << "\n";

@@ -33,7 +33,7 @@ aquapath_test(idl/test_wire.cpp aquapath_idl)
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -D SRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
 
 # The command line as a user meets it.
-foreach(case posterior_json bad_scenario run_all)
+foreach(case posterior_json bad_scenario run_all docs_scenario_keys)
   add_test(NAME cli.${case}
            COMMAND ${CMAKE_COMMAND} -D SIM=$<TARGET_FILE:aquapath-sim> -D SRC=${PROJECT_SOURCE_DIR}
                    -D OUT=${CMAKE_CURRENT_BINARY_DIR}/cli_${case} -D CASE=${case} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.cmake)
