@@ -35,14 +35,14 @@ struct AdaptiveParams {
 /// What validate(AdaptiveParams) accepts, field by field; the scenario key table documents these.
 /// The iteration counts fit the wire's 16-bit iteration field.
 namespace adaptive_limits {
-inline constexpr Interval kAlpha = Interval::closed(0.0, 1.0);
-inline constexpr Interval kK = Interval::above(0.0);
-inline constexpr Interval kHops = Interval::closed(1.0, 100000.0);
-inline constexpr Interval kMaxStep_m = Interval::above(0.0);
-inline constexpr Interval kMinIterations = Interval::closed(0.0, 65535.0);
-inline constexpr Interval kPatience = Interval::closed(1.0, 1000000.0);
-inline constexpr Interval kTolerance = Interval::at_least(0.0);
-inline constexpr Interval kMaxIterations = Interval::closed(1.0, 65535.0);
+inline constexpr Interval kAlpha = Interval::closed(0.0, 1.0);  ///< alpha
+inline constexpr Interval kK = Interval::above(0.0);  ///< k
+inline constexpr Interval kHops = Interval::closed(1.0, 100000.0);  ///< hops
+inline constexpr Interval kMaxStep_m = Interval::above(0.0);  ///< max_step_m
+inline constexpr Interval kMinIterations = Interval::closed(0.0, 65535.0);  ///< min_iterations
+inline constexpr Interval kPatience = Interval::closed(1.0, 1000000.0);  ///< patience
+inline constexpr Interval kTolerance = Interval::at_least(0.0);  ///< tolerance
+inline constexpr Interval kMaxIterations = Interval::closed(1.0, 65535.0);  ///< max_iterations
 }  // namespace adaptive_limits
 
 /// The first field of `params` that cannot be used (name, value, what is accepted), or nullopt.

@@ -22,7 +22,7 @@ struct RobotConfig {
 
 /// What validate(RobotConfig) accepts; the scenario key table documents it.
 namespace robot_limits {
-inline constexpr Interval kSpeed_mps = Interval::above(0.0);
+inline constexpr Interval kSpeed_mps = Interval::above(0.0);  ///< speed_mps
 }  // namespace robot_limits
 
 /// The first field of `robot` that cannot be used in `column` (name, value, what is accepted), or

@@ -32,14 +32,14 @@ struct ChannelConfig {
 
 /// What validate(ChannelConfig) accepts, field by field; the scenario key table documents these.
 namespace channel_limits {
-inline constexpr Interval kBitRate_bps = Interval::above(0.0);
-inline constexpr Interval kFrameOverhead_bytes = Interval::closed(0.0, 65535.0);
-inline constexpr Interval kSoundSpeed_mps = Interval::above(0.0);
+inline constexpr Interval kBitRate_bps = Interval::above(0.0);  ///< bit_rate_bps
+inline constexpr Interval kFrameOverhead_bytes = Interval::closed(0.0, 65535.0);  ///< frame_overhead_bytes
+inline constexpr Interval kSoundSpeed_mps = Interval::above(0.0);  ///< sound_speed_mps
 /// > 0: a channel over which no two nodes apart can ever hear each other is a mistake;
 /// unlimited range is `ideal`.
-inline constexpr Interval kRange_m = Interval::above(0.0);
-inline constexpr Interval kLossProbability = Interval::closed(0.0, 1.0);
-inline constexpr Interval kCarrier_khz = Interval::above(0.0);
+inline constexpr Interval kRange_m = Interval::above(0.0);  ///< range_m
+inline constexpr Interval kLossProbability = Interval::closed(0.0, 1.0);  ///< loss_probability
+inline constexpr Interval kCarrier_khz = Interval::above(0.0);  ///< carrier_khz
 }  // namespace channel_limits
 
 /// The first field of `config` that cannot be used (name, value, what is accepted), or nullopt.

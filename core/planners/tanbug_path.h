@@ -52,11 +52,11 @@ struct TanBugParams {
 
 /// What validate(TanBugParams) accepts, field by field; the scenario key table documents these.
 namespace tanbug_limits {
-inline constexpr Interval kRs_m = Interval::above(0.0);
-inline constexpr Interval kRr_m = Interval::above(0.0);
-inline constexpr Interval kInterval_m = Interval::above(0.0);
-inline constexpr Interval kMaxStepsPerLeg = Interval::at_least(0.0);
-inline constexpr Interval kNSense = Interval::closed(1.0, 100000.0);
+inline constexpr Interval kRs_m = Interval::above(0.0);  ///< r_s_m
+inline constexpr Interval kRr_m = Interval::above(0.0);  ///< r_r_m
+inline constexpr Interval kInterval_m = Interval::above(0.0);  ///< interval_m
+inline constexpr Interval kMaxStepsPerLeg = Interval::at_least(0.0);  ///< max_steps_per_leg
+inline constexpr Interval kNSense = Interval::closed(1.0, 100000.0);  ///< n_sense
 }  // namespace tanbug_limits
 
 /// The first field of `params` (start and end aside: they need a column) that cannot be used, or
