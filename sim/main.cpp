@@ -128,6 +128,9 @@ int main(int argc, char** argv) {
   roles->add_option("scenario", scenario_path, "scenario YAML")->required()->check(CLI::ExistingFile);
   roles->add_option("--algorithm", algorithm, "as for run (default: the scenario's `algorithm`)")
       ->check(CLI::IsMember(kAlgorithms));
+  bool markdown = false;
+  auto* keys = app.add_subcommand("scenario-keys", "print every scenario key: type, default, accepted values, unit, meaning");
+  keys->add_flag("--markdown", markdown, "as the Markdown table of docs/scenario.md");
 
   std::string report_a, report_b;
   auto* cmp = app.add_subcommand("compare-reports", "exit 0 when two report.json have the same runs (the system tests' check)");
@@ -141,6 +144,10 @@ int main(int argc, char** argv) {
     if (*run) return run_command(scenario_path, algorithm, mode, out_dir, quiet);
     if (*post) return posterior_command(scenario_path, as_json);
     if (*cmp) return compare_reports(report_a, report_b, ignore_keys);
+    if (*keys) {
+      std::cout << core::scenario_keys_table(markdown);
+      return 0;
+    }
     if (*ids) {
       const core::Scenario scenario = core::load_scenario(scenario_path);
       for (int id : scenario.layout.sensor_ids) std::cout << id << "\n";
