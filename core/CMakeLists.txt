@@ -29,7 +29,9 @@ add_library(aquapath_net STATIC net/channel.cpp net/ledger.cpp net/netsim.cpp ne
 target_link_libraries(aquapath_net PUBLIC aquapath_geometry)
 
 # The three algorithms as protocols: the sensor, robot and planner agents.
-add_library(aquapath_protocols STATIC protocols/agents.cpp)
+add_library(aquapath_protocols STATIC
+  protocols/network_plan.cpp protocols/sensor_agent.cpp protocols/robot_agent.cpp protocols/voronoi_robot.cpp
+  protocols/tanbug_robot.cpp protocols/adaptive_robot.cpp protocols/planner_agent.cpp)
 target_link_libraries(aquapath_protocols PUBLIC aquapath_model aquapath_planners aquapath_net)
 
 # File formats: scenarios in, reports, outputs and figures out.

@@ -31,11 +31,19 @@ struct WirePoint {
   std::uint16_t z_cm = 0;
 };
 
+/// The token holder's task, DepthUpdate::phase on the wire (the values are the IDL's; 2 is unused).
+enum class TokenPhase : std::uint8_t {
+  kSensorsMove = 0,    ///< outwards: each sensor moves itself
+  kWaypointsMove = 1,  ///< back: each sensor moves its waypoints and adds its objective term
+  kConverged = 3,      ///< outwards: the first sensor decided the network converged
+  kStopped = 4,        ///< outwards: max_iterations reached without converging
+};
+
 /// Depth controller state (Alg. 1 and Alg. 4): the sender's depth, its waypoints' depths and the
 /// depths it relays for nodes up to hops-1 away; the sweep token and its partial objective.
 struct DepthUpdate {
   std::uint16_t iteration = 0;
-  std::uint8_t phase = 0;           ///< the token holder's task: 0 sensors move, 1 waypoints move, 2 return, 3 converged, 4 stopped
+  std::uint8_t phase = 0;           ///< a TokenPhase: 0 sensors move, 1 waypoints move, 3 converged, 4 stopped
   std::uint16_t token_to = 0;       ///< the sensor whose turn is next (0: none)
   float objective_partial = 0.0f;   ///< running sum of the sweep's local objectives
   std::vector<DepthEntry> entries;

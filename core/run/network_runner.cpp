@@ -75,7 +75,7 @@ NetworkNodes make_nodes(const NetworkPlan& plan) {
   NetworkNodes nodes;
   for (size_t s = 0; s < plan.sensor_count(); ++s) nodes.sensors.push_back(std::make_unique<SensorAgent>(plan, s));
   if (plan.protocol == Protocol::kVoronoi) nodes.planner = std::make_unique<PlannerAgent>(plan);
-  if (plan.protocol != Protocol::kDepth) nodes.robot = std::make_unique<RobotAgent>(plan);
+  nodes.robot = make_robot(plan);  // none for the depth controller alone
   return nodes;
 }
 

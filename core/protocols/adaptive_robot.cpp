@@ -1,0 +1,68 @@
+#include <algorithm>
+
+#include "core/protocols/retry.h"
+#include "core/protocols/robots.h"
+
+namespace aquapath::core {
+
+namespace {
+constexpr std::uint8_t kWantWaypoints = 1;  // RobotQuery::want
+}  // namespace
+
+AdaptiveRobot::AdaptiveRobot(const NetworkPlan& plan) : RobotAgent(plan) { handed_.assign(plan.sensor_count(), false); }
+
+void AdaptiveRobot::start(AgentContext& ctx) { ctx.set_timer(kPollTimer, 10.0 * plan_.timeout_s); }
+
+void AdaptiveRobot::at_queue_end(AgentContext& ctx) {
+  if (ask_) {
+    query(kWantWaypoints, ctx);
+  } else if (from_ == end_) {
+    arrive(ctx);
+  }
+}
+
+void AdaptiveRobot::on_handoff(size_t s, const WaypointHandoff& h, AgentContext& ctx) {
+  if (handed_[s]) return;
+  if (ask_ ? s != *ask_ : s != 0) return;  // not the sensor we are waiting for
+  handed_[s] = true;
+  if (std::none_of(handed_.begin(), handed_.begin() + static_cast<std::ptrdiff_t>(s), [](bool b) { return !b; })) {
+    if (travelled_.size() == 1 && queue_.empty()) dive_time_ = ctx.now();
+  }
+  // x is the deployment plan's (the waypoints never move sideways); z is what the sensor sent.
+  for (size_t i = 0; i < h.indices.size(); ++i) {
+    if (h.indices[i] >= plan_.initial.waypoints.size()) {
+      ++rejected_;
+      continue;
+    }
+    queue_.push_back({plan_.initial.waypoints[h.indices[i]].x_m, depth_from_wire(h.waypoints[i].z_cm)});
+  }
+  ask_ = s + 1 < plan_.sensor_count() ? std::optional<size_t>(s + 1) : std::nullopt;
+  if (!ask_) queue_.push_back(end_);
+  waiting_reply_ = false;
+  ctx.cancel_timer(kQueryTimer);
+  // Ask the next sensor right away if it can hear us; otherwise on the way.
+  if (ask_ && detail::in_range(plan_.config.channel, position(ctx.now()), plan_.initial.sensors[*ask_])) {
+    query(kWantWaypoints, ctx);
+  }
+  go(ctx);
+}
+
+void AdaptiveRobot::on_reached_point(AgentContext& ctx) {
+  if (ask_ && !waiting_reply_ && detail::in_range(plan_.config.channel, from_, plan_.initial.sensors[*ask_])) {
+    query(kWantWaypoints, ctx);
+  }
+}
+
+void AdaptiveRobot::on_protocol_timer(std::uint32_t timer, AgentContext& ctx) {
+  if (timer == kPollTimer && !handed_[0] && !failed()) {
+    // Waiting at the start for the first sensor's hand-off: ask now and then (it answers once the
+    // network has converged), in case the unsolicited one was lost.
+    ctx.send(Frame{kRobotId, plan_.sensor_id(0), seq_++, RobotQuery{kWantWaypoints, detail::to_wire(from_)}},
+             Phase::kTraversal);
+    ctx.set_timer(kPollTimer, 10.0 * plan_.timeout_s);
+  } else if (timer == kQueryTimer && waiting_reply_) {
+    retry_query(kWantWaypoints, ctx);
+  }
+}
+
+}  // namespace aquapath::core

@@ -1,0 +1,51 @@
+#include "core/protocols/planner_agent.h"
+
+#include <algorithm>
+
+#include "core/model/path_sampling.h"
+#include "core/planners/voronoi_path.h"
+#include "core/protocols/retry.h"
+
+namespace aquapath::core {
+
+void PlannerAgent::on_frame(const Frame& frame, AgentContext& ctx) {
+  if (frame.dst != kPlannerId) return;
+  const auto* r = std::get_if<PositionReport>(&frame.payload);
+  if (!r || !plan_.sensor_index(frame.src)) return;
+  ctx.send(Frame{kPlannerId, frame.src, frame.seq, Ack{frame.seq}}, Phase::kSetup);
+  if (planned() || r->ids.size() != r->positions.size()) return;
+  const size_t n = plan_.sensor_count();
+  if (positions_.empty()) {
+    positions_.resize(n);
+    have_.assign(n, false);
+  }
+  for (size_t i = 0; i < r->ids.size(); ++i) {
+    if (depth_from_wire(r->positions[i].z_cm) > plan_.objective->column().depth_m) continue;
+    if (const auto s = plan_.sensor_index(r->ids[i])) {
+      positions_[*s] = detail::from_wire(r->positions[i]);
+      have_[*s] = true;
+    }
+  }
+  if (std::count(have_.begin(), have_.end(), true) == static_cast<std::ptrdiff_t>(n)) plan_path(frame.seq, ctx);
+}
+
+void PlannerAgent::plan_path(std::uint16_t seq, AgentContext& ctx) {
+  VoronoiOptions opt = plan_.config.voronoi;
+  opt.start = plan_.config.robot.start;
+  opt.end = plan_.config.robot.end;
+  const VoronoiPathResult res = voronoi_path(positions_, plan_.objective->column(), opt);
+  state_ = State::kPlanned;
+  if (!res.ok) {
+    message_ = res.message;
+    return;
+  }
+  sensing_ = plan_.sense_at_x.empty() ? res.sensing_points : points_at_x(res.path, plan_.sense_at_x);
+  WaypointHandoff plan;
+  for (size_t i = 0; i < res.path.size(); ++i) {  // indices: the path points' order (valid on the wire)
+    plan.indices.push_back(static_cast<std::uint16_t>(i));
+    plan.waypoints.push_back(detail::to_wire(res.path[i]));
+  }
+  ctx.send_surface(Frame{kPlannerId, kRobotId, seq, plan});
+}
+
+}  // namespace aquapath::core

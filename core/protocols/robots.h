@@ -1,0 +1,61 @@
+#pragma once
+/// The three protocols' robots (the tables are in robot_agent.h). Internal to core/protocols:
+/// other code builds them through make_robot.
+
+#include <memory>
+#include <vector>
+
+#include "core/planners/tanbug_path.h"
+#include "core/protocols/robot_agent.h"
+
+namespace aquapath::core {
+
+/// Timers of the robots (the base's arrive timer is 10).
+constexpr std::uint32_t kQueryTimer = 11;
+constexpr std::uint32_t kPollTimer = 12;
+
+/// VORONOI: follows the path the central planner sends over the surface link before the dive.
+class VoronoiRobot : public RobotAgent {
+ public:
+  using RobotAgent::RobotAgent;
+
+ protected:
+  void start(AgentContext&) override {}
+  void at_queue_end(AgentContext& ctx) override { arrive(ctx); }
+  void on_plan(const WaypointHandoff& plan, AgentContext& ctx) override;
+};
+
+/// TANBUG: knows only the first sensor; each sensor it reaches names the next, and the on-board
+/// TanBugPlanner (Alg. 3) plans the next leg.
+class TanBugRobot : public RobotAgent {
+ public:
+  using RobotAgent::RobotAgent;
+
+ protected:
+  void start(AgentContext& ctx) override;
+  void at_queue_end(AgentContext& ctx) override;
+  void on_next_sensor(const Frame& frame, const NextSensor& next, AgentContext& ctx) override;
+  void on_protocol_timer(std::uint32_t timer, AgentContext& ctx) override;
+
+ private:
+  std::unique_ptr<TanBugPlanner> tanbug_;
+};
+
+/// ADAPTIVE: visits the waypoints the sensors own (Alg. 4), as each sensor hands them over once
+/// the network has converged; asks each next sensor as soon as it is in range.
+class AdaptiveRobot : public RobotAgent {
+ public:
+  explicit AdaptiveRobot(const NetworkPlan& plan);
+
+ protected:
+  void start(AgentContext& ctx) override;
+  void at_queue_end(AgentContext& ctx) override;
+  void on_handoff(size_t s, const WaypointHandoff& h, AgentContext& ctx) override;
+  void on_reached_point(AgentContext& ctx) override;
+  void on_protocol_timer(std::uint32_t timer, AgentContext& ctx) override;
+
+ private:
+  std::vector<bool> handed_;  // sensors that handed over their waypoints
+};
+
+}  // namespace aquapath::core

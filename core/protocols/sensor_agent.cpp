@@ -1,0 +1,407 @@
+#include "core/protocols/sensor_agent.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/protocols/retry.h"
+
+namespace aquapath::core {
+
+namespace {
+constexpr std::uint32_t kTokenTimer = 1;
+constexpr std::uint32_t kReportTimer = 2;
+constexpr std::uint32_t kMotionTimer = 3;
+constexpr std::uint32_t kSelfTimer = 4;
+
+std::uint8_t wire(TokenPhase p) { return static_cast<std::uint8_t>(p); }
+bool is_stop(TokenPhase p) { return p == TokenPhase::kConverged || p == TokenPhase::kStopped; }
+}  // namespace
+
+using detail::backoff;
+using detail::newer;
+using detail::to_wire;
+
+SensorAgent::SensorAgent(const NetworkPlan& plan, size_t index)
+    : plan_(plan),
+      index_(index),
+      rule_(plan.params),
+      rng_(detail::backoff_seed(plan.config.seed, plan.sensor_id(index))) {
+  table_.resize(plan.initial.node_count());
+  for (size_t k = 0; k < table_.size(); ++k) table_[k].cur = table_[k].prev = plan.initial.node(k).z_m;
+  z_from_ = z_to_ = plan.initial.sensors[index].z_m;
+}
+
+Motion SensorAgent::motion() const {
+  const double x = plan_.initial.sensors[index_].x_m;
+  return {t_cmd_, {x, z_from_}, t_cmd_ + std::abs(z_to_ - z_from_) / plan_.sensor_speed_mps, {x, z_to_}};
+}
+
+double SensorAgent::view(size_t k) const {
+  const Known& e = table_[k];
+  return plan_.params.schedule == Schedule::kSynchronous && e.cur_iter == iteration_ ? e.prev : e.cur;
+}
+
+void SensorAgent::set_own(size_t k, double z, SimTime now) {
+  Known& e = table_[k];
+  if (e.cur_iter != iteration_) {
+    e.prev = e.cur;
+    e.cur_iter = iteration_;
+  }
+  e.cur = z;
+  if (k == index_) {
+    z_from_ = position(now).z_m;
+    z_to_ = z;
+    t_cmd_ = now;
+    moving_ = std::abs(z_to_ - z_from_) > 0.0;
+  }
+}
+
+std::vector<DepthEntry> SensorAgent::entries() const {
+  // Its own depth and its waypoints', then what it relays for the sensors up to hops - 1 away.
+  std::vector<DepthEntry> out;
+  const size_t n = plan_.sensor_count();
+  const auto relay = static_cast<size_t>(std::max(0, plan_.params.hops - 1));
+  const size_t lo = index_ >= relay ? index_ - relay : 0;
+  const size_t hi = std::min(n - 1, index_ + relay);
+  auto add_sensor = [&](size_t s) {
+    out.push_back({plan_.sensor_id(s), depth_to_wire(table_[s].cur)});
+    for (size_t w : plan_.shares[s].owned) {
+      out.push_back({static_cast<std::uint16_t>(kWaypointFlag | w), depth_to_wire(table_[n + w].cur)});
+    }
+  };
+  add_sensor(index_);
+  for (size_t s = lo; s <= hi; ++s) {
+    if (s != index_) add_sensor(s);
+  }
+  return out;
+}
+
+bool SensorAgent::valid(const Frame& f) const {
+  const bool known_src = f.src == kRobotId || f.src == kPlannerId || plan_.sensor_index(f.src).has_value();
+  if (!known_src) return false;
+  const auto max_cm = depth_to_wire(plan_.objective->column().depth_m);
+  if (const auto* u = std::get_if<DepthUpdate>(&f.payload)) {
+    if (!std::isfinite(u->objective_partial) || u->phase > wire(TokenPhase::kStopped)) return false;
+    for (const DepthEntry& e : u->entries) {
+      if (e.depth_cm > max_cm) return false;
+      if (e.node & kWaypointFlag) {
+        if ((e.node & ~kWaypointFlag) >= plan_.initial.waypoints.size()) return false;
+      } else if (!plan_.sensor_index(e.node)) {
+        return false;
+      }
+    }
+  } else if (const auto* r = std::get_if<PositionReport>(&f.payload)) {
+    if (r->ids.size() != r->positions.size() || r->ids.size() > plan_.sensor_count()) return false;
+    for (size_t i = 0; i < r->ids.size(); ++i) {
+      if (!plan_.sensor_index(r->ids[i]) || r->positions[i].z_cm > max_cm) return false;
+    }
+  } else if (const auto* q = std::get_if<RobotQuery>(&f.payload)) {
+    if (q->want > 1) return false;
+  }
+  return true;
+}
+
+void SensorAgent::learn(const Frame& frame, const DepthUpdate& update) {
+  const auto sender = plan_.sensor_index(frame.src);
+  if (!sender) return;
+  const size_t n = plan_.sensor_count();
+  for (const DepthEntry& e : update.entries) {
+    const size_t k = (e.node & kWaypointFlag) ? n + (e.node & ~kWaypointFlag) : *plan_.sensor_index(e.node);
+    const bool mine = k == index_ || (k >= n && plan_.owners[k - n] == index_);
+    if (mine) continue;
+    // First-hand news (the sender's own nodes) always wins over relayed news.
+    const bool direct = k == *sender || (k >= n && plan_.owners[k - n] == *sender);
+    Known& known = table_[k];
+    if (!direct && known.direct) continue;
+    if (update.iteration > known.cur_iter) {
+      known.prev = known.cur;
+      known.cur_iter = update.iteration;
+    }
+    known.cur = depth_from_wire(e.depth_cm);
+    known.direct = known.direct || direct;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The token: a turn, and what it hands on
+
+void SensorAgent::pass_token(size_t to, TokenPhase phase, float partial, AgentContext& ctx) {
+  Frame f;
+  f.src = id();
+  f.dst = kBroadcast;  // everyone in range learns the depths; `token_to` names who acts next
+  f.seq = ++turn_seq_;
+  DepthUpdate u;
+  u.iteration = static_cast<std::uint16_t>(iteration_);
+  u.phase = wire(phase);
+  u.token_to = plan_.sensor_id(to);
+  u.objective_partial = partial;
+  u.entries = entries();
+  f.payload = u;
+  ctx.send(f, Phase::kSetup);
+  token_ = {f, u.token_to, 0};
+  state_ = controller_finished() ? State::kStopping : State::kPassing;
+  ctx.set_timer(kTokenTimer, backoff(plan_.timeout_s, token_.retries, rng_));
+}
+
+void SensorAgent::broadcast_state(TokenPhase phase, AgentContext& ctx) {
+  // What this sensor knows, for its neighbours; nobody is handed the token.
+  Frame f;
+  f.src = id();
+  f.seq = ++turn_seq_;
+  DepthUpdate u;
+  u.iteration = static_cast<std::uint16_t>(iteration_);
+  u.phase = wire(phase);
+  u.entries = entries();
+  f.payload = u;
+  ctx.send(f, Phase::kSetup);
+}
+
+void SensorAgent::move_node(size_t k, AgentContext& ctx) {
+  // One step of Alg. 1 / Alg. 4 for node k, from what this sensor knows of its neighbourhood.
+  const size_t n = plan_.sensor_count();
+  const SensingObjective& obj = *plan_.objective;
+  const Neighbourhood& nb = plan_.hoods[k];
+  std::vector<Point> known, chain;
+  for (size_t j : nb.known) known.push_back({plan_.initial.node(j).x_m, view(j)});
+  for (size_t w : nb.chain_prev_next) chain.push_back({plan_.initial.waypoints[w].x_m, view(n + w)});
+  const double step =
+      depth_step(obj, plan_.params, plan_.norm, known, nb.self_position, nb.x_lo_m, nb.x_hi_m, k >= n, chain);
+  set_own(k, quantize_depth(obj.column().clamp_depth(view(k) + step)), ctx.now());
+}
+
+void SensorAgent::move_self(AgentContext& ctx) {
+  move_node(index_, ctx);
+  if (moving_) ctx.set_timer(kMotionTimer, std::abs(z_to_ - z_from_) / plan_.sensor_speed_mps);
+}
+
+void SensorAgent::take_turn(TokenPhase phase, float partial, AgentContext& ctx) {
+  // The token goes out along the sensors (each moves itself) and back (each moves its waypoints
+  // and adds its term); the first sensor decides, and a stop goes out again.
+  switch (phase) {
+    case TokenPhase::kConverged:
+    case TokenPhase::kStopped: return stop(phase, ctx);
+    case TokenPhase::kSensorsMove:
+      move_self(ctx);
+      if (index_ + 1 < plan_.sensor_count()) return pass_token(index_ + 1, TokenPhase::kSensorsMove, 0.0f, ctx);
+      return turn_back(0.0f, ctx);  // the last sensor turns the token round
+    default: return turn_back(partial, ctx);  // kWaypointsMove (and the unused 2, which valid() lets through)
+  }
+}
+
+void SensorAgent::turn_back(float partial, AgentContext& ctx) {
+  const size_t n = plan_.sensor_count();
+  const auto& owned = plan_.shares[index_].owned;
+  for (auto w = owned.rbegin(); w != owned.rend(); ++w) move_node(n + *w, ctx);
+  // This sensor's term of the sweep objective, from what it knows now.
+  std::vector<Point> known;
+  for (size_t j : plan_.hoods[index_].known) known.push_back({plan_.initial.node(j).x_m, table_[j].cur});
+  std::vector<std::pair<Point, Point>> pairs;
+  for (size_t w : owned) {
+    if (w + 1 < plan_.initial.waypoints.size()) {
+      pairs.emplace_back(Point{plan_.initial.waypoints[w].x_m, table_[n + w].cur},
+                         Point{plan_.initial.waypoints[w + 1].x_m, table_[n + w + 1].cur});
+    }
+  }
+  const SensorShare& share = plan_.shares[index_];
+  partial = accumulate_objective(partial, local_objective(*plan_.objective, plan_.params, plan_.norm, known,
+                                                          share.slab_lo_m, share.slab_hi_m, pairs));
+  if (index_ > 0) return pass_token(index_ - 1, TokenPhase::kWaypointsMove, partial, ctx);
+  close_sweep(partial, ctx);
+}
+
+void SensorAgent::close_sweep(float partial, AgentContext& ctx) {
+  // The first sensor holds the whole sum and decides for the network.
+  const size_t n = plan_.sensor_count();
+  const double objective = finish_objective(partial, plan_.params, plan_.norm);
+  objectives_.push_back(objective);
+  const bool converged = rule_.update(iteration_, objective);
+  if (converged || iteration_ >= plan_.params.max_iterations) {
+    converged_at_ = ctx.now();
+    return stop(converged ? TokenPhase::kConverged : TokenPhase::kStopped, ctx);
+  }
+  if (n > 1) broadcast_state(TokenPhase::kWaypointsMove, ctx);  // its waypoints' new depths, in this iteration
+  ++iteration_;
+  if (n == 1) {
+    state_ = State::kNextTurn;  // its next turn runs from on_timer: events stay short and flat
+    ctx.set_timer(kSelfTimer, 0.0);
+    return;
+  }
+  move_self(ctx);  // the next sweep's first turn
+  pass_token(1, TokenPhase::kSensorsMove, 0.0f, ctx);
+}
+
+void SensorAgent::stop(TokenPhase phase, AgentContext& ctx) {
+  state_ = awaiting_answer() ? State::kStopping : State::kStopped;
+  converged_ = phase == TokenPhase::kConverged;
+  if (index_ + 1 < plan_.sensor_count()) {
+    pass_token(index_ + 1, phase, 0.0f, ctx);
+  } else if (index_ > 0) {
+    ctx.send(Frame{id(), plan_.sensor_id(index_ - 1), turn_seq_, Ack{turn_seq_}}, Phase::kSetup);
+  }
+  after_stop(ctx);
+}
+
+void SensorAgent::after_stop(AgentContext& ctx) {
+  if (plan_.protocol == Protocol::kAdaptive && index_ == 0) handoff(kRobotId, ctx);
+  if (plan_.protocol == Protocol::kVoronoi && index_ + 1 == plan_.sensor_count()) send_report(ctx);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Relays: the position report (VORONOI), the waypoint hand-off (ADAPTIVE)
+
+void SensorAgent::send_report(AgentContext& ctx) {
+  // Convergecast towards the planner: append our own position and pass it one hop shorewards.
+  const Point me{plan_.initial.sensors[index_].x_m, table_[index_].cur};
+  report_ids_.push_back(id());
+  report_points_.push_back(to_wire(me));
+  PositionReport r;
+  r.relay_to = index_ == 0 ? kPlannerId : plan_.sensor_id(index_ - 1);
+  r.ids = report_ids_;
+  r.positions = report_points_;
+  Frame f{id(), r.relay_to, next_seq_++, r};
+  ctx.send(f, Phase::kSetup);
+  report_ = Outstanding{f, f.dst, 0};
+  ctx.set_timer(kReportTimer, backoff(plan_.timeout_s, report_->retries, rng_));
+}
+
+void SensorAgent::handoff(NodeId to, AgentContext& ctx) {
+  WaypointHandoff h;
+  const size_t n = plan_.sensor_count();
+  for (size_t w : plan_.shares[index_].owned) {
+    h.indices.push_back(static_cast<std::uint16_t>(w));
+    h.waypoints.push_back(to_wire({plan_.initial.waypoints[w].x_m, table_[n + w].cur}));
+  }
+  // No Ack: a robot that misses it asks again (AdaptiveRobot polls the first sensor, queries the rest).
+  ctx.send(Frame{id(), to, next_seq_++, h}, Phase::kTraversal);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Events
+
+void SensorAgent::on_start(AgentContext& ctx) {
+  if (!plan_.run_controller) {
+    state_ = State::kStopped;
+    converged_ = true;
+    after_stop(ctx);
+    return;
+  }
+  if (index_ == 0) {
+    iteration_ = 1;
+    take_turn(TokenPhase::kSensorsMove, 0.0f, ctx);
+  }
+}
+
+void SensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
+  if (!valid(frame)) {
+    ++rejected_;
+    return;
+  }
+  on_answer(frame, ctx);
+  if (const auto* u = std::get_if<DepthUpdate>(&frame.payload)) return on_depth_update(frame, *u, ctx);
+  if (frame.dst != id()) return;
+  if (const auto* a = std::get_if<Ack>(&frame.payload)) {
+    if (report_ && a->seq == report_->frame.seq && frame.src == report_->awaited) {
+      report_.reset();
+      ctx.cancel_timer(kReportTimer);
+    }
+    return;
+  }
+  if (const auto* r = std::get_if<PositionReport>(&frame.payload)) {
+    ctx.send(Frame{id(), frame.src, frame.seq, Ack{frame.seq}}, Phase::kSetup);
+    const auto key = std::make_pair(frame.src, frame.seq);
+    if (std::find(handled_.begin(), handled_.end(), key) != handled_.end()) return;
+    handled_.push_back(key);
+    report_ids_ = r->ids;
+    report_points_ = r->positions;
+    send_report(ctx);
+    return;
+  }
+  if (const auto* q = std::get_if<RobotQuery>(&frame.payload)) on_robot_query(frame, *q, ctx);
+}
+
+void SensorAgent::on_answer(const Frame& frame, AgentContext& ctx) {
+  // An answer from the node we handed the token to is its acknowledgement: its next broadcast,
+  // or an Ack of a retransmission.
+  if (!awaiting_answer() || frame.src != token_.awaited) return;
+  const auto* u = std::get_if<DepthUpdate>(&frame.payload);
+  const auto* a = std::get_if<Ack>(&frame.payload);
+  if ((u && newer(frame.seq, token_.frame.seq)) || (a && frame.dst == id() && a->seq == token_.frame.seq)) {
+    state_ = state_ == State::kStopping ? State::kStopped : State::kWaitingToken;
+    ctx.cancel_timer(kTokenTimer);
+  }
+}
+
+void SensorAgent::on_depth_update(const Frame& frame, const DepthUpdate& u, AgentContext& ctx) {
+  learn(frame, u);
+  if (u.token_to != id() || !plan_.run_controller) return;
+  if (!expected_token(frame, u)) {
+    ++rejected_;
+    return;
+  }
+  if (state_ != State::kIdle && !newer(frame.seq, turn_seq_)) {
+    // A retransmission: the sender missed our answer. Acknowledge it to that sender alone (a
+    // re-broadcast of our own token would echo down the chain); our own timer covers the rest.
+    ctx.send(Frame{id(), frame.src, turn_seq_, Ack{frame.seq}}, Phase::kSetup);
+    return;
+  }
+  turn_seq_ = frame.seq;
+  const auto phase = static_cast<TokenPhase>(u.phase);
+  if (index_ != 0 || phase != TokenPhase::kWaypointsMove) iteration_ = u.iteration;  // the first sensor counts
+  take_turn(phase, u.objective_partial, ctx);
+}
+
+void SensorAgent::on_robot_query(const Frame& frame, const RobotQuery& q, AgentContext& ctx) {
+  if (q.want == 0) {
+    NextSensor next;
+    if (index_ + 1 < plan_.sensor_count()) {
+      next.next_id = plan_.sensor_id(index_ + 1);
+      next.position = to_wire({plan_.initial.sensors[index_ + 1].x_m, table_[index_ + 1].cur});
+    }
+    ctx.send(Frame{id(), frame.src, frame.seq, next}, Phase::kTraversal);
+  } else if (controller_finished()) {  // waypoints are final only once the network has stopped
+    handoff(frame.src, ctx);
+  }
+}
+
+void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
+  if (timer == kMotionTimer) {
+    moving_ = false;
+  } else if (timer == kSelfTimer && state_ == State::kNextTurn) {
+    take_turn(TokenPhase::kSensorsMove, 0.0f, ctx);
+  } else if (timer == kTokenTimer && awaiting_answer()) {
+    retry(token_, kTokenTimer, ctx);
+  } else if (timer == kReportTimer && report_) {
+    retry(*report_, kReportTimer, ctx);
+  }
+}
+
+void SensorAgent::retry(Outstanding& out, std::uint32_t timer, AgentContext& ctx) {
+  if (++out.retries > plan_.max_retries) return give_up(out.awaited);
+  ctx.send(out.frame, Phase::kSetup);  // tokens and reports are set-up traffic
+  ctx.set_timer(timer, backoff(plan_.timeout_s, out.retries, rng_));
+}
+
+void SensorAgent::give_up(NodeId who) {
+  // Both outstanding frames are dropped; the controller keeps serving the chain.
+  unanswered_ = who;
+  if (awaiting_answer()) state_ = state_ == State::kStopping ? State::kStopped : State::kWaitingToken;
+  report_.reset();
+}
+
+bool SensorAgent::expected_token(const Frame& frame, const DepthUpdate& u) const {
+  // The token comes from a neighbour on the chain: outwards (moves, stops) from the previous
+  // sensor, back (waypoints) from the next one; the iteration and the sum are bounded.
+  const auto from = plan_.sensor_index(frame.src);
+  if (!from) return false;
+  const auto phase = static_cast<TokenPhase>(u.phase);
+  const bool outwards = phase == TokenPhase::kSensorsMove || is_stop(phase);
+  const bool ok_sender = outwards ? index_ > 0 && *from == index_ - 1 : *from == index_ + 1;
+  return ok_sender && u.iteration >= 1 && u.iteration <= plan_.params.max_iterations &&
+         std::abs(u.objective_partial) < 1e30f;
+}
+
+bool SensorAgent::done() const {
+  return failed() || (state_ == State::kStopped && !report_ && !moving_);
+}
+
+}  // namespace aquapath::core

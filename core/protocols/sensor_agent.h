@@ -1,0 +1,148 @@
+#pragma once
+/// One anchored sensor: its share of the depth controller (Alg. 1 / Alg. 4), the relay of the
+/// positions to the planner (VORONOI) and the robot's guide (TANBUG, ADAPTIVE).
+///
+/// The controller is a token passed along the chain of sensors (docs/network.md). A turn is
+/// atomic (one event), so "holding the token" is never a state; what remains is:
+///
+///   state        | event                                     | action                                 | next
+///   -------------|-------------------------------------------|----------------------------------------|------------
+///   Idle         | start, first sensor                       | iteration 1: move itself, pass token   | Passing
+///   Idle         | start, controller off                     | after-stop duties (hand-off, report)   | Stopped
+///   Idle,        | fresh token, phase SensorsMove            | move itself, pass outwards; the last   | Passing
+///   WaitingToken,|                                           | sensor turns back (as WaypointsMove)   |
+///   Passing      | fresh token, phase WaypointsMove          | move waypoints, add its term, pass back| Passing
+///                |   ... at the first sensor                 | decide: go on (broadcast, next sweep)  | Passing
+///                |                                           |   or stop (Converged / Stopped)        | see below
+///                |   ... in a network of one, go on          | its next turn on a zero-delay timer    | NextTurn
+///                | fresh token, phase Converged / Stopped    | pass the stop on (or Ack the last hop) | Stopping/Stopped
+///   NextTurn     | self timer                                | the next iteration's turn              | NextTurn/Stopped
+///   Passing      | answer of the token's receiver            | cancel the token timer                 | WaitingToken
+///   Stopping     | answer of the stop's receiver             | cancel the token timer                 | Stopped
+///   Passing,     | token timer                               | resend the token with back-off         | (same)
+///   Stopping     | token timer, max_retries exceeded         | give up: failed(), unanswered()        | WaitingToken/
+///                |                                           |                                        | Stopped
+///   any          | retransmitted token (not fresh)           | Ack it to its sender alone             | (same)
+///
+/// "Fresh" is newer in sequence space than the last token this sensor sent or handled; the
+/// answer is any newer DepthUpdate of the receiver, or its Ack. A give-up is an outcome, not a
+/// state: the sensor keeps serving the chain. Stopping and Stopped are final for the decision; a
+/// fresh token after the stop (only a misbehaving neighbour sends one) still runs its turn, and
+/// the sensor stays stopped. Beside the controller: the sensor's winch (moving until the motion
+/// timer), and in VORONOI the position report in flight (resent until its Ack).
+
+#include <optional>
+#include <vector>
+
+#include "core/net/agent.h"
+#include "core/protocols/network_plan.h"
+
+namespace aquapath::core {
+
+/// One anchored sensor: depth controller, relay of positions to the planner, the robot's guide.
+class SensorAgent : public Agent {
+ public:
+  /// Where the sensor is in the depth controller; transitions in the table above.
+  enum class State : std::uint8_t {
+    kIdle,          ///< before its first turn
+    kWaitingToken,  ///< its turn is over and answered; the token is elsewhere
+    kPassing,       ///< handed the token on; resending it until the receiver answers
+    kNextTurn,      ///< a network of one: its next turn runs from a zero-delay timer
+    kStopping,      ///< stopped; resending the stop until the receiver answers
+    kStopped,       ///< stopped (converged or at max_iterations), nothing outstanding
+  };
+
+  SensorAgent(const NetworkPlan& plan, size_t index);
+  NodeId id() const override { return plan_.sensor_id(index_); }
+  Point position(SimTime t) const override { return motion().at(t); }
+  Motion motion() const override;
+  void on_start(AgentContext& ctx) override;
+  void on_frame(const Frame& frame, AgentContext& ctx) override;
+  void on_timer(std::uint32_t id, AgentContext& ctx) override;
+  bool done() const override;
+
+  /// The controller's state.
+  State state() const { return state_; }
+  /// The depth this sensor believes node k has (its own nodes: exact).
+  double known_depth(size_t k) const { return table_[k].cur; }
+  /// The network stopped (converged or at max_iterations), as far as this sensor knows.
+  bool controller_finished() const { return state_ == State::kStopping || state_ == State::kStopped; }
+  /// It gave up on a node that never answered (see unanswered()).
+  bool failed() const { return unanswered_.has_value(); }
+  /// Who did not answer when this sensor gave up.
+  NodeId unanswered() const { return unanswered_.value_or(0); }
+  int iterations() const { return iteration_; }
+  /// The stop was "converged" (not "max_iterations reached").
+  bool converged() const { return converged_; }
+  SimTime converged_at() const { return converged_at_; }
+  /// Frames rejected as malformed or foreign (bad ids, depths, lengths).
+  int rejected() const { return rejected_; }
+  /// The sweep objective per iteration (kept by the first sensor, which decides).
+  const std::vector<double>& objectives() const { return objectives_; }
+
+ private:
+  struct Known {
+    double cur = 0.0;
+    double prev = 0.0;
+    int cur_iter = 0;
+    bool direct = false;
+  };
+  /// A frame resent with back-off until `awaited` answers.
+  struct Outstanding {
+    Frame frame;
+    NodeId awaited = 0;
+    int retries = 0;
+  };
+
+  bool awaiting_answer() const { return state_ == State::kPassing || state_ == State::kStopping; }
+  void on_depth_update(const Frame& frame, const DepthUpdate& update, AgentContext& ctx);
+  void on_answer(const Frame& frame, AgentContext& ctx);
+  void on_robot_query(const Frame& frame, const RobotQuery& query, AgentContext& ctx);
+  void take_turn(TokenPhase phase, float partial, AgentContext& ctx);
+  void move_self(AgentContext& ctx);
+  void turn_back(float partial, AgentContext& ctx);
+  void close_sweep(float partial, AgentContext& ctx);
+  void stop(TokenPhase phase, AgentContext& ctx);
+  void move_node(size_t k, AgentContext& ctx);
+  void pass_token(size_t to, TokenPhase phase, float partial, AgentContext& ctx);
+  void broadcast_state(TokenPhase phase, AgentContext& ctx);
+  void after_stop(AgentContext& ctx);
+  void retry(Outstanding& out, std::uint32_t timer, AgentContext& ctx);
+  void give_up(NodeId who);
+  void learn(const Frame& frame, const DepthUpdate& update);
+  double view(size_t k) const;
+  void set_own(size_t k, double z, SimTime now);
+  std::vector<DepthEntry> entries() const;
+  bool valid(const Frame& frame) const;
+  void send_report(AgentContext& ctx);
+  void handoff(NodeId to, AgentContext& ctx);
+  bool expected_token(const Frame& frame, const DepthUpdate& update) const;
+
+  const NetworkPlan& plan_;
+  size_t index_;
+  std::vector<Known> table_;
+  // the winch: from z_from_ at t_cmd_ towards z_to_; moving_ until the motion timer fires
+  double z_from_ = 0.0, z_to_ = 0.0;
+  SimTime t_cmd_ = 0.0;
+  bool moving_ = false;
+  // controller
+  State state_ = State::kIdle;
+  int iteration_ = 0;
+  std::uint16_t turn_seq_ = 0;  // sequence number of the last token frame sent or handled (not in Idle)
+  Outstanding token_;           // the token or stop last handed on (Passing, Stopping)
+  bool converged_ = false;      // which stop: converged, or max_iterations reached
+  SimTime converged_at_ = 0.0;
+  ConvergenceRule rule_;
+  std::vector<double> objectives_;
+  std::optional<NodeId> unanswered_;  // set when it gave up on a node
+  // relays
+  std::vector<std::uint16_t> report_ids_;
+  std::vector<WirePoint> report_points_;
+  std::optional<Outstanding> report_;  // the position report awaiting its Ack (VORONOI)
+  std::uint16_t next_seq_ = 0x8000;
+  std::vector<std::pair<NodeId, std::uint16_t>> handled_;  // (src, seq) of reports already relayed
+  int rejected_ = 0;
+  std::uint64_t rng_;
+};
+
+}  // namespace aquapath::core
