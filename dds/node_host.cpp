@@ -13,6 +13,7 @@
 #include "core/run/network_runner.h"
 #include "core/io/scenario.h"
 #include "dds/lockstep.h"
+#include "idl/wire.h"
 
 namespace aquapath::dds {
 
@@ -143,7 +144,7 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
       s->scenario = std::make_unique<core::Scenario>(sc);
       s->objective = std::make_unique<core::SensingObjective>(s->scenario->column, s->scenario->covariance);
       const auto algorithm = static_cast<core::Algorithm>(o.algorithm());
-      s->plan = std::make_unique<core::NetworkPlan>(core::make_run_plan(*s->scenario, *s->objective, algorithm, o.sense_at_x_m()));
+      s->plan = std::make_unique<core::NetworkPlan>(core::make_run_plan(*s->scenario, *s->objective, algorithm, o.sense_at_x_m(), wire::cdr_size));
       s->nodes = core::make_nodes(*s->plan);
       next_step.clear();
       for (auto& a : s->nodes.sensors) {

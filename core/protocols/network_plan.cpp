@@ -4,8 +4,34 @@
 
 namespace aquapath::core {
 
+namespace {
+/// The largest frame of each type a run sends, for its retry timeout: every sensor's DepthUpdate
+/// (its own, its waypoints' and the relayed entries), the largest WaypointHandoff, and the
+/// PositionReport that reaches the planner with every sensor in it.
+std::vector<Frame> largest_frames(const NetworkPlan& p) {
+  const size_t n = p.initial.sensors.size();
+  const auto relay = static_cast<size_t>(std::max(0, p.params.hops - 1));
+  size_t entries = 0, owned = 0;
+  for (size_t s = 0; s < n; ++s) {
+    size_t e = 0;
+    for (size_t t = s >= relay ? s - relay : 0; t <= std::min(n - 1, s + relay); ++t) e += 1 + p.shares[t].owned.size();
+    entries = std::max(entries, e);
+    owned = std::max(owned, p.shares[s].owned.size());
+  }
+  DepthUpdate update;
+  update.entries.resize(entries);
+  WaypointHandoff handoff;
+  handoff.indices.resize(owned);
+  handoff.waypoints.resize(owned);
+  PositionReport report;
+  report.ids.resize(n);
+  report.positions.resize(n);
+  return {Frame{0, kBroadcast, 0, update}, Frame{0, kRobotId, 0, handoff}, Frame{0, kPlannerId, 0, report}};
+}
+}  // namespace
+
 NetworkPlan NetworkPlan::make(const ProtocolConfig& config, const SensingObjective& objective, Protocol protocol,
-                              const Layout& initial, bool run_controller) {
+                              const Layout& initial, bool run_controller, const FrameSizer& payload_bytes) {
   NetworkPlan p;
   p.protocol = protocol;
   p.run_controller = run_controller;
@@ -27,16 +53,9 @@ NetworkPlan NetworkPlan::make(const ProtocolConfig& config, const SensingObjecti
   p.planner_position = {objective.column().x_min_m, 0.0};
   if (!p.config.channel.ideal) {
     // Long enough for the largest frame there and its answer back, over the range, plus a guard.
-    const size_t n = p.initial.sensors.size();
-    const auto relay = static_cast<size_t>(std::max(0, p.params.hops - 1));
-    size_t entries = 0, owned = 0;
-    for (size_t s = 0; s < n; ++s) {
-      size_t e = 0;
-      for (size_t t = s >= relay ? s - relay : 0; t <= std::min(n - 1, s + relay); ++t) e += 1 + p.shares[t].owned.size();
-      entries = std::max(entries, e);
-      owned = std::max(owned, p.shares[s].owned.size());
-    }
-    const double largest_bytes = static_cast<double>(std::max({24 + 4 * entries, 24 + 6 * owned, 24 + 6 * n}));
+    size_t largest = 0;
+    for (const Frame& f : largest_frames(p)) largest = std::max(largest, payload_bytes(f));
+    const auto largest_bytes = static_cast<double>(largest);
     const double airtime = (largest_bytes + p.config.channel.frame_overhead_bytes) * 8.0 / p.config.channel.bit_rate_bps;
     p.timeout_s = 2.0 * airtime + 2.0 * p.config.channel.range_m / p.config.channel.sound_speed_mps + 0.5;
   }

@@ -9,6 +9,7 @@
 #include "core/model/robot.h"
 #include "core/net/channel.h"
 #include "core/net/messages.h"
+#include "core/net/netsim.h"
 #include "core/planners/tanbug_path.h"
 #include "core/planners/voronoi_path.h"
 
@@ -47,9 +48,10 @@ struct NetworkPlan {
   double timeout_s = 1.0;      ///< first retry after 1-2 timeouts, then exponential back-off (x16 at most)
   int max_retries = 30;
 
-  /// Builds the plan for `protocol` on `initial` (sensors at their current depths).
+  /// Builds the plan for `protocol` on `initial` (sensors at their current depths); `payload_bytes`
+  /// sizes the largest frames for the retry timeout (idl/wire.h's cdr_size in the tools).
   static NetworkPlan make(const ProtocolConfig& config, const SensingObjective& objective, Protocol protocol,
-                          const Layout& initial, bool run_controller);
+                          const Layout& initial, bool run_controller, const FrameSizer& payload_bytes);
   size_t sensor_count() const { return initial.sensors.size(); }
   NodeId sensor_id(size_t s) const { return static_cast<NodeId>(initial.sensor_ids[s]); }
   /// Index of a sensor id, or nullopt.

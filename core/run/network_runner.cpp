@@ -63,10 +63,11 @@ PlannerReport report_of(const PlannerAgent& agent) {
 }
 
 NetworkPlan make_run_plan(const Scenario& scenario, const SensingObjective& objective, Algorithm algorithm,
-                          const std::vector<double>& sense_at_x) {
+                          const std::vector<double>& sense_at_x, const FrameSizer& payload_bytes) {
   const Protocol protocol = protocol_of(algorithm);
   const bool controller = protocol == Protocol::kDepth || protocol == Protocol::kAdaptive;
-  NetworkPlan plan = NetworkPlan::make(protocol_config(scenario), objective, protocol, scenario.layout, controller);
+  NetworkPlan plan = NetworkPlan::make(protocol_config(scenario), objective, protocol, scenario.layout, controller,
+                                       payload_bytes);
   plan.sense_at_x = sense_at_x;
   return plan;
 }
@@ -82,7 +83,7 @@ NetworkNodes make_nodes(const NetworkPlan& plan) {
 RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const std::vector<double>& sense_at_x,
                           const FrameSizer& payload_bytes, const RemoteNodes* remote) {
   const SensingObjective objective(scenario.column, scenario.covariance);
-  const NetworkPlan plan = make_run_plan(scenario, objective, algorithm, sense_at_x);
+  const NetworkPlan plan = make_run_plan(scenario, objective, algorithm, sense_at_x, payload_bytes);
   SimOptions options;
   if (remote) options.before_event = remote->pace;
   NetworkSimulator sim(AcousticChannel(plan.config.channel, scenario.seed), payload_bytes, options);

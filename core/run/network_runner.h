@@ -54,9 +54,10 @@ PlannerReport report_of(const PlannerAgent& agent);
 /// The nodes' configuration from a scenario (the channel: SCENARIO.md's defaults when it has none).
 ProtocolConfig protocol_config(const Scenario& scenario);
 
-/// The plan of one network run: protocol, controller on or off, §5.10 sensing positions.
+/// The plan of one network run: protocol, controller on or off, §5.10 sensing positions;
+/// `payload_bytes` as for run_network (it sizes the retry timeout).
 NetworkPlan make_run_plan(const Scenario& scenario, const SensingObjective& objective, Algorithm algorithm,
-                          const std::vector<double>& sense_at_x);
+                          const std::vector<double>& sense_at_x, const FrameSizer& payload_bytes);
 
 /// The agents of a run, created from its plan (node processes create the one they host).
 struct NetworkNodes {

@@ -151,7 +151,7 @@ class HostileAgent : public Agent {
 TEST(Network, MalformedFramesAreRejectedAndCounted) {
   const Scenario s = with_channel(kModem);
   const SensingObjective objective(s.column, s.covariance);
-  const NetworkPlan plan = NetworkPlan::make(protocol_config(s), objective, Protocol::kDepth, s.layout, true);
+  const NetworkPlan plan = NetworkPlan::make(protocol_config(s), objective, Protocol::kDepth, s.layout, true, wire::cdr_size);
   NetworkSimulator sim(AcousticChannel(*s.channel, s.seed), wire::cdr_size);
   std::vector<SensorAgent*> sensors;
   for (size_t i = 0; i < plan.sensor_count(); ++i) {
@@ -278,7 +278,7 @@ TEST(Remote, LockStepReplayThroughHostsEqualsTheInProcessRun) {
   for (Algorithm a : {Algorithm::kDepth, Algorithm::kVoronoi, Algorithm::kTanBug, Algorithm::kAdaptive}) {
     const Scenario s = with_channel(kLossy);
     const SensingObjective objective(s.column, s.covariance);
-    const NetworkPlan plan = make_run_plan(s, objective, a, {});  // the nodes' own copy of the plan
+    const NetworkPlan plan = make_run_plan(s, objective, a, {}, wire::cdr_size);  // the nodes' own copy of the plan
     LoopbackNodes loop(plan);
     const RunRecord remote = run_network_one(s, a, {}, wire::cdr_size, &loop.remote);
     const RunRecord local = run_network_one(s, a, {}, wire::cdr_size);
@@ -292,7 +292,7 @@ TEST(Remote, LockStepReplayThroughHostsEqualsTheInProcessRun) {
 TEST(Remote, MissingReportMarksTheRunFailed) {
   const Scenario s = with_channel(kModem);
   const SensingObjective objective(s.column, s.covariance);
-  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kDepth, {});
+  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kDepth, {}, wire::cdr_size);
   LoopbackNodes loop(plan);
   loop.remote.reports = [&](std::vector<SensorReport>& out, std::optional<RobotReport>&, std::optional<PlannerReport>&) {
     for (size_t i = 0; i < loop.nodes.sensors.size(); ++i) {
