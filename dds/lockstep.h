@@ -1,5 +1,5 @@
 #pragma once
-/// The lock-step virtual clock over DDS (issue 5). The channel emulator (EmulatorLink) runs the
+/// The lock-step virtual clock over DDS. The channel emulator (EmulatorLink) runs the
 /// core NetworkSimulator with RemoteAgent proxies; each node process (NodeLink) hosts real agents.
 /// Frames travel as IDL samples: a node writes what its modem transmits on <run>/modem/tx, the
 /// emulator writes what survives the channel on <run>/modem/rx/<id>. Steps, orders and reports

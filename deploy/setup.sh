@@ -7,6 +7,7 @@ build="${1:-$here/build}"
 
 packages=(
   build-essential cmake ninja-build pkg-config   # toolchain
+  clang-format         # the tree's format, checked by ctest -R format
   libeigen3-dev        # linear algebra: Cholesky solve of the posterior error
   libcgal-dev          # Voronoi diagram / Delaunay triangulation for VORONOI_PATH
   libspdlog-dev        # one named logger per process

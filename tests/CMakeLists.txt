@@ -32,6 +32,9 @@ aquapath_test(idl/test_wire.cpp aquapath_idl)
 # The layers' #include lines follow core/CMakeLists.txt's table.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -D SRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
 
+# Every C++ file follows .clang-format.
+add_test(NAME format COMMAND ${CMAKE_COMMAND} -D SRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/format.cmake)
+
 # The command line as a user meets it.
 foreach(case posterior_json bad_scenario run_all roles docs_scenario_keys)
   add_test(NAME cli.${case}

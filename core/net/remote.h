@@ -1,5 +1,5 @@
 #pragma once
-/// Agents in other processes (issue 5). The channel emulator runs the same NetworkSimulator as
+/// Agents in other processes. The channel emulator runs the same NetworkSimulator as
 /// `--mode network`, with a RemoteAgent standing in for each node; each node process hosts its
 /// real agent in an AgentHost. One event at a time, the emulator asks the node to react
 /// (StepRequest) and replays the node's actions (StepReply) in the order the agent made them —
