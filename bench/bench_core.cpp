@@ -3,8 +3,8 @@
 #include <benchmark/benchmark.h>
 
 #include "core/model/adaptive.h"
-#include "core/run/network_runner.h"
 #include "core/model/posterior.h"
+#include "core/run/network_runner.h"
 #include "idl/wire.h"
 
 namespace {
@@ -73,7 +73,8 @@ robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 165, z_m: 10}}
 channel: {bit_rate_bps: 300, range_m: 40}
 )",
                                      "bench");
-  for (auto _ : state) benchmark::DoNotOptimize(run_network_one(sc, Algorithm::kAdaptive, {}, aquapath::wire::cdr_size).ledger);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(run_network_one(sc, Algorithm::kAdaptive, {}, aquapath::wire::cdr_size).ledger);
 }
 BENCHMARK(BM_NetworkAdaptiveRun)->Unit(benchmark::kMillisecond);
 

@@ -5,15 +5,14 @@
 
 #include <iostream>
 #include <nlohmann/json.hpp>
-
 #include <thread>
 
 #include "aquapath.h"
 #include "aquapathPubSubTypes.h"
-#include "dds/topics.h"
 #include "core/io/outputs.h"
 #include "core/run/roles.h"
 #include "dds/lockstep.h"
+#include "dds/topics.h"
 #include "idl/wire.h"
 
 namespace aquapath::channel {
@@ -27,7 +26,8 @@ int run_emulator(const EmulatorConfig& config) {
   auto log = spdlog::stderr_color_mt("aquapath-channel");
   log->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
   const core::Scenario scenario = core::load_scenario(config.scenario_path);
-  const core::Algorithm alg = config.algorithm.empty() ? scenario.algorithm : core::parse_algorithm(config.algorithm, "--algorithm");
+  const core::Algorithm alg =
+      config.algorithm.empty() ? scenario.algorithm : core::parse_algorithm(config.algorithm, "--algorithm");
 
   dds::Participant participant(config.domain, "aquapath-channel");
   dds::EmulatorLink link(participant, config.run, ms(config.step_timeout_s));
@@ -38,65 +38,70 @@ int run_emulator(const EmulatorConfig& config) {
   link.wait_hellos(dds::kProcessUp, processes, ms(config.startup_timeout_s));
   log->info("all nodes up; the virtual clock starts");
 
-  eprosima::fastdds::dds::DataWriter* stats = participant.writer<aquapath::LinkStatsPubSubType>(dds::topic::kLinkStats, dds::ctl(config.run));
+  eprosima::fastdds::dds::DataWriter* stats =
+      participant.writer<aquapath::LinkStatsPubSubType>(dds::topic::kLinkStats, dds::ctl(config.run));
   std::uint32_t sub_run = 0;
-  const core::Report report = core::run_scenario(scenario, alg, [&](core::Algorithm a, const core::Scenario& sc,
-                                                                    const std::vector<double>& xs) {
-    const std::uint32_t k = ++sub_run;
-    aquapath::RunOrder order = dds::make_order(dds::OrderCommand::kPrepare, k);
-    order.algorithm(static_cast<std::uint8_t>(a));
-    order.per_gap(static_cast<std::uint16_t>(sc.waypoints_per_gap));
-    for (const core::Point& p : sc.layout.sensors) order.sensor_depths_m().push_back(p.z_m);
-    order.sense_at_x_m(xs);
-    link.order(order);
-    const std::vector<core::NodeId> ids = core::node_ids(sc.layout.sensor_ids, a);
-    core::RunRecord rec;
-    try {
-      const auto motions = link.wait_hellos(k, ids, ms(config.startup_timeout_s));
-      core::RemoteNodes remote;
-      remote.transport = [&](core::NodeId id) -> core::StepTransport& { return link.transport(k, id); };
-      remote.initial_motion = [&](core::NodeId id) { return motions.at(id); };
-      const auto wall_start = std::chrono::steady_clock::now();
-      if (config.real_time_scale > 0.0) {
-        // Real time with a scale factor: an event at simulated t happens no earlier than t / scale
-        // wall seconds after the sub-run began (for demonstrations and, later, hardware).
-        remote.pace = [&, wall_start](core::SimTime t) {
-          std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                          std::chrono::duration<double>(t / config.real_time_scale)));
-        };
-      }
-      remote.reports = [&](std::vector<core::SensorReport>& s, std::optional<core::RobotReport>& r,
-                           std::optional<core::PlannerReport>& p) { link.collect(k, ids, s, r, p, ms(config.report_timeout_s)); };
-      const long long rejected_before = link.rejected();
-      rec = core::run_network_one(sc, a, xs, wire::cdr_size, &remote);
-      rec.frames_rejected += link.rejected() - rejected_before;  // malformed samples on modem/tx
-    } catch (const std::exception& e) {
-      // A node process died or went silent: the run ends here, and says who.
-      rec = core::RunRecord{};
-      rec.algorithm = core::to_string(a);
-      rec.mode = "network";
-      rec.status = "failed";
-      rec.message = e.what();
-      rec.sensor_ids = sc.layout.sensor_ids;
-      rec.sensors = rec.sensors_initial = sc.layout.sensors;
-    }
-    // Link statistics per node, out of band on ctl (the ledger's by-node breakdown).
-    if (rec.ledger_breakdown.contains("by_node")) {
-      for (const auto& n : rec.ledger_breakdown["by_node"]) {
-        aquapath::LinkStats s;
-        s.node(n.value("node", 0));
-        s.bytes_sent(n.value("bytes_sent", 0u));
-        s.frames_sent(n.value("frames_sent", 0u));
-        s.frames_delivered(n.value("frames_delivered", 0u));
-        s.frames_lost(n.value("frames_lost", 0u));
-        s.frames_collided(n.value("frames_collided", 0u));
-        stats->write(&s);
-      }
-    }
-    log->info("{}: {} after {} iterations, {} bytes on the medium, {:.1f} s simulated{}", rec.algorithm, rec.status,
-              rec.iterations, rec.ledger.bytes_sent, rec.sim_time_s, rec.message.empty() ? "" : " — " + rec.message);
-    return rec;
-  });
+  const core::Report report = core::run_scenario(
+      scenario, alg, [&](core::Algorithm a, const core::Scenario& sc, const std::vector<double>& xs) {
+        const std::uint32_t k = ++sub_run;
+        aquapath::RunOrder order = dds::make_order(dds::OrderCommand::kPrepare, k);
+        order.algorithm(static_cast<std::uint8_t>(a));
+        order.per_gap(static_cast<std::uint16_t>(sc.waypoints_per_gap));
+        for (const core::Point& p : sc.layout.sensors) order.sensor_depths_m().push_back(p.z_m);
+        order.sense_at_x_m(xs);
+        link.order(order);
+        const std::vector<core::NodeId> ids = core::node_ids(sc.layout.sensor_ids, a);
+        core::RunRecord rec;
+        try {
+          const auto motions = link.wait_hellos(k, ids, ms(config.startup_timeout_s));
+          core::RemoteNodes remote;
+          remote.transport = [&](core::NodeId id) -> core::StepTransport& { return link.transport(k, id); };
+          remote.initial_motion = [&](core::NodeId id) { return motions.at(id); };
+          const auto wall_start = std::chrono::steady_clock::now();
+          if (config.real_time_scale > 0.0) {
+            // Real time with a scale factor: an event at simulated t happens no earlier than t / scale
+            // wall seconds after the sub-run began (for demonstrations and, later, hardware).
+            remote.pace = [&, wall_start](core::SimTime t) {
+              std::this_thread::sleep_until(wall_start +
+                                            std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                std::chrono::duration<double>(t / config.real_time_scale)));
+            };
+          }
+          remote.reports = [&](std::vector<core::SensorReport>& s, std::optional<core::RobotReport>& r,
+                               std::optional<core::PlannerReport>& p) {
+            link.collect(k, ids, s, r, p, ms(config.report_timeout_s));
+          };
+          const long long rejected_before = link.rejected();
+          rec = core::run_network_one(sc, a, xs, wire::cdr_size, &remote);
+          rec.frames_rejected += link.rejected() - rejected_before;  // malformed samples on modem/tx
+        } catch (const std::exception& e) {
+          // A node process died or went silent: the run ends here, and says who.
+          rec = core::RunRecord{};
+          rec.algorithm = core::to_string(a);
+          rec.mode = "network";
+          rec.status = "failed";
+          rec.message = e.what();
+          rec.sensor_ids = sc.layout.sensor_ids;
+          rec.sensors = rec.sensors_initial = sc.layout.sensors;
+        }
+        // Link statistics per node, out of band on ctl (the ledger's by-node breakdown).
+        if (rec.ledger_breakdown.contains("by_node")) {
+          for (const auto& n : rec.ledger_breakdown["by_node"]) {
+            aquapath::LinkStats s;
+            s.node(n.value("node", 0));
+            s.bytes_sent(n.value("bytes_sent", 0u));
+            s.frames_sent(n.value("frames_sent", 0u));
+            s.frames_delivered(n.value("frames_delivered", 0u));
+            s.frames_lost(n.value("frames_lost", 0u));
+            s.frames_collided(n.value("frames_collided", 0u));
+            stats->write(&s);
+          }
+        }
+        log->info("{}: {} after {} iterations, {} bytes on the medium, {:.1f} s simulated{}", rec.algorithm, rec.status,
+                  rec.iterations, rec.ledger.bytes_sent, rec.sim_time_s,
+                  rec.message.empty() ? "" : " — " + rec.message);
+        return rec;
+      });
 
   link.order(dds::make_order(dds::OrderCommand::kShutdown));
 

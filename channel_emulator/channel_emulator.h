@@ -17,10 +17,11 @@ struct EmulatorConfig {
   std::string run = "aquapath";
   int domain = 0;
   std::string out_dir = "out";
-  double step_timeout_s = 30.0;     ///< a node that does not answer a step this long is gone
-  double startup_timeout_s = 120.0; ///< for every process to come up (discovery)
+  double step_timeout_s = 30.0;      ///< a node that does not answer a step this long is gone
+  double startup_timeout_s = 120.0;  ///< for every process to come up (discovery)
   double report_timeout_s = 30.0;
-  double real_time_scale = 0.0;     ///< 0: virtual clock (as fast as the nodes answer); s > 0: s simulated seconds per wall second
+  double real_time_scale =
+      0.0;  ///< 0: virtual clock (as fast as the nodes answer); s > 0: s simulated seconds per wall second
 };
 
 /// Runs the scenario's algorithms over the node processes; returns the exit code (0 all ok,

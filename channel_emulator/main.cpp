@@ -1,7 +1,6 @@
 /// aquapath-channel: the channel emulator and time master of a distributed run.
 
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 
 #include "channel_emulator/channel_emulator.h"
@@ -17,8 +16,10 @@ int main(int argc, char** argv) {
   app.add_option("--run", config.run, "run name: the partition prefix that isolates this run");
   app.add_option("--domain", config.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--out", config.out_dir, "output folder for report.json");
-  app.add_option("--step-timeout", config.step_timeout_s, "seconds a node may take to answer a step")->check(CLI::PositiveNumber);
-  app.add_option("--startup-timeout", config.startup_timeout_s, "seconds for every node to come up")->check(CLI::PositiveNumber);
+  app.add_option("--step-timeout", config.step_timeout_s, "seconds a node may take to answer a step")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--startup-timeout", config.startup_timeout_s, "seconds for every node to come up")
+      ->check(CLI::PositiveNumber);
   app.add_option("--real-time", config.real_time_scale,
                  "pace the virtual clock: this many simulated seconds per wall second (0: as fast as possible)")
       ->check(CLI::NonNegativeNumber);

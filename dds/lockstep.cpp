@@ -163,16 +163,17 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
       s.frame_seq(req.frame.seq);
     }
     auto& steps = link_.steps_[id_];
-    if (!steps) steps = link_.participant_.writer<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(link_.run_, id_));
+    if (!steps)
+      steps =
+          link_.participant_.writer<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(link_.run_, id_));
     steps->write(&s);
     auto reply = wait_for(link_.signal_, link_.step_timeout_, [&] {
-      return link_.replies_.try_take([&](const aquapath::StepReply& r) {
-        return r.node() == id_ && r.run() == run_ && r.step() == req.step;
-      });
+      return link_.replies_.try_take(
+          [&](const aquapath::StepReply& r) { return r.node() == id_ && r.run() == run_ && r.step() == req.step; });
     });
     if (!reply) {
-      throw std::runtime_error(node_name(id_) + " did not answer step " + std::to_string(req.step) + " at simulated time " +
-                               std::to_string(req.time_s) + " s (its process stopped?)");
+      throw std::runtime_error(node_name(id_) + " did not answer step " + std::to_string(req.step) +
+                               " at simulated time " + std::to_string(req.time_s) + " s (its process stopped?)");
     }
     core::StepReply out;
     out.node = id_;
@@ -189,7 +190,9 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
         // What the node's modem transmitted, as it went out on modem/tx.
         auto frame = wait_for(link_.signal_, link_.step_timeout_,
                               [&] { return link_.tx_->try_take(a.frame_type(), id_, a.frame_seq()); });
-        if (!frame) throw std::runtime_error(node_name(id_) + "'s frame " + std::to_string(a.frame_seq()) + " never reached modem/tx");
+        if (!frame)
+          throw std::runtime_error(node_name(id_) + "'s frame " + std::to_string(a.frame_seq()) +
+                                   " never reached modem/tx");
         act.frame = *frame;
       } else if (act.kind == core::Action::Kind::kSurface) {
         wire::Decoded d = wire::deserialize(a.frame_type(), a.surface());
@@ -244,7 +247,8 @@ std::map<core::NodeId, core::Motion> EmulatorLink::wait_hellos(std::uint32_t run
   if (!missing.empty()) {
     std::string names;
     for (core::NodeId id : missing) names += (names.empty() ? "" : ", ") + node_name(id);
-    throw std::runtime_error("no answer from " + names + (run == kProcessUp ? " (process not up)" : " for sub-run " + std::to_string(run)));
+    throw std::runtime_error("no answer from " + names +
+                             (run == kProcessUp ? " (process not up)" : " for sub-run " + std::to_string(run)));
   }
   return out;
 }
@@ -255,9 +259,9 @@ core::StepTransport& EmulatorLink::transport(std::uint32_t run, core::NodeId id)
   return *t;
 }
 
-void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& ids, std::vector<core::SensorReport>& sensors,
-                           std::optional<core::RobotReport>& robot, std::optional<core::PlannerReport>& planner,
-                           std::chrono::milliseconds timeout) {
+void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& ids,
+                           std::vector<core::SensorReport>& sensors, std::optional<core::RobotReport>& robot,
+                           std::optional<core::PlannerReport>& planner, std::chrono::milliseconds timeout) {
   order(make_order(OrderCommand::kReport, run));
   std::set<core::NodeId> missing(ids.begin(), ids.end());
   const auto deadline = Clock::now() + timeout;
@@ -282,7 +286,8 @@ void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& i
     }
     if (auto r = robot_results_.try_take([&](const auto& x) { return x.run() == run && missing.count(x.node()); })) {
       core::RobotReport s;
-      for (size_t i = 0; i < r->path_x_m().size() && i < r->path_z_m().size(); ++i) s.travelled.push_back({r->path_x_m()[i], r->path_z_m()[i]});
+      for (size_t i = 0; i < r->path_x_m().size() && i < r->path_z_m().size(); ++i)
+        s.travelled.push_back({r->path_x_m()[i], r->path_z_m()[i]});
       s.done = r->done();
       s.failed = r->failed();
       s.message = r->message();
@@ -296,7 +301,8 @@ void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& i
     if (auto r = planner_results_.try_take([&](const auto& x) { return x.run() == run && missing.count(x.node()); })) {
       core::PlannerReport s;
       s.planned = r->planned();
-      for (size_t i = 0; i < r->sense_x_m().size() && i < r->sense_z_m().size(); ++i) s.sensing_points.push_back({r->sense_x_m()[i], r->sense_z_m()[i]});
+      for (size_t i = 0; i < r->sense_x_m().size() && i < r->sense_z_m().size(); ++i)
+        s.sensing_points.push_back({r->sense_x_m()[i], r->sense_z_m()[i]});
       s.message = r->message();
       planner = s;
       missing.erase(r->node());
@@ -313,7 +319,8 @@ void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& i
 NodeLink::NodeLink(Participant& participant, const std::string& run, const std::vector<core::NodeId>& hosted)
     : participant_(participant), run_(run), tx_(participant, modem_tx(run)) {
   participant.reader<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run), orders_);
-  for (core::NodeId id : hosted) participant.reader<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(run, id), steps_);
+  for (core::NodeId id : hosted)
+    participant.reader<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(run, id), steps_);
   for (core::NodeId id : hosted) rx_[id] = std::make_unique<MediumReader>(participant, modem_rx(run, id), &signal_);
   hello_ = participant.writer<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run));
   replies_ = participant.writer<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run));
@@ -346,9 +353,11 @@ NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, st
     next.step = req;
     if (req.kind == core::StepKind::kFrame) {
       // The frame this step delivers comes on our modem/rx partition.
-      auto frame = wait_for(signal_, std::chrono::milliseconds(30000),
-                            [&] { return rx_.at(req.node)->try_take(s->frame_type(), s->frame_src(), s->frame_seq()); });
-      if (!frame) throw std::runtime_error("the frame of step " + std::to_string(req.step) + " never arrived on modem/rx");
+      auto frame = wait_for(signal_, std::chrono::milliseconds(30000), [&] {
+        return rx_.at(req.node)->try_take(s->frame_type(), s->frame_src(), s->frame_seq());
+      });
+      if (!frame)
+        throw std::runtime_error("the frame of step " + std::to_string(req.step) + " never arrived on modem/rx");
       next.step->frame = *frame;
     }
     return true;
@@ -359,7 +368,8 @@ NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, st
     if (poll()) return next;
     const auto now = Clock::now();
     if (now >= deadline) return next;
-    signal_.wait(seen, std::min(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now), std::chrono::milliseconds(200)));
+    signal_.wait(seen, std::min(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now),
+                                std::chrono::milliseconds(200)));
   }
 }
 

@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "aquapath.h"
-#include "core/run/network_runner.h"
 #include "core/net/remote.h"
+#include "core/run/network_runner.h"
 #include "dds/participant.h"
 
 namespace aquapath::dds {
@@ -37,7 +37,8 @@ core::Motion from_idl(const aquapath::MotionSegment& m);
 /// Writers of the medium types (idl/registry.h) in one partition (created on first use).
 class MediumWriter {
  public:
-  MediumWriter(Participant& participant, std::string partition) : participant_(participant), partition_(std::move(partition)) {}
+  MediumWriter(Participant& participant, std::string partition)
+      : participant_(participant), partition_(std::move(partition)) {}
   void write(const core::Frame& frame);
 
  private:
@@ -113,7 +114,8 @@ class NodeLink {
     std::optional<aquapath::RunOrder> order;
     std::optional<core::StepRequest> step;
   };
-  Next wait(std::uint32_t run, const std::map<core::NodeId, std::uint32_t>& next_step, std::chrono::milliseconds timeout);
+  Next wait(std::uint32_t run, const std::map<core::NodeId, std::uint32_t>& next_step,
+            std::chrono::milliseconds timeout);
   void hello(core::NodeId id, std::uint32_t run, const core::Motion& motion);
   /// Transmits the reply's frames on modem/tx, then the reply itself.
   void reply(std::uint32_t run, const core::StepReply& reply);

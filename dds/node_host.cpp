@@ -1,17 +1,17 @@
 #include "dds/node_host.h"
 
-#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
 #include <map>
 #include <memory>
 #include <sstream>
 
-#include "core/run/network_runner.h"
 #include "core/io/scenario.h"
+#include "core/run/network_runner.h"
 #include "dds/lockstep.h"
 #include "idl/wire.h"
 
@@ -139,21 +139,24 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
       }
       // OrderCommand::kPrepare
       auto s = std::make_unique<SubRun>();
-      core::Scenario sc = o.per_gap() == scenario.waypoints_per_gap ? scenario : core::with_waypoints_per_gap(scenario, o.per_gap());
+      core::Scenario sc =
+          o.per_gap() == scenario.waypoints_per_gap ? scenario : core::with_waypoints_per_gap(scenario, o.per_gap());
       if (o.sensor_depths_m().size() != sc.layout.sensors.size()) {
-        log->error("order for sub-run {} has {} sensor depths for {} sensors: ignored", o.run(), o.sensor_depths_m().size(),
-                   sc.layout.sensors.size());
+        log->error("order for sub-run {} has {} sensor depths for {} sensors: ignored", o.run(),
+                   o.sensor_depths_m().size(), sc.layout.sensors.size());
         continue;
       }
       for (size_t i = 0; i < sc.layout.sensors.size(); ++i) sc.layout.sensors[i].z_m = o.sensor_depths_m()[i];
       s->scenario = std::make_unique<core::Scenario>(sc);
       s->objective = std::make_unique<core::SensingObjective>(s->scenario->column, s->scenario->covariance);
       const auto algorithm = static_cast<core::Algorithm>(o.algorithm());
-      s->plan = std::make_unique<core::NetworkPlan>(core::make_run_plan(*s->scenario, *s->objective, algorithm, o.sense_at_x_m(), wire::cdr_size));
+      s->plan = std::make_unique<core::NetworkPlan>(
+          core::make_run_plan(*s->scenario, *s->objective, algorithm, o.sense_at_x_m(), wire::cdr_size));
       s->nodes = core::make_nodes(*s->plan);
       next_step.clear();
       for (auto& a : s->nodes.sensors) {
-        if (std::find(hosted.begin(), hosted.end(), a->id()) != hosted.end()) s->hosts[a->id()] = std::make_unique<core::AgentHost>(*a);
+        if (std::find(hosted.begin(), hosted.end(), a->id()) != hosted.end())
+          s->hosts[a->id()] = std::make_unique<core::AgentHost>(*a);
       }
       if (s->nodes.robot && config.role == core::Role::kRobot) {
         s->hosts[core::kRobotId] = std::make_unique<core::AgentHost>(*s->nodes.robot);

@@ -1,14 +1,13 @@
 #include "dds/participant.h"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
-#include <fastdds/rtps/attributes/ServerAttributes.h>
-
 #include <cstdio>
 #include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <thread>
 
 namespace aquapath::dds {
@@ -38,7 +37,8 @@ Participant::Participant(int domain, const std::string& name) {
     eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, 127, 0, 0, 1);
     locator.port = static_cast<std::uint32_t>(port);
     remote.metatrafficUnicastLocatorList.push_back(locator);
-    qos.wire_protocol().builtin.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+    qos.wire_protocol().builtin.discovery_config.discoveryProtocol =
+        eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
     qos.wire_protocol().builtin.discovery_config.m_DiscoveryServers.push_back(remote);
   } else {
     qos.wire_protocol().builtin.initialPeersList.push_back(peer);

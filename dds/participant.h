@@ -5,6 +5,9 @@
 /// UDPv4 on 127.0.0.1 only (no shared-memory segments to leave behind, no traffic off the host),
 /// discovery by unicast initial peers on loopback.
 
+#include <chrono>
+#include <condition_variable>
+#include <deque>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -14,10 +17,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-
-#include <chrono>
-#include <condition_variable>
-#include <deque>
 #include <functional>
 #include <map>
 #include <memory>

@@ -1,14 +1,14 @@
 #include "idl/wire.h"
 
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
+#include <fastcdr/exceptions/Exception.h>
+
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <type_traits>
 #include <utility>
-
-#include <fastcdr/Cdr.h>
-#include <fastcdr/FastBuffer.h>
-#include <fastcdr/exceptions/Exception.h>
 
 namespace aquapath::wire {
 namespace {
@@ -189,10 +189,14 @@ std::string metres(double v) {
 
 std::string id_text(core::NodeId id) {
   switch (id) {
-    case core::kBroadcast: return "0xFFFF (broadcast)";
-    case core::kRobotId: return "0xFFFE (robot)";
-    case core::kPlannerId: return "0xFFFD (planner)";
-    default: return std::to_string(id);
+    case core::kBroadcast:
+      return "0xFFFF (broadcast)";
+    case core::kRobotId:
+      return "0xFFFE (robot)";
+    case core::kPlannerId:
+      return "0xFFFD (planner)";
+    default:
+      return std::to_string(id);
   }
 }
 
@@ -338,8 +342,8 @@ Decoded from_idl(const Sample& sample, const Limits& limits) {
 std::optional<std::string> validate(const core::Frame& frame, const Limits& limits) {
   const bool src_ok = frame.src == core::kRobotId || frame.src == core::kPlannerId || is_sensor(frame.src, limits);
   if (!src_ok) return bad_id("src", frame.src, sensor_range(limits) + ", the robot or the planner");
-  const bool dst_ok = frame.dst == core::kBroadcast || frame.dst == core::kRobotId ||
-                      frame.dst == core::kPlannerId || is_sensor(frame.dst, limits);
+  const bool dst_ok = frame.dst == core::kBroadcast || frame.dst == core::kRobotId || frame.dst == core::kPlannerId ||
+                      is_sensor(frame.dst, limits);
   if (!dst_ok) return bad_id("dst", frame.dst, sensor_range(limits) + ", the robot, the planner or broadcast");
   return std::visit([&](const auto& p) { return check(p, limits); }, frame.payload);
 }
@@ -372,7 +376,8 @@ Decoded deserialize(std::size_t type_index, const std::uint8_t* data, std::size_
     return d;
   }
   if (data == nullptr || size < kEncapsulation_bytes) {
-    d.error = std::string(type_name(type_index)) + ": " + std::to_string(size) + " bytes, shorter than the encapsulation";
+    d.error =
+        std::string(type_name(type_index)) + ": " + std::to_string(size) + " bytes, shorter than the encapsulation";
     return d;
   }
   Sample sample = make_sample(type_index);

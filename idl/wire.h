@@ -25,7 +25,7 @@ struct Limits {
   double max_x_m = 6553.5;      ///< largest x of any position
   /// Sensor ids are 1 … max_sensor_id; below kWaypointFlag, so that a DepthEntry can tell them apart.
   core::NodeId max_sensor_id = core::kWaypointFlag - 1;
-  std::size_t max_waypoints = core::kWaypointFlag;    ///< waypoint indices are 0 … max_waypoints-1
+  std::size_t max_waypoints = core::kWaypointFlag;  ///< waypoint indices are 0 … max_waypoints-1
 };
 
 /// A decoded frame, or why it was rejected.

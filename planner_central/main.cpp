@@ -4,5 +4,6 @@
 
 int main(int argc, char** argv) {
   return aquapath::dds::node_process_main(argc, argv, aquapath::core::Role::kPlanner,
-                                          "aquapath-planner: the central planner at the shore (VORONOI_PATH from the reported positions) as a DDS participant");
+                                          "aquapath-planner: the central planner at the shore (VORONOI_PATH from the "
+                                          "reported positions) as a DDS participant");
 }

@@ -1,23 +1,23 @@
 /// aquapath-sim: runs a scenario's algorithms in one process and writes the report.
 
-#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "core/io/outputs.h"
+#include "core/io/scenario.h"
+#include "core/model/posterior.h"
 #include "core/run/network_runner.h"
 #include "core/run/roles.h"
-#include "idl/wire.h"
-#include "core/model/posterior.h"
 #include "core/run/runner.h"
-#include "core/io/scenario.h"
+#include "idl/wire.h"
 
 namespace {
 
@@ -35,8 +35,8 @@ int run_command(const std::string& scenario_path, const std::string& algorithm, 
   auto log = spdlog::get("aquapath-sim");
   const core::ProgressFn progress = [&](const std::string& name, const core::IterationRecord& r) {
     if (!quiet) {
-      log->info("{} iteration {:4d}  objective {:.6g}  largest move {:.3f} m  posterior {:.4f}", name, r.iteration, r.objective,
-                r.largest_move_m, r.posterior);
+      log->info("{} iteration {:4d}  objective {:.6g}  largest move {:.3f} m  posterior {:.4f}", name, r.iteration,
+                r.objective, r.largest_move_m, r.posterior);
     }
   };
   const core::Report report = network ? core::run_network(scenario, alg, aquapath::wire::cdr_size)
@@ -108,11 +108,16 @@ int main(int argc, char** argv) {
   std::string scenario_path, algorithm, mode, out_dir = "out";
   bool quiet = false, as_json = false;
   auto* run = app.add_subcommand("run", "run a scenario's algorithms and write DIR/report.json");
-  run->add_option("scenario", scenario_path, "scenario YAML (see docs/scenario.md)")->required()->check(CLI::ExistingFile);
-  run->add_option("--algorithm", algorithm, "depth | adaptive | voronoi | tanbug | all (default: the scenario's `algorithm`)")
+  run->add_option("scenario", scenario_path, "scenario YAML (see docs/scenario.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  run->add_option("--algorithm", algorithm,
+                  "depth | adaptive | voronoi | tanbug | all (default: the scenario's `algorithm`)")
       ->check(CLI::IsMember(kAlgorithms));
-  run->add_option("--mode", mode, "reference: the algorithms on the model, no channel; network: the protocols over the simulated "
-                  "acoustic channel (default when the scenario has a `channel` section)")->check(CLI::IsMember({"reference", "network"}));
+  run->add_option("--mode", mode,
+                  "reference: the algorithms on the model, no channel; network: the protocols over the simulated "
+                  "acoustic channel (default when the scenario has a `channel` section)")
+      ->check(CLI::IsMember({"reference", "network"}));
   run->add_option("--out", out_dir, "output folder (default: out)");
   run->add_flag("--quiet", quiet, "no progress on stderr");
 
@@ -123,17 +128,20 @@ int main(int argc, char** argv) {
   auto* ids = app.add_subcommand("sensor-ids", "print the ids of the scenario's present sensors (for deploy/run.sh)");
   ids->add_option("scenario", scenario_path, "scenario YAML")->required()->check(CLI::ExistingFile);
 
-  auto* roles = app.add_subcommand("roles", "print the roles a run needs, one a line: sensor, planner, robot "
+  auto* roles = app.add_subcommand("roles",
+                                   "print the roles a run needs, one a line: sensor, planner, robot "
                                    "(for deploy/run.sh)");
   roles->add_option("scenario", scenario_path, "scenario YAML")->required()->check(CLI::ExistingFile);
   roles->add_option("--algorithm", algorithm, "as for run (default: the scenario's `algorithm`)")
       ->check(CLI::IsMember(kAlgorithms));
   bool markdown = false;
-  auto* keys = app.add_subcommand("scenario-keys", "print every scenario key: type, default, accepted values, unit, meaning");
+  auto* keys =
+      app.add_subcommand("scenario-keys", "print every scenario key: type, default, accepted values, unit, meaning");
   keys->add_flag("--markdown", markdown, "as the Markdown table of docs/scenario.md");
 
   std::string report_a, report_b;
-  auto* cmp = app.add_subcommand("compare-reports", "exit 0 when two report.json have the same runs (the system tests' check)");
+  auto* cmp =
+      app.add_subcommand("compare-reports", "exit 0 when two report.json have the same runs (the system tests' check)");
   cmp->add_option("a", report_a, "report.json")->required()->check(CLI::ExistingFile);
   cmp->add_option("b", report_b, "report.json")->required()->check(CLI::ExistingFile);
   std::vector<std::string> ignore_keys;

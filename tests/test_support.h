@@ -21,7 +21,8 @@ core::Layout thesis_layout(int n, int v, DepthFn depth_of, double waypoint_depth
 }
 
 inline core::Layout straight_layout(int n, int v, double z_m = 10.0) {
-  return thesis_layout(n, v, [z_m](int) { return z_m; }, z_m);
+  return thesis_layout(
+      n, v, [z_m](int) { return z_m; }, z_m);
 }
 
 /// The thesis column for n sensors: 30 m deep, x in [0, 15 (n + 1)), 1 m grid.

@@ -14,8 +14,8 @@ namespace aquapath::core {
 struct Interval {
   double lo = -std::numeric_limits<double>::infinity();  ///< lower end
   double hi = std::numeric_limits<double>::infinity();   ///< upper end
-  bool lo_open = false;                                   ///< lo itself is excluded
-  bool hi_open = false;                                   ///< hi itself is excluded
+  bool lo_open = false;                                  ///< lo itself is excluded
+  bool hi_open = false;                                  ///< hi itself is excluded
 
   /// Every number.
   static constexpr Interval any() { return {}; }

@@ -74,9 +74,7 @@ Rgb viridis(double t) {
 
 std::string hex(const Rgb& c) {
   char buf[8];
-  auto byte = [](double v) {
-    return static_cast<unsigned>(std::lround(std::clamp(v, 0.0, 255.0)));
-  };
+  auto byte = [](double v) { return static_cast<unsigned>(std::lround(std::clamp(v, 0.0, 255.0))); };
   std::snprintf(buf, sizeof buf, "#%02x%02x%02x", byte(c.r), byte(c.g), byte(c.b));
   return buf;
 }
@@ -103,9 +101,7 @@ std::vector<double> ticks_in(double lo, double hi, double step) {
 }
 
 /// Decimals a tick label needs for `step`.
-int decimals_for(double step) {
-  return std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
-}
+int decimals_for(double step) { return std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9))); }
 
 /// Rough width of a label in pixels (sans-serif, ~0.6 em per character).
 double text_width_px(const std::string& text, double font_px) {
@@ -119,11 +115,11 @@ bool finite_point(const Point& p) { return std::isfinite(p.x_m) && std::isfinite
 class Svg {
  public:
   Svg(double width_px, double height_px) {
-    out_ += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(width_px, 0) +
-            "\" height=\"" + num(height_px, 0) + "\" viewBox=\"0 0 " + num(width_px, 0) + " " +
-            num(height_px, 0) + "\" font-family=\"" + kFont + "\" font-size=\"12\">\n";
-    out_ += "<rect class=\"background\" x=\"0\" y=\"0\" width=\"" + num(width_px, 0) +
-            "\" height=\"" + num(height_px, 0) + "\" fill=\"#ffffff\"/>\n";
+    out_ += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(width_px, 0) + "\" height=\"" +
+            num(height_px, 0) + "\" viewBox=\"0 0 " + num(width_px, 0) + " " + num(height_px, 0) + "\" font-family=\"" +
+            kFont + "\" font-size=\"12\">\n";
+    out_ += "<rect class=\"background\" x=\"0\" y=\"0\" width=\"" + num(width_px, 0) + "\" height=\"" +
+            num(height_px, 0) + "\" fill=\"#ffffff\"/>\n";
   }
   Svg& raw(const std::string& s) {
     out_ += s;
@@ -132,21 +128,19 @@ class Svg {
   void open_group(const std::string& attributes) { out_ += "<g " + attributes + ">\n"; }
   void close_group() { out_ += "</g>\n"; }
   void line(double x1, double y1, double x2, double y2, const std::string& attributes) {
-    out_ += "<line x1=\"" + num(x1) + "\" y1=\"" + num(y1) + "\" x2=\"" + num(x2) + "\" y2=\"" +
-            num(y2) + "\" " + attributes + "/>\n";
+    out_ += "<line x1=\"" + num(x1) + "\" y1=\"" + num(y1) + "\" x2=\"" + num(x2) + "\" y2=\"" + num(y2) + "\" " +
+            attributes + "/>\n";
   }
   void text(double x, double y, const std::string& content, const std::string& attributes = "") {
-    out_ += "<text x=\"" + num(x) + "\" y=\"" + num(y) + "\"" +
-            (attributes.empty() ? "" : " " + attributes) + ">" + xml_escape(content) + "</text>\n";
+    out_ += "<text x=\"" + num(x) + "\" y=\"" + num(y) + "\"" + (attributes.empty() ? "" : " " + attributes) + ">" +
+            xml_escape(content) + "</text>\n";
   }
   /// Text whose content is already markup (e.g. a tspan); the caller escapes.
   void text_markup(double x, double y, const std::string& markup, const std::string& attributes) {
-    out_ += "<text x=\"" + num(x) + "\" y=\"" + num(y) + "\" " + attributes + ">" + markup +
-            "</text>\n";
+    out_ += "<text x=\"" + num(x) + "\" y=\"" + num(y) + "\" " + attributes + ">" + markup + "</text>\n";
   }
   void circle(double cx, double cy, double r, const std::string& attributes) {
-    out_ += "<circle cx=\"" + num(cx) + "\" cy=\"" + num(cy) + "\" r=\"" + num(r) + "\" " +
-            attributes + "/>\n";
+    out_ += "<circle cx=\"" + num(cx) + "\" cy=\"" + num(cy) + "\" r=\"" + num(r) + "\" " + attributes + "/>\n";
   }
   void polyline(const std::vector<std::pair<double, double>>& pts, const std::string& attributes) {
     out_ += "<polyline points=\"";
@@ -167,22 +161,20 @@ class Svg {
 
 /// A diamond centred on (x, y) with half-diagonal h.
 std::string diamond(double x, double y, double h, const std::string& attributes) {
-  return "<polygon points=\"" + num(x) + "," + num(y - h) + " " + num(x + h) + "," + num(y) + " " +
-         num(x) + "," + num(y + h) + " " + num(x - h) + "," + num(y) + "\" " + attributes + "/>\n";
+  return "<polygon points=\"" + num(x) + "," + num(y - h) + " " + num(x + h) + "," + num(y) + " " + num(x) + "," +
+         num(y + h) + " " + num(x - h) + "," + num(y) + "\" " + attributes + "/>\n";
 }
 
 // Marker styles, shared by the plot and the legend so they always agree. Each reads on both the
 // dark and the bright end of viridis and on the white legend strip.
-const std::string kSensorInitialHalo =
-    "fill=\"none\" stroke=\"#000000\" stroke-opacity=\"0.6\" stroke-width=\"3.6\"";
+const std::string kSensorInitialHalo = "fill=\"none\" stroke=\"#000000\" stroke-opacity=\"0.6\" stroke-width=\"3.6\"";
 const std::string kSensorInitial = "fill=\"none\" stroke=\"#ffffff\" stroke-width=\"1.6\"";
 const std::string kSensorFinal = "fill=\"#ffffff\" stroke=\"#000000\" stroke-width=\"1.5\"";
 const std::string kWaypoint = "fill=\"#9be3ff\" stroke=\"#10303c\" stroke-width=\"0.8\"";
 const std::string kPathHalo =
     "fill=\"none\" stroke=\"#000000\" stroke-opacity=\"0.45\" stroke-width=\"4.5\" "
     "stroke-linejoin=\"round\"";
-const std::string kPath =
-    "fill=\"none\" stroke=\"#ff7f0e\" stroke-width=\"2\" stroke-linejoin=\"round\"";
+const std::string kPath = "fill=\"none\" stroke=\"#ff7f0e\" stroke-width=\"2\" stroke-linejoin=\"round\"";
 const std::string kSensing = "fill=\"#ff00ff\" stroke=\"#ffffff\" stroke-width=\"1\"";
 // A white rim vanishes on the white legend strip: the legend's swatch gets a dark one.
 const std::string kSensingLegend = "fill=\"#ff00ff\" stroke=\"#5a005a\" stroke-width=\"1\"";
@@ -190,8 +182,8 @@ constexpr double kSensorRadiusPx = 6.0;
 constexpr double kSensingRadiusPx = 4.0;
 constexpr double kWaypointHalfPx = 4.0;
 
-void draw_variance_map(Svg& svg, const ColumnFrame& f, const WaterColumn& column,
-                       const PosteriorError& posterior, const PosteriorMap& map, double amplitude) {
+void draw_variance_map(Svg& svg, const ColumnFrame& f, const WaterColumn& column, const PosteriorError& posterior,
+                       const PosteriorMap& map, double amplitude) {
   const Grid& grid = posterior.grid();
   const auto& xs = grid.xs();
   const auto& zs = grid.zs();
@@ -216,9 +208,8 @@ void draw_variance_map(Svg& svg, const ColumnFrame& f, const WaterColumn& column
       while (end < nz && level(map.variance[ix * nz + end]) == l) ++end;
       const double y0 = f.y_px(zs[iz]);
       const double y1 = f.y_px(end < nz ? zs[end] : column.depth_m);
-      svg.raw("<rect x=\"" + num(x0) + "\" y=\"" + num(y0) + "\" width=\"" + num(x1 - x0) +
-              "\" height=\"" + num(y1 - y0) + "\" fill=\"" + colours[static_cast<size_t>(l)] +
-              "\"/>\n");
+      svg.raw("<rect x=\"" + num(x0) + "\" y=\"" + num(y0) + "\" width=\"" + num(x1 - x0) + "\" height=\"" +
+              num(y1 - y0) + "\" fill=\"" + colours[static_cast<size_t>(l)] + "\"/>\n");
       iz = end;
     }
   }
@@ -229,15 +220,12 @@ void draw_column_axes(Svg& svg, const ColumnFrame& f) {
   const double right = f.left_px + f.width_px;
   const double bottom = f.top_px + f.height_px;
   svg.open_group("class=\"axes\" stroke=\"#222222\" fill=\"none\"");
-  svg.raw("<rect class=\"frame\" x=\"" + num(f.left_px) + "\" y=\"" + num(f.top_px) +
-          "\" width=\"" + num(f.width_px) + "\" height=\"" + num(f.height_px) +
-          "\" stroke-width=\"1\"/>\n");
+  svg.raw("<rect class=\"frame\" x=\"" + num(f.left_px) + "\" y=\"" + num(f.top_px) + "\" width=\"" + num(f.width_px) +
+          "\" height=\"" + num(f.height_px) + "\" stroke-width=\"1\"/>\n");
   const double x_step = nice_step(f.x_max_m - f.x_min_m, 10);
-  for (double x : ticks_in(f.x_min_m, f.x_max_m, x_step))
-    svg.line(f.x_px(x), bottom, f.x_px(x), bottom + 5, "");
+  for (double x : ticks_in(f.x_min_m, f.x_max_m, x_step)) svg.line(f.x_px(x), bottom, f.x_px(x), bottom + 5, "");
   const double z_step = nice_step(f.depth_m, 6);
-  for (double z : ticks_in(0.0, f.depth_m, z_step))
-    svg.line(f.left_px - 5, f.y_px(z), f.left_px, f.y_px(z), "");
+  for (double z : ticks_in(0.0, f.depth_m, z_step)) svg.line(f.left_px - 5, f.y_px(z), f.left_px, f.y_px(z), "");
   svg.close_group();
 
   svg.open_group("class=\"tick-labels\" fill=\"#222222\"");
@@ -255,8 +243,7 @@ void draw_column_axes(Svg& svg, const ColumnFrame& f) {
                num(f.left_px - 46) + " " + num(ly) + ")\"");
 
   // The surface, drawn over the map's top edge so "up" is unmistakable.
-  svg.line(f.left_px, f.y_px(0.0), right, f.y_px(0.0),
-           "class=\"surface\" stroke=\"#1f6fb4\" stroke-width=\"2.5\"");
+  svg.line(f.left_px, f.y_px(0.0), right, f.y_px(0.0), "class=\"surface\" stroke=\"#1f6fb4\" stroke-width=\"2.5\"");
   svg.text(right, f.top_px - 6, "surface (z = 0)",
            "class=\"surface-label\" text-anchor=\"end\" fill=\"#1f6fb4\" font-size=\"11\"");
 }
@@ -274,8 +261,8 @@ void draw_colour_bar(Svg& svg, const ColumnFrame& f, double amplitude) {
   }
   svg.raw("</linearGradient></defs>\n");
   svg.open_group("class=\"colour-bar\"");
-  svg.raw("<rect x=\"" + num(x) + "\" y=\"" + num(top) + "\" width=\"" + num(w) + "\" height=\"" +
-          num(h) + "\" fill=\"url(#variance-gradient)\" stroke=\"#222222\" stroke-width=\"1\"/>\n");
+  svg.raw("<rect x=\"" + num(x) + "\" y=\"" + num(top) + "\" width=\"" + num(w) + "\" height=\"" + num(h) +
+          "\" fill=\"url(#variance-gradient)\" stroke=\"#222222\" stroke-width=\"1\"/>\n");
   const double a = amplitude > 0.0 ? amplitude : 1.0;
   const double step = nice_step(a, 5);
   for (double v : ticks_in(0.0, a, step)) {
@@ -286,8 +273,8 @@ void draw_colour_bar(Svg& svg, const ColumnFrame& f, double amplitude) {
   const double lx = x + w + 52;
   const double ly = top + h / 2;
   svg.text(lx, ly, "posterior variance",
-           "class=\"axis-label\" text-anchor=\"middle\" font-size=\"13\" transform=\"rotate(-90 " +
-               num(lx) + " " + num(ly) + ")\"");
+           "class=\"axis-label\" text-anchor=\"middle\" font-size=\"13\" transform=\"rotate(-90 " + num(lx) + " " +
+               num(ly) + ")\"");
   svg.close_group();
 }
 
@@ -299,24 +286,19 @@ void draw_legend(Svg& svg, const RunRecord& run, double x, double y) {
   std::vector<Item> items;
   if (!run.sensors_initial.empty())
     items.push_back({"initial sensor", "<circle cx=\"0\" cy=\"0\" r=\"6\" " + kSensorInitialHalo +
-                                           "/><circle cx=\"0\" cy=\"0\" r=\"6\" " + kSensorInitial +
-                                           "/>"});
+                                           "/><circle cx=\"0\" cy=\"0\" r=\"6\" " + kSensorInitial + "/>"});
   if (!run.sensors.empty())
     items.push_back({"final sensor", "<circle cx=\"0\" cy=\"0\" r=\"6\" " + kSensorFinal + "/>"});
-  if (!run.waypoints_initial.empty())
-    items.push_back({"initial waypoint", diamond(0, 0, kWaypointHalfPx, kWaypoint)});
+  if (!run.waypoints_initial.empty()) items.push_back({"initial waypoint", diamond(0, 0, kWaypointHalfPx, kWaypoint)});
   if (run.robot_path.size() >= 2)
     items.push_back({"robot path", "<line x1=\"-10\" y1=\"0\" x2=\"10\" y2=\"0\" " + kPathHalo +
-                                       "/><line x1=\"-10\" y1=\"0\" x2=\"10\" y2=\"0\" " + kPath +
-                                       "/>"});
+                                       "/><line x1=\"-10\" y1=\"0\" x2=\"10\" y2=\"0\" " + kPath + "/>"});
   if (!run.sensing_points.empty())
-    items.push_back(
-        {"sensing point", "<circle cx=\"0\" cy=\"0\" r=\"4\" " + kSensingLegend + "/>"});
+    items.push_back({"sensing point", "<circle cx=\"0\" cy=\"0\" r=\"4\" " + kSensingLegend + "/>"});
   svg.open_group("class=\"legend\"");
   double cx = x;
   for (const Item& item : items) {
-    svg.raw("<g transform=\"translate(" + num(cx + 10) + " " + num(y) + ")\">" + item.symbol +
-            "</g>\n");
+    svg.raw("<g transform=\"translate(" + num(cx + 10) + " " + num(y) + ")\">" + item.symbol + "</g>\n");
     svg.text(cx + 24, y + 4, item.label, "fill=\"#222222\"");
     cx += 24 + text_width_px(item.label, 12) + 26;
   }
@@ -356,10 +338,9 @@ std::string xml_escape(const std::string& text) {
 
 ColumnFrame column_frame(const WaterColumn& column) {
   if (!(column.x_max_m > column.x_min_m) || !(column.depth_m > 0.0) || !(column.grid_m > 0.0))
-    throw std::invalid_argument(
-        "column_frame: the column needs x_max_m > x_min_m, depth_m > 0 and grid_m > 0 (x " +
-        num(column.x_min_m) + ".." + num(column.x_max_m) + ", depth " + num(column.depth_m) +
-        ", grid " + num(column.grid_m) + ")");
+    throw std::invalid_argument("column_frame: the column needs x_max_m > x_min_m, depth_m > 0 and grid_m > 0 (x " +
+                                num(column.x_min_m) + ".." + num(column.x_max_m) + ", depth " + num(column.depth_m) +
+                                ", grid " + num(column.grid_m) + ")");
   ColumnFrame f;
   f.left_px = kLayoutLeftPx;
   f.top_px = kLayoutTopPx;
@@ -367,33 +348,29 @@ ColumnFrame column_frame(const WaterColumn& column) {
   // True aspect where it fits; shallow wide columns are stretched vertically so depth stays
   // readable.
   const double span_m = column.x_max_m - column.x_min_m;
-  f.height_px =
-      std::clamp(f.width_px * column.depth_m / span_m, kMinPlotHeightPx, kMaxPlotHeightPx);
+  f.height_px = std::clamp(f.width_px * column.depth_m / span_m, kMinPlotHeightPx, kMaxPlotHeightPx);
   f.x_min_m = column.x_min_m;
   f.x_max_m = column.x_max_m;
   f.depth_m = column.depth_m;
   return f;
 }
 
-std::string layout_svg(const RunRecord& run, const WaterColumn& column,
-                       const CovarianceModel& covariance) {
+std::string layout_svg(const RunRecord& run, const WaterColumn& column, const CovarianceModel& covariance) {
   const ColumnFrame f = column_frame(column);
   const double height_px = kLayoutTopPx + f.height_px + kLayoutBottomPx;
   Svg svg(kLayoutWidthPx, height_px);
 
   std::string title = run.algorithm.empty() ? "run" : run.algorithm;
-  title += ": posterior error " + fixed(run.posterior_final, 3) + " (initial " +
-           fixed(run.posterior_initial, 3) + "), robot path " + fixed(run.path_length_m, 1) + " m";
+  title += ": posterior error " + fixed(run.posterior_final, 3) + " (initial " + fixed(run.posterior_initial, 3) +
+           "), robot path " + fixed(run.path_length_m, 1) + " m";
   if (run.status != "ok") title += " [" + run.status + "]";
-  svg.text(f.left_px, 26, title,
-           "class=\"title\" font-size=\"15\" font-weight=\"bold\" fill=\"#111111\"");
-  svg.text(
-      f.left_px, 44,
-      "posterior error without the robot " + fixed(run.posterior_final_without_robot, 3) +
-          "; colour: posterior variance of the final layout (sensors + sensing points); depth axis "
-          "×" +
-          num(f.height_px / f.width_px * (column.x_max_m - column.x_min_m) / column.depth_m, 1),
-      "class=\"subtitle\" font-size=\"11\" fill=\"#555555\"");
+  svg.text(f.left_px, 26, title, "class=\"title\" font-size=\"15\" font-weight=\"bold\" fill=\"#111111\"");
+  svg.text(f.left_px, 44,
+           "posterior error without the robot " + fixed(run.posterior_final_without_robot, 3) +
+               "; colour: posterior variance of the final layout (sensors + sensing points); depth axis "
+               "×" +
+               num(f.height_px / f.width_px * (column.x_max_m - column.x_min_m) / column.depth_m, 1),
+           "class=\"subtitle\" font-size=\"11\" fill=\"#555555\"");
 
   std::vector<Point> final_points;
   for (const Point& p : run.sensors)
@@ -423,8 +400,7 @@ std::string layout_svg(const RunRecord& run, const WaterColumn& column,
   svg.open_group("class=\"waypoints-initial\"");
   for (const Point& p : run.waypoints_initial)
     if (finite_point(p))
-      svg.raw(diamond(f.x_px(p.x_m), f.y_px(p.z_m), kWaypointHalfPx,
-                      "class=\"waypoint-initial\" " + kWaypoint));
+      svg.raw(diamond(f.x_px(p.x_m), f.y_px(p.z_m), kWaypointHalfPx, "class=\"waypoint-initial\" " + kWaypoint));
   svg.close_group();
 
   if (run.robot_path.size() >= 2) {
@@ -438,18 +414,15 @@ std::string layout_svg(const RunRecord& run, const WaterColumn& column,
   svg.open_group("class=\"sensors-initial\"");
   for (const Point& p : run.sensors_initial) {
     if (!finite_point(p)) continue;
-    svg.circle(f.x_px(p.x_m), f.y_px(p.z_m), kSensorRadiusPx,
-               "class=\"sensor-initial-halo\" " + kSensorInitialHalo);
-    svg.circle(f.x_px(p.x_m), f.y_px(p.z_m), kSensorRadiusPx,
-               "class=\"sensor-initial\" " + kSensorInitial);
+    svg.circle(f.x_px(p.x_m), f.y_px(p.z_m), kSensorRadiusPx, "class=\"sensor-initial-halo\" " + kSensorInitialHalo);
+    svg.circle(f.x_px(p.x_m), f.y_px(p.z_m), kSensorRadiusPx, "class=\"sensor-initial\" " + kSensorInitial);
   }
   svg.close_group();
 
   svg.open_group("class=\"sensing-points\"");
   for (const Point& p : run.sensing_points)
     if (finite_point(p))
-      svg.circle(f.x_px(p.x_m), f.y_px(p.z_m), kSensingRadiusPx,
-                 "class=\"sensing-point\" " + kSensing);
+      svg.circle(f.x_px(p.x_m), f.y_px(p.z_m), kSensingRadiusPx, "class=\"sensing-point\" " + kSensing);
   svg.close_group();
 
   svg.open_group("class=\"sensors-final\"");
@@ -504,9 +477,8 @@ std::pair<double, double> nice_range(double lo, double hi, double* step) {
 }
 
 void draw_panel(Svg& svg, const Panel& p, double y_step, double x_step, bool x_labels,
-                const std::string& y_label_markup,
-                const std::vector<std::pair<double, double>>& data, const std::string& series_class,
-                const std::string& colour) {
+                const std::string& y_label_markup, const std::vector<std::pair<double, double>>& data,
+                const std::string& series_class, const std::string& colour) {
   const double bottom = p.top_px + p.height_px;
   svg.open_group("class=\"panel " + series_class + "-panel\"");
   svg.open_group("class=\"grid\" stroke=\"#e4e4e4\" stroke-width=\"1\"");
@@ -514,12 +486,10 @@ void draw_panel(Svg& svg, const Panel& p, double y_step, double x_step, bool x_l
     svg.line(p.left_px, p.y_px(y), p.left_px + p.width_px, p.y_px(y), "");
   svg.close_group();
   svg.open_group("class=\"axes\" stroke=\"#222222\" fill=\"none\"");
-  svg.raw("<rect class=\"frame\" x=\"" + num(p.left_px) + "\" y=\"" + num(p.top_px) +
-          "\" width=\"" + num(p.width_px) + "\" height=\"" + num(p.height_px) + "\"/>\n");
-  for (double x : ticks_in(p.x_lo, p.x_hi, x_step))
-    svg.line(p.x_px(x), bottom, p.x_px(x), bottom + 5, "");
-  for (double y : ticks_in(p.y_lo, p.y_hi, y_step))
-    svg.line(p.left_px - 5, p.y_px(y), p.left_px, p.y_px(y), "");
+  svg.raw("<rect class=\"frame\" x=\"" + num(p.left_px) + "\" y=\"" + num(p.top_px) + "\" width=\"" + num(p.width_px) +
+          "\" height=\"" + num(p.height_px) + "\"/>\n");
+  for (double x : ticks_in(p.x_lo, p.x_hi, x_step)) svg.line(p.x_px(x), bottom, p.x_px(x), bottom + 5, "");
+  for (double y : ticks_in(p.y_lo, p.y_hi, y_step)) svg.line(p.left_px - 5, p.y_px(y), p.left_px, p.y_px(y), "");
   svg.close_group();
   svg.open_group("class=\"tick-labels\" fill=\"#222222\"");
   if (x_labels)
@@ -530,10 +500,9 @@ void draw_panel(Svg& svg, const Panel& p, double y_step, double x_step, bool x_l
   svg.close_group();
   const double lx = p.left_px - 62;
   const double ly = p.top_px + p.height_px / 2;
-  svg.text_markup(
-      lx, ly, y_label_markup,
-      "class=\"axis-label\" text-anchor=\"middle\" font-size=\"13\" transform=\"rotate(-90 " +
-          num(lx) + " " + num(ly) + ")\"");
+  svg.text_markup(lx, ly, y_label_markup,
+                  "class=\"axis-label\" text-anchor=\"middle\" font-size=\"13\" transform=\"rotate(-90 " + num(lx) +
+                      " " + num(ly) + ")\"");
 
   std::vector<std::pair<double, double>> pts;
   for (const auto& d : data) pts.emplace_back(p.x_px(d.first), p.y_px(d.second));
@@ -552,8 +521,7 @@ void draw_panel(Svg& svg, const Panel& p, double y_step, double x_step, bool x_l
 std::string history_svg(const RunRecord& run) {
   const auto& h = run.history;
   if (h.size() < 2) return "";
-  constexpr double kWidth = 760, kLeft = 90, kRight = 30, kTop = 52, kPanelH = 190, kGap = 28,
-                   kBottom = 50;
+  constexpr double kWidth = 760, kLeft = 90, kRight = 30, kTop = 52, kPanelH = 190, kGap = 28, kBottom = 50;
   const double height = kTop + 2 * kPanelH + kGap + kBottom;
   Svg svg(kWidth, height);
 
@@ -574,15 +542,13 @@ std::string history_svg(const RunRecord& run) {
   if (!(it_hi > it_lo)) it_hi = it_lo + 1;
   const double x_step = std::max(1.0, nice_step(it_hi - it_lo, 10));
 
-  std::string title = (run.algorithm.empty() ? std::string("run") : run.algorithm) +
-                      ": objective and posterior error per iteration";
-  svg.text(kLeft, 26, title,
-           "class=\"title\" font-size=\"15\" font-weight=\"bold\" fill=\"#111111\"");
+  std::string title =
+      (run.algorithm.empty() ? std::string("run") : run.algorithm) + ": objective and posterior error per iteration";
+  svg.text(kLeft, 26, title, "class=\"title\" font-size=\"15\" font-weight=\"bold\" fill=\"#111111\"");
   svg.text(kLeft, 43,
            "objective " + fixed(run.objective_initial, 4) + " → " + fixed(run.objective_final, 4) +
-               ", posterior error " + fixed(run.posterior_initial, 4) + " → " +
-               fixed(run.posterior_final, 4) + ", " + std::to_string(run.iterations) +
-               " iterations" + (run.converged ? ", converged" : ", not converged"),
+               ", posterior error " + fixed(run.posterior_initial, 4) + " → " + fixed(run.posterior_final, 4) + ", " +
+               std::to_string(run.iterations) + " iterations" + (run.converged ? ", converged" : ", not converged"),
            "class=\"subtitle\" font-size=\"11\" fill=\"#555555\"");
 
   double o_step = 1, p_step = 1;
@@ -590,13 +556,10 @@ std::string history_svg(const RunRecord& run) {
   const auto p_range = nice_range(p_lo, p_hi, &p_step);
   const double pw = kWidth - kLeft - kRight;
   const Panel top{kLeft, kTop, pw, kPanelH, it_lo, it_hi, o_range.first, o_range.second};
-  const Panel low{kLeft,         kTop + kPanelH + kGap, pw, kPanelH, it_lo, it_hi,
-                  p_range.first, p_range.second};
-  draw_panel(svg, top, o_step, x_step, false,
-             "objective H<tspan baseline-shift=\"super\" font-size=\"9\">R</tspan>", objective,
-             "series-objective", "#1f77b4");
-  draw_panel(svg, low, p_step, x_step, true, "posterior error", posterior, "series-posterior",
-             "#d62728");
+  const Panel low{kLeft, kTop + kPanelH + kGap, pw, kPanelH, it_lo, it_hi, p_range.first, p_range.second};
+  draw_panel(svg, top, o_step, x_step, false, "objective H<tspan baseline-shift=\"super\" font-size=\"9\">R</tspan>",
+             objective, "series-objective", "#1f77b4");
+  draw_panel(svg, low, p_step, x_step, true, "posterior error", posterior, "series-posterior", "#d62728");
   svg.text(kLeft + pw / 2, low.top_px + kPanelH + 40, "iteration",
            "class=\"axis-label\" text-anchor=\"middle\" font-size=\"13\"");
   return svg.finish();

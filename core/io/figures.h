@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "core/model/covariance.h"
 #include "core/io/report.h"
+#include "core/model/covariance.h"
 #include "core/model/water_column.h"
 
 namespace aquapath::core {
@@ -21,9 +21,7 @@ struct ColumnFrame {
   double depth_m = 1.0;
 
   /// Pixel column of a horizontal position.
-  double x_px(double x_m) const {
-    return left_px + (x_m - x_min_m) / (x_max_m - x_min_m) * width_px;
-  }
+  double x_px(double x_m) const { return left_px + (x_m - x_min_m) / (x_max_m - x_min_m) * width_px; }
   /// Pixel row of a depth; z grows downwards, so y_px(0) < y_px(depth_m).
   double y_px(double z_m) const { return top_px + z_m / depth_m * height_px; }
 };
@@ -34,8 +32,7 @@ ColumnFrame column_frame(const WaterColumn& column);
 /// SVG of one run: the posterior variance of the final layout (sensors + sensing points) as a
 /// colour map under the initial and final sensors, the initial waypoints, the robot path and its
 /// sensing points, with axes in metres, a colour bar (0..A), a title and a legend.
-std::string layout_svg(const RunRecord& run, const WaterColumn& column,
-                       const CovarianceModel& covariance);
+std::string layout_svg(const RunRecord& run, const WaterColumn& column, const CovarianceModel& covariance);
 
 /// SVG of the history: objective H^R (top panel) and posterior error (bottom) per iteration;
 /// the empty string if the history has fewer than 2 entries.

@@ -6,8 +6,8 @@
 
 namespace aquapath::core {
 
-std::string write_outputs(const Report& report, const Scenario& scenario, Algorithm algorithm, const std::string& out_dir,
-                          const nlohmann::json& extra) {
+std::string write_outputs(const Report& report, const Scenario& scenario, Algorithm algorithm,
+                          const std::string& out_dir, const nlohmann::json& extra) {
   nlohmann::json json = nlohmann::json::parse(to_json(report));  // throws first if a value is not finite
   for (const auto& [k, v] : extra.items()) json[k] = v;
   const std::filesystem::path out(out_dir);

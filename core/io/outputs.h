@@ -14,7 +14,7 @@ namespace aquapath::core {
 /// Writes the files (each atomically) and returns the text to print: the run table, and the
 /// comparison table for `all`. Throws std::domain_error before writing anything if a number in
 /// the report is not finite.
-std::string write_outputs(const Report& report, const Scenario& scenario, Algorithm algorithm, const std::string& out_dir,
-                          const nlohmann::json& extra = nlohmann::json::object());
+std::string write_outputs(const Report& report, const Scenario& scenario, Algorithm algorithm,
+                          const std::string& out_dir, const nlohmann::json& extra = nlohmann::json::object());
 
 }  // namespace aquapath::core

@@ -1,12 +1,11 @@
 #include "core/io/report.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -52,7 +51,9 @@ json run_json(const RunRecord& r) {
        {{"initial", finite(r.posterior_initial, "posterior initial")},
         {"final", finite(r.posterior_final, "posterior final")},
         {"final_without_robot", finite(r.posterior_final_without_robot, "posterior without robot")}}},
-      {"objective", {{"initial", finite(r.objective_initial, "objective initial")}, {"final", finite(r.objective_final, "objective final")}}},
+      {"objective",
+       {{"initial", finite(r.objective_initial, "objective initial")},
+        {"final", finite(r.objective_final, "objective final")}}},
       {"path_length_m", finite(r.path_length_m, "path length")},
       {"sensing_path_length_m", finite(r.sensing_path_length_m, "sensing path length")},
       {"travel_time_s", finite(r.travel_time_s, "travel time")},
@@ -91,14 +92,17 @@ std::string to_json(const Report& report) {
 
 std::string to_markdown(const Report& report) {
   std::ostringstream out;
-  out << "| algorithm | V | status | iterations | posterior initial | posterior final | final w/o robot | path length (m) | sensing path (m) | bytes sent | sim time (s) |\n";
+  out << "| algorithm | V | status | iterations | posterior initial | posterior final | final w/o robot | path length "
+         "(m) | sensing path (m) | bytes sent | sim time (s) |\n";
   out << "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   out << std::fixed;
   for (const RunRecord& r : report.runs) {
-    out << "| " << r.algorithm << " | " << r.waypoints_per_gap << " | " << r.status << (r.converged ? "" : (r.iterations ? " (not converged)" : "")) << " | "
-        << r.iterations << " | " << std::setprecision(4) << r.posterior_initial << " | " << r.posterior_final << " | "
+    out << "| " << r.algorithm << " | " << r.waypoints_per_gap << " | " << r.status
+        << (r.converged ? "" : (r.iterations ? " (not converged)" : "")) << " | " << r.iterations << " | "
+        << std::setprecision(4) << r.posterior_initial << " | " << r.posterior_final << " | "
         << r.posterior_final_without_robot << " | " << std::setprecision(2) << r.path_length_m << " | "
-        << r.sensing_path_length_m << " | " << r.ledger.bytes_sent << " | " << std::setprecision(1) << r.sim_time_s << " |\n";
+        << r.sensing_path_length_m << " | " << r.ledger.bytes_sent << " | " << std::setprecision(1) << r.sim_time_s
+        << " |\n";
   }
   return out.str();
 }
@@ -120,7 +124,8 @@ std::string comparison_markdown(const Report& report) {
   out << std::fixed;
   out << "Path length through the sensing points (m, thesis Table 5.13), posterior error (final, with the robot), "
          "bytes on the medium and simulated time (0 in reference mode)\n\n";
-  out << "| V | Voronoi path (m) | Tangent Bug path (m) | Adaptive path (m) | Voronoi posterior | Tangent Bug posterior | "
+  out << "| V | Voronoi path (m) | Tangent Bug path (m) | Adaptive path (m) | Voronoi posterior | Tangent Bug "
+         "posterior | "
          "Adaptive posterior | Adaptive w/o robot | bytes V / T / A | sim time (s) V / T / A |\n";
   out << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (int v : vs) {

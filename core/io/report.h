@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "core/geometry/geometry.h"
 #include "core/model/adaptive.h"
 #include "core/net/ledger.h"
-#include "core/geometry/geometry.h"
 
 namespace aquapath::core {
 
@@ -23,12 +23,12 @@ struct RunRecord {
   double posterior_final_without_robot = 0.0;
   double objective_initial = 0.0;
   double objective_final = 0.0;
-  double path_length_m = 0.0;           ///< length of robot_path (start and end included when given)
-  double sensing_path_length_m = 0.0;   ///< through the sensing points only (the thesis' "total distance")
-  double travel_time_s = 0.0;           ///< path_length_m / robot speed
+  double path_length_m = 0.0;          ///< length of robot_path (start and end included when given)
+  double sensing_path_length_m = 0.0;  ///< through the sensing points only (the thesis' "total distance")
+  double travel_time_s = 0.0;          ///< path_length_m / robot speed
   std::vector<int> sensor_ids;
   std::vector<Point> sensors_initial;
-  std::vector<Point> sensors;           ///< final
+  std::vector<Point> sensors;  ///< final
   std::vector<Point> waypoints_initial;
   std::vector<Point> robot_path;
   std::vector<Point> sensing_points;
@@ -36,13 +36,13 @@ struct RunRecord {
   LedgerTotals ledger;
   double sim_time_s = 0.0;
   std::string mode = "reference";
-  int waypoints_per_gap = 0;            ///< V of the run (the §5.10 sweep runs several)
+  int waypoints_per_gap = 0;  ///< V of the run (the §5.10 sweep runs several)
   // network mode only
-  nlohmann::json ledger_breakdown;      ///< per node, per message type, per phase
-  double sim_time_converged_s = 0.0;    ///< when the network decided it had converged
-  double sim_time_dive_s = 0.0;         ///< when the robot set off
-  double sim_time_end_s = 0.0;          ///< when the last node fell silent (retries included)
-  long long frames_rejected = 0;        ///< malformed or foreign frames the agents refused
+  nlohmann::json ledger_breakdown;    ///< per node, per message type, per phase
+  double sim_time_converged_s = 0.0;  ///< when the network decided it had converged
+  double sim_time_dive_s = 0.0;       ///< when the robot set off
+  double sim_time_end_s = 0.0;        ///< when the last node fell silent (retries included)
+  long long frames_rejected = 0;      ///< malformed or foreign frames the agents refused
 };
 
 /// A whole run of a scenario.

@@ -65,14 +65,35 @@ struct Entry {
   ScenarioKey key;
   Assign assign;
 
-  Entry& range(Interval r) { key.range = r; return *this; }
-  Entry& unit(std::string u) { key.unit = std::move(u); return *this; }
-  Entry& fallback(double v) { key.fallback = v; return *this; }
-  Entry& shown_default(std::string t) { key.default_text = std::move(t); return *this; }
-  Entry& accepting(std::string t) { key.accepted_text = std::move(t); return *this; }
+  Entry& range(Interval r) {
+    key.range = r;
+    return *this;
+  }
+  Entry& unit(std::string u) {
+    key.unit = std::move(u);
+    return *this;
+  }
+  Entry& fallback(double v) {
+    key.fallback = v;
+    return *this;
+  }
+  Entry& shown_default(std::string t) {
+    key.default_text = std::move(t);
+    return *this;
+  }
+  Entry& accepting(std::string t) {
+    key.accepted_text = std::move(t);
+    return *this;
+  }
   Entry& choices(std::vector<std::string> names) { return key.choices = std::move(names), *this; }
-  Entry& doc(std::string d) { key.doc = std::move(d); return *this; }
-  Entry& to(Assign a) { assign = std::move(a); return *this; }
+  Entry& doc(std::string d) {
+    key.doc = std::move(d);
+    return *this;
+  }
+  Entry& to(Assign a) {
+    assign = std::move(a);
+    return *this;
+  }
 };
 
 Entry key(std::string path, KeyType type) {
@@ -102,120 +123,260 @@ const std::vector<Entry>& entries() {
   namespace ch = channel_limits;
   const std::string in_column = "[0, water_column.depth_m]";
   static const std::vector<Entry> table = {
-      key("seed", K::kInteger).range(I::at_least(0)).fallback(1).to(into(&S::seed))
+      key("seed", K::kInteger)
+          .range(I::at_least(0))
+          .fallback(1)
+          .to(into(&S::seed))
           .doc("seed of every random generator (channel loss in network mode)"),
-      key("water_column.depth_m", K::kNumber).range(I::above(0)).unit("m").fallback(30)
-          .to(into(&S::column, &WaterColumn::depth_m)).doc("z from 0 (surface) to depth_m (bottom)"),
-      key("water_column.grid_m", K::kNumber).range(I::above(0)).unit("m").fallback(1).accepting("(0, depth_m]")
-          .to(into(&S::column, &WaterColumn::grid_m)).doc("integration / evaluation grid step"),
+      key("water_column.depth_m", K::kNumber)
+          .range(I::above(0))
+          .unit("m")
+          .fallback(30)
+          .to(into(&S::column, &WaterColumn::depth_m))
+          .doc("z from 0 (surface) to depth_m (bottom)"),
+      key("water_column.grid_m", K::kNumber)
+          .range(I::above(0))
+          .unit("m")
+          .fallback(1)
+          .accepting("(0, depth_m]")
+          .to(into(&S::column, &WaterColumn::grid_m))
+          .doc("integration / evaluation grid step"),
       key("water_column.x_min_m", K::kNumber).unit("m").doc("left edge of the grid"),
-      key("water_column.x_max_m", K::kNumber).unit("m").accepting("> x_min_m")
+      key("water_column.x_max_m", K::kNumber)
+          .unit("m")
+          .accepting("> x_min_m")
           .shown_default("last sensor x + spacing (or + first sensor's margin for `positions`)")
           .doc("right edge (exclusive): 10 sensors 15 m apart give x = 0 … 164"),
-      key("covariance.sigma_s", K::kNumber).range(I::above(0)).unit("m").fallback(5)
+      key("covariance.sigma_s", K::kNumber)
+          .range(I::above(0))
+          .unit("m")
+          .fallback(5)
           .doc("horizontal (surface-distance) scale of eq. 3.11"),
-      key("covariance.sigma_d", K::kNumber).range(I::above(0)).unit("m").fallback(4)
+      key("covariance.sigma_d", K::kNumber)
+          .range(I::above(0))
+          .unit("m")
+          .fallback(4)
           .doc("vertical (depth) scale of eq. 3.11"),
       key("covariance.amplitude", K::kNumber).range(I::above(0)).fallback(1).doc("A of eq. 3.11"),
-      key("covariance.regions", K::kMappingList).shown_default("none").accepting("at most 250")
+      key("covariance.regions", K::kMappingList)
+          .shown_default("none")
+          .accepting("at most 250")
           .doc("regions of interest (§5.9.6): a point of interest inside uses the region's σs, σd (first match wins)"),
       key("covariance.regions[].x_min_m", K::kNumber).unit("m").doc("left edge of the region"),
       key("covariance.regions[].x_max_m", K::kNumber).unit("m").accepting("> x_min_m").doc("right edge of the region"),
       key("covariance.regions[].z_min_m", K::kNumber).unit("m").doc("top of the region"),
-      key("covariance.regions[].z_max_m", K::kNumber).unit("m").shown_default("water_column.depth_m")
-          .accepting("> z_min_m").doc("bottom of the region"),
-      key("covariance.regions[].sigma_s", K::kNumber).range(I::above(0)).unit("m")
-          .shown_default("covariance.sigma_s").doc("horizontal scale inside the region"),
-      key("covariance.regions[].sigma_d", K::kNumber).range(I::above(0)).unit("m")
-          .shown_default("covariance.sigma_d").doc("vertical scale inside the region"),
-      key("sensors.spacing_m", K::kNumber).range(I::above(0)).unit("m").fallback(15)
+      key("covariance.regions[].z_max_m", K::kNumber)
+          .unit("m")
+          .shown_default("water_column.depth_m")
+          .accepting("> z_min_m")
+          .doc("bottom of the region"),
+      key("covariance.regions[].sigma_s", K::kNumber)
+          .range(I::above(0))
+          .unit("m")
+          .shown_default("covariance.sigma_s")
+          .doc("horizontal scale inside the region"),
+      key("covariance.regions[].sigma_d", K::kNumber)
+          .range(I::above(0))
+          .unit("m")
+          .shown_default("covariance.sigma_d")
+          .doc("vertical scale inside the region"),
+      key("sensors.spacing_m", K::kNumber)
+          .range(I::above(0))
+          .unit("m")
+          .fallback(15)
           .doc("sensor i (1-based) at x = spacing_m · i"),
-      key("sensors.depths_m", K::kNumberList).unit("m").shown_default("—").accepting("each in " + in_column)
+      key("sensors.depths_m", K::kNumberList)
+          .unit("m")
+          .shown_default("—")
+          .accepting("each in " + in_column)
           .doc("one initial depth per sensor"),
-      key("sensors.positions", K::kMappingList).shown_default("—").accepting("non-empty, ascending x")
+      key("sensors.positions", K::kMappingList)
+          .shown_default("—")
+          .accepting("non-empty, ascending x")
           .doc("instead of spacing_m / depths_m"),
       key("sensors.positions[].x_m", K::kNumber).unit("m").doc("the sensor's x"),
       key("sensors.positions[].z_m", K::kNumber).unit("m").accepting(in_column).doc("the sensor's initial depth"),
-      key("sensors.count", K::kInteger).shown_default("—")
+      key("sensors.count", K::kInteger)
+          .shown_default("—")
           .doc("optional check: must equal the number of depths / positions"),
-      key("sensors.missing", K::kIntegerList).shown_default("[]").accepting("distinct sensor ids, 1-based")
+      key("sensors.missing", K::kIntegerList)
+          .shown_default("[]")
+          .accepting("distinct sensor ids, 1-based")
           .doc("absent sensors (§5.9.5); their waypoints stay"),
-      key("robot_waypoints.per_gap", K::kInteger).range(I::closed(0, 1000)).fallback(3).to(into(&S::waypoints_per_gap))
+      key("robot_waypoints.per_gap", K::kInteger)
+          .range(I::closed(0, 1000))
+          .fallback(3)
+          .to(into(&S::waypoints_per_gap))
           .doc("V waypoints evenly spaced in x between neighbouring deployed sensors"),
-      key("robot_waypoints.depths_m", K::kNumberOrList).unit("m").shown_default("10 (depth_m if shallower)")
-          .accepting("each in " + in_column + "; one for all, or one per waypoint").doc("initial waypoint depths"),
-      key("algorithm", K::kChoice).choices(algorithm_names()).fallback(1).to(into(&S::algorithm))
+      key("robot_waypoints.depths_m", K::kNumberOrList)
+          .unit("m")
+          .shown_default("10 (depth_m if shallower)")
+          .accepting("each in " + in_column + "; one for all, or one per waypoint")
+          .doc("initial waypoint depths"),
+      key("algorithm", K::kChoice)
+          .choices(algorithm_names())
+          .fallback(1)
+          .to(into(&S::algorithm))
           .doc("what `run` executes without `--algorithm`"),
-      key("adaptive.alpha", K::kNumber).range(ad::kAlpha).fallback(0.1).to(into(&S::adaptive, &AdaptiveParams::alpha))
+      key("adaptive.alpha", K::kNumber)
+          .range(ad::kAlpha)
+          .fallback(0.1)
+          .to(into(&S::adaptive, &AdaptiveParams::alpha))
           .doc("weight of the path cost (eq. 4.23)"),
-      key("adaptive.k", K::kNumber).range(ad::kK).fallback(2000).to(into(&S::adaptive, &AdaptiveParams::k))
+      key("adaptive.k", K::kNumber)
+          .range(ad::kK)
+          .fallback(2000)
+          .to(into(&S::adaptive, &AdaptiveParams::k))
           .doc("controller gain (eq. 3.9)"),
-      key("adaptive.hops", K::kInteger).range(ad::kHops).fallback(1).to(into(&S::adaptive, &AdaptiveParams::hops))
+      key("adaptive.hops", K::kInteger)
+          .range(ad::kHops)
+          .fallback(1)
+          .to(into(&S::adaptive, &AdaptiveParams::hops))
           .doc("neighbourhood size (§4.4.8; see algorithms.md)"),
-      key("adaptive.max_step_m", K::kNumber).range(ad::kMaxStep_m).unit("m").fallback(2)
-          .to(into(&S::adaptive, &AdaptiveParams::max_step_m)).doc("per-iteration step cap"),
-      key("adaptive.min_iterations", K::kInteger).range(ad::kMinIterations).fallback(20)
+      key("adaptive.max_step_m", K::kNumber)
+          .range(ad::kMaxStep_m)
+          .unit("m")
+          .fallback(2)
+          .to(into(&S::adaptive, &AdaptiveParams::max_step_m))
+          .doc("per-iteration step cap"),
+      key("adaptive.min_iterations", K::kInteger)
+          .range(ad::kMinIterations)
+          .fallback(20)
           .to(into(&S::adaptive, &AdaptiveParams::min_iterations))
           .doc("the thesis' threshold_lim as chapter 5 uses it (the wire carries a 16-bit iteration)"),
-      key("adaptive.patience", K::kInteger).range(ad::kPatience).fallback(5)
-          .to(into(&S::adaptive, &AdaptiveParams::patience)).doc("the thesis' turns_lim"),
-      key("adaptive.tolerance", K::kNumber).range(ad::kTolerance).fallback(1e-5)
+      key("adaptive.patience", K::kInteger)
+          .range(ad::kPatience)
+          .fallback(5)
+          .to(into(&S::adaptive, &AdaptiveParams::patience))
+          .doc("the thesis' turns_lim"),
+      key("adaptive.tolerance", K::kNumber)
+          .range(ad::kTolerance)
+          .fallback(1e-5)
           .to(into(&S::adaptive, &AdaptiveParams::tolerance))
           .doc("an iteration is quiet when it improves the best normalized objective by at most this"),
-      key("adaptive.max_iterations", K::kInteger).range(ad::kMaxIterations).fallback(300)
+      key("adaptive.max_iterations", K::kInteger)
+          .range(ad::kMaxIterations)
+          .fallback(300)
           .to(into(&S::adaptive, &AdaptiveParams::max_iterations))
           .doc("stop unconverged after this many (the wire carries a 16-bit iteration)"),
-      key("adaptive.schedule", K::kChoice).choices({"sequential", "synchronous"}).fallback(0)
+      key("adaptive.schedule", K::kChoice)
+          .choices({"sequential", "synchronous"})
+          .fallback(0)
           .to(into(&S::adaptive, &AdaptiveParams::schedule))
           .doc("one node after another as a token visits them (sensors in ascending x, then waypoints in descending "
                "x; see algorithms.md), or every node from the iteration's previous state"),
-      key("tanbug.r_s_m", K::kNumber).range(tb::kRs_m).unit("m").fallback(5)
-          .to(into(&S::tanbug, &TanBugParams::r_s_m)).doc("sensor bubble radius"),
-      key("tanbug.r_r_m", K::kNumber).range(tb::kRr_m).unit("m").fallback(5)
-          .to(into(&S::tanbug, &TanBugParams::r_r_m)).doc("robot look-ahead radius"),
-      key("tanbug.interval_m", K::kNumber).range(tb::kInterval_m).unit("m").fallback(1)
-          .to(into(&S::tanbug, &TanBugParams::interval_m)).doc("step along the direction of travel (clamped to r_r_m)"),
-      key("tanbug.n_sense", K::kInteger).range(tb::kNSense).fallback(9).to(into(&S::tanbug, &TanBugParams::n_sense))
+      key("tanbug.r_s_m", K::kNumber)
+          .range(tb::kRs_m)
+          .unit("m")
+          .fallback(5)
+          .to(into(&S::tanbug, &TanBugParams::r_s_m))
+          .doc("sensor bubble radius"),
+      key("tanbug.r_r_m", K::kNumber)
+          .range(tb::kRr_m)
+          .unit("m")
+          .fallback(5)
+          .to(into(&S::tanbug, &TanBugParams::r_r_m))
+          .doc("robot look-ahead radius"),
+      key("tanbug.interval_m", K::kNumber)
+          .range(tb::kInterval_m)
+          .unit("m")
+          .fallback(1)
+          .to(into(&S::tanbug, &TanBugParams::interval_m))
+          .doc("step along the direction of travel (clamped to r_r_m)"),
+      key("tanbug.n_sense", K::kInteger)
+          .range(tb::kNSense)
+          .fallback(9)
+          .to(into(&S::tanbug, &TanBugParams::n_sense))
           .doc("the robot senses at every floor(N_path / n_sense)-th path point"),
-      key("voronoi.points_per_edge", K::kInteger).range(vo::kPointsPerEdge).fallback(0)
+      key("voronoi.points_per_edge", K::kInteger)
+          .range(vo::kPointsPerEdge)
+          .fallback(0)
           .to(into(&S::voronoi, &VoronoiOptions::points_per_edge))
           .doc("intermediate sensing points per path segment"),
-      key("voronoi.spacing_m", K::kNumber).range(vo::kSpacing_m).unit("m").fallback(0)
-          .accepting(">= 0; 0 when points_per_edge is set").to(into(&S::voronoi, &VoronoiOptions::spacing_m))
+      key("voronoi.spacing_m", K::kNumber)
+          .range(vo::kSpacing_m)
+          .unit("m")
+          .fallback(0)
+          .accepting(">= 0; 0 when points_per_edge is set")
+          .to(into(&S::voronoi, &VoronoiOptions::spacing_m))
           .doc("or one sensing point every spacing_m along the path (0: off)"),
-      key("robot.speed_mps", K::kNumber).range(robot_limits::kSpeed_mps).unit("m/s").fallback(1)
-          .to(into(&S::robot, &RobotConfig::speed_mps)).doc("travel time = path length / speed"),
-      key("robot.start.x_m", K::kNumber).unit("m")
+      key("robot.speed_mps", K::kNumber)
+          .range(robot_limits::kSpeed_mps)
+          .unit("m/s")
+          .fallback(1)
+          .to(into(&S::robot, &RobotConfig::speed_mps))
+          .doc("travel time = path length / speed"),
+      key("robot.start.x_m", K::kNumber)
+          .unit("m")
           .doc("the robot's start (without `robot.start`: VORONOI takes the first vertex, TANBUG the column's left "
                "end at the first sensor's depth)"),
       key("robot.start.z_m", K::kNumber).unit("m").accepting(in_column).doc("the robot's start depth"),
-      key("robot.end.x_m", K::kNumber).unit("m")
+      key("robot.end.x_m", K::kNumber)
+          .unit("m")
           .doc("the robot's end (without `robot.end`: the last vertex, or the column's right end at the last "
                "sensor's depth)"),
       key("robot.end.z_m", K::kNumber).unit("m").accepting(in_column).doc("the robot's end depth"),
-      key("channel.ideal", K::kBool).to(into(&S::channel, &ChannelConfig::ideal))
+      key("channel.ideal", K::kBool)
+          .to(into(&S::channel, &ChannelConfig::ideal))
           .doc("network mode: infinite rate, zero delay, unlimited range, no loss"),
-      key("channel.bit_rate_bps", K::kNumber).range(ch::kBitRate_bps).unit("bps").fallback(300)
-          .to(into(&S::channel, &ChannelConfig::bit_rate_bps)).doc("modem bit rate"),
-      key("channel.frame_overhead_bytes", K::kInteger).range(ch::kFrameOverhead_bytes).unit("bytes").fallback(8)
-          .to(into(&S::channel, &ChannelConfig::frame_overhead_bytes)).doc("preamble, header, CRC per frame"),
-      key("channel.sound_speed_mps", K::kNumber).range(ch::kSoundSpeed_mps).unit("m/s").fallback(1500)
-          .to(into(&S::channel, &ChannelConfig::sound_speed_mps)).doc("propagation delay = distance / speed"),
-      key("channel.range_m", K::kNumber).range(ch::kRange_m).unit("m").fallback(40)
-          .to(into(&S::channel, &ChannelConfig::range_m)).doc("frames beyond it are never delivered"),
-      key("channel.loss.model", K::kChoice).choices({"none", "fixed", "snr"}).fallback(0)
-          .to(into(&S::channel, &ChannelConfig::loss)).doc("frame loss model"),
-      key("channel.loss.probability", K::kNumber).range(ch::kLossProbability).fallback(0)
-          .to(into(&S::channel, &ChannelConfig::loss_probability)).doc("`fixed`: loss probability per frame"),
-      key("channel.loss.carrier_khz", K::kNumber).range(ch::kCarrier_khz).unit("kHz").fallback(30)
-          .to(into(&S::channel, &ChannelConfig::carrier_khz)).doc("`snr`: Thorp absorption at this carrier"),
-      key("channel.loss.source_level_db", K::kNumber).unit("dB re 1 µPa at 1 m").fallback(170)
-          .to(into(&S::channel, &ChannelConfig::source_level_db)).doc("`snr`: source level"),
-      key("channel.loss.noise_level_db", K::kNumber).unit("dB re 1 µPa").fallback(70)
-          .to(into(&S::channel, &ChannelConfig::noise_level_db)).doc("`snr`: noise level in the band"),
-      key("channel.loss.snr_threshold_db", K::kNumber).unit("dB").fallback(10)
-          .to(into(&S::channel, &ChannelConfig::snr_threshold_db)).doc("`snr`: SNR at which half the frames are lost"),
-      key("comparison.per_gap", K::kIntegerList).range(I::closed(1, 1000)).shown_default("none")
+      key("channel.bit_rate_bps", K::kNumber)
+          .range(ch::kBitRate_bps)
+          .unit("bps")
+          .fallback(300)
+          .to(into(&S::channel, &ChannelConfig::bit_rate_bps))
+          .doc("modem bit rate"),
+      key("channel.frame_overhead_bytes", K::kInteger)
+          .range(ch::kFrameOverhead_bytes)
+          .unit("bytes")
+          .fallback(8)
+          .to(into(&S::channel, &ChannelConfig::frame_overhead_bytes))
+          .doc("preamble, header, CRC per frame"),
+      key("channel.sound_speed_mps", K::kNumber)
+          .range(ch::kSoundSpeed_mps)
+          .unit("m/s")
+          .fallback(1500)
+          .to(into(&S::channel, &ChannelConfig::sound_speed_mps))
+          .doc("propagation delay = distance / speed"),
+      key("channel.range_m", K::kNumber)
+          .range(ch::kRange_m)
+          .unit("m")
+          .fallback(40)
+          .to(into(&S::channel, &ChannelConfig::range_m))
+          .doc("frames beyond it are never delivered"),
+      key("channel.loss.model", K::kChoice)
+          .choices({"none", "fixed", "snr"})
+          .fallback(0)
+          .to(into(&S::channel, &ChannelConfig::loss))
+          .doc("frame loss model"),
+      key("channel.loss.probability", K::kNumber)
+          .range(ch::kLossProbability)
+          .fallback(0)
+          .to(into(&S::channel, &ChannelConfig::loss_probability))
+          .doc("`fixed`: loss probability per frame"),
+      key("channel.loss.carrier_khz", K::kNumber)
+          .range(ch::kCarrier_khz)
+          .unit("kHz")
+          .fallback(30)
+          .to(into(&S::channel, &ChannelConfig::carrier_khz))
+          .doc("`snr`: Thorp absorption at this carrier"),
+      key("channel.loss.source_level_db", K::kNumber)
+          .unit("dB re 1 µPa at 1 m")
+          .fallback(170)
+          .to(into(&S::channel, &ChannelConfig::source_level_db))
+          .doc("`snr`: source level"),
+      key("channel.loss.noise_level_db", K::kNumber)
+          .unit("dB re 1 µPa")
+          .fallback(70)
+          .to(into(&S::channel, &ChannelConfig::noise_level_db))
+          .doc("`snr`: noise level in the band"),
+      key("channel.loss.snr_threshold_db", K::kNumber)
+          .unit("dB")
+          .fallback(10)
+          .to(into(&S::channel, &ChannelConfig::snr_threshold_db))
+          .doc("`snr`: SNR at which half the frames are lost"),
+      key("comparison.per_gap", K::kIntegerList)
+          .range(I::closed(1, 1000))
+          .shown_default("none")
           .accepting("non-empty, each in [1, 1000]")
           .doc("`--algorithm all` runs the §5.10 protocol once per V and prints Table 5.13"),
   };
@@ -301,10 +462,14 @@ class Values {
 
   void read(const ScenarioKey& key, const YAML::Node& n, const std::string& path) {
     switch (key.type) {
-      case KeyType::kNumber: return store(key, path, number(n, path));
-      case KeyType::kInteger: return store(key, path, integer(n, path));
-      case KeyType::kBool: return store(key, path, boolean(n, path));
-      case KeyType::kChoice: return store(key, path, choice(key, n, path));
+      case KeyType::kNumber:
+        return store(key, path, number(n, path));
+      case KeyType::kInteger:
+        return store(key, path, integer(n, path));
+      case KeyType::kBool:
+        return store(key, path, boolean(n, path));
+      case KeyType::kChoice:
+        return store(key, path, choice(key, n, path));
       case KeyType::kNumberOrList:
         if (!n.IsSequence()) return store(key, path, number(n, path));
         [[fallthrough]];
@@ -452,8 +617,8 @@ std::vector<Point> read_sensors(const Values& v, Scenario& sc) {
     const std::string k = "sensors.missing[" + std::to_string(i) + "]";
     const long long id = static_cast<long long>(v.at(k, 0.0));
     if (id < 1 || id > static_cast<long long>(all.size())) {
-      v.fail(k, std::to_string(id) + " is out of range: must be a sensor id in [1, " + std::to_string(all.size()) +
-                    "]");
+      v.fail(k,
+             std::to_string(id) + " is out of range: must be a sensor id in [1, " + std::to_string(all.size()) + "]");
     }
     if (std::count(sc.missing.begin(), sc.missing.end(), id)) v.fail(k, std::to_string(id) + " is listed twice");
     sc.missing.push_back(static_cast<int>(id));
@@ -532,14 +697,22 @@ void validate_components(const Values& v, const Scenario& sc) {
 
 std::string type_name(KeyType t) {
   switch (t) {
-    case KeyType::kNumber: return "number";
-    case KeyType::kInteger: return "integer";
-    case KeyType::kBool: return "bool";
-    case KeyType::kChoice: return "choice";
-    case KeyType::kNumberList: return "list of numbers";
-    case KeyType::kIntegerList: return "list of integers";
-    case KeyType::kNumberOrList: return "number or list";
-    case KeyType::kMappingList: return "list of mappings";
+    case KeyType::kNumber:
+      return "number";
+    case KeyType::kInteger:
+      return "integer";
+    case KeyType::kBool:
+      return "bool";
+    case KeyType::kChoice:
+      return "choice";
+    case KeyType::kNumberList:
+      return "list of numbers";
+    case KeyType::kIntegerList:
+      return "list of integers";
+    case KeyType::kNumberOrList:
+      return "number or list";
+    case KeyType::kMappingList:
+      return "list of mappings";
   }
   return "?";
 }
@@ -577,8 +750,8 @@ std::string scenario_keys_table(bool markdown) {
   const std::vector<std::string> header = {"key", "type", "default", "accepted", "unit", "meaning"};
   std::vector<std::vector<std::string>> rows;
   for (const ScenarioKey& k : scenario_keys()) {
-    rows.push_back({markdown ? "`" + k.path + "`" : k.path, type_name(k.type), default_text(k), accepted_text(k),
-                    k.unit, k.doc});
+    rows.push_back(
+        {markdown ? "`" + k.path + "`" : k.path, type_name(k.type), default_text(k), accepted_text(k), k.unit, k.doc});
   }
   std::ostringstream out;
   if (markdown) {
@@ -606,11 +779,16 @@ std::string scenario_keys_table(bool markdown) {
 
 std::string to_string(Algorithm a) {
   switch (a) {
-    case Algorithm::kDepth: return "depth";
-    case Algorithm::kAdaptive: return "adaptive";
-    case Algorithm::kVoronoi: return "voronoi";
-    case Algorithm::kTanBug: return "tanbug";
-    case Algorithm::kAll: return "all";
+    case Algorithm::kDepth:
+      return "depth";
+    case Algorithm::kAdaptive:
+      return "adaptive";
+    case Algorithm::kVoronoi:
+      return "voronoi";
+    case Algorithm::kTanBug:
+      return "tanbug";
+    case Algorithm::kAll:
+      return "all";
   }
   return "?";
 }

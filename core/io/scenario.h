@@ -12,10 +12,10 @@
 #include "core/model/covariance.h"
 #include "core/model/layout.h"
 #include "core/model/robot.h"
+#include "core/model/water_column.h"
 #include "core/net/channel.h"
 #include "core/planners/tanbug_path.h"
 #include "core/planners/voronoi_path.h"
-#include "core/model/water_column.h"
 
 namespace aquapath::core {
 
@@ -34,19 +34,19 @@ struct Scenario {
   std::uint64_t seed = 1;
   WaterColumn column;
   CovarianceModel covariance;
-  double sensor_spacing_m = 15.0;   ///< 0 when sensors were given by position
-  std::vector<int> missing;         ///< 1-based ids of absent sensors
-  Layout layout;                    ///< present sensors and the robot waypoints, initial depths
-  int waypoints_per_gap = 3;        ///< V
+  double sensor_spacing_m = 15.0;  ///< 0 when sensors were given by position
+  std::vector<int> missing;        ///< 1-based ids of absent sensors
+  Layout layout;                   ///< present sensors and the robot waypoints, initial depths
+  int waypoints_per_gap = 3;       ///< V
   Algorithm algorithm = Algorithm::kAdaptive;
   AdaptiveParams adaptive;
-  TanBugParams tanbug;      ///< start and end are set per run from the robot's route ends
-  VoronoiOptions voronoi;   ///< start and end are the robot's (robot.start / robot.end)
+  TanBugParams tanbug;     ///< start and end are set per run from the robot's route ends
+  VoronoiOptions voronoi;  ///< start and end are the robot's (robot.start / robot.end)
   RobotConfig robot;
   std::optional<ChannelConfig> channel;
-  std::vector<int> comparison_per_gap;  ///< `comparison.per_gap`: the V values of the §5.10 sweep
-  std::vector<double> deployment_x_m;   ///< x of every deployed sensor, missing ones included
-  double waypoint_start_depth_m = 10.0; ///< the single start depth of the waypoints (when one was given)
+  std::vector<int> comparison_per_gap;   ///< `comparison.per_gap`: the V values of the §5.10 sweep
+  std::vector<double> deployment_x_m;    ///< x of every deployed sensor, missing ones included
+  double waypoint_start_depth_m = 10.0;  ///< the single start depth of the waypoints (when one was given)
 };
 
 /// The scenario with V waypoints per gap at `waypoint_start_depth_m` (the §5.10 sweep).
@@ -60,14 +60,14 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
 
 /// The kind of value a scenario key takes.
 enum class KeyType {
-  kNumber,         ///< a finite number
-  kInteger,        ///< a whole number
-  kBool,           ///< true or false
-  kChoice,         ///< one of a few names
-  kNumberList,     ///< a list of numbers
-  kIntegerList,    ///< a list of whole numbers
-  kNumberOrList,   ///< one number, or a list of numbers
-  kMappingList,    ///< a list of mappings, whose keys are described as `path[].key`
+  kNumber,        ///< a finite number
+  kInteger,       ///< a whole number
+  kBool,          ///< true or false
+  kChoice,        ///< one of a few names
+  kNumberList,    ///< a list of numbers
+  kIntegerList,   ///< a list of whole numbers
+  kNumberOrList,  ///< one number, or a list of numbers
+  kMappingList,   ///< a list of mappings, whose keys are described as `path[].key`
 };
 
 /// One scenario key, described once (as a ROS 2 parameter descriptor): this drives parsing,

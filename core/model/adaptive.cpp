@@ -73,9 +73,9 @@ double combined_objective(const SensingObjective& objective, const Normalization
   const double p = path_cost(layout.waypoints);
   if (sensing) *sensing = h;
   if (path_m) *path_m = p;
-  const double h_bar = (h - norm.h_min) * norm.h_scale();                        // eq. 4.20
+  const double h_bar = (h - norm.h_min) * norm.h_scale();                               // eq. 4.20
   const double p_bar = norm.p_scale() > 0.0 ? (p - norm.p_min) * norm.p_scale() : 0.0;  // eq. 4.21
-  return (1.0 - alpha) * h_bar + alpha * p_bar;                                   // eq. 4.23
+  return (1.0 - alpha) * h_bar + alpha * p_bar;                                         // eq. 4.23
 }
 
 double combined_gradient_z(const SensingObjective& objective, const AdaptiveParams& params, const Normalization& norm,
@@ -114,12 +114,12 @@ double finish_objective(float partial, const AdaptiveParams& params, const Norma
 
 std::optional<FieldError> validate(const AdaptiveParams& p) {
   namespace lim = adaptive_limits;
-  for (auto error : {check_field("alpha", p.alpha, lim::kAlpha), check_field("k", p.k, lim::kK),
-                     check_field("hops", p.hops, lim::kHops), check_field("max_step_m", p.max_step_m, lim::kMaxStep_m),
-                     check_field("min_iterations", p.min_iterations, lim::kMinIterations),
-                     check_field("patience", p.patience, lim::kPatience),
-                     check_field("tolerance", p.tolerance, lim::kTolerance),
-                     check_field("max_iterations", p.max_iterations, lim::kMaxIterations)}) {
+  for (auto error :
+       {check_field("alpha", p.alpha, lim::kAlpha), check_field("k", p.k, lim::kK),
+        check_field("hops", p.hops, lim::kHops), check_field("max_step_m", p.max_step_m, lim::kMaxStep_m),
+        check_field("min_iterations", p.min_iterations, lim::kMinIterations),
+        check_field("patience", p.patience, lim::kPatience), check_field("tolerance", p.tolerance, lim::kTolerance),
+        check_field("max_iterations", p.max_iterations, lim::kMaxIterations)}) {
     if (error) return error;
   }
   return std::nullopt;
@@ -183,7 +183,8 @@ AdaptiveController::Step AdaptiveController::iterate() {
   float partial = 0.0f;
   for (size_t s = n; s-- > 0;) {
     const auto& owned = shares_[s].owned;
-    for (auto w = owned.rbegin(); w != owned.rend(); ++w) step.largest_move_m = std::max(step.largest_move_m, move(n + *w));
+    for (auto w = owned.rbegin(); w != owned.rend(); ++w)
+      step.largest_move_m = std::max(step.largest_move_m, move(n + *w));
     partial = accumulate_objective(partial, share_term(s));
   }
   step.sweep_objective = finish_objective(partial, params_, norm_);

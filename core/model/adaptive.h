@@ -21,13 +21,13 @@ enum class Schedule {
 
 /// Parameters of Alg. 1 / Alg. 4 (SCENARIO.md `adaptive`).
 struct AdaptiveParams {
-  double alpha = 0.1;        ///< weight of the path cost, eq. 4.23, in [0, 1]
-  double k = 2000.0;         ///< controller gain, eq. 3.9
-  int hops = 1;              ///< neighbourhood size (§4.4.8)
-  double max_step_m = 2.0;   ///< per-iteration step cap (§5.4)
-  int min_iterations = 20;   ///< the thesis' threshold_lim as chapter 5 uses it
-  int patience = 5;          ///< the thesis' turns_lim
-  double tolerance = 1e-5;   ///< quiet when H^R improves its best by at most this (normalized)
+  double alpha = 0.1;       ///< weight of the path cost, eq. 4.23, in [0, 1]
+  double k = 2000.0;        ///< controller gain, eq. 3.9
+  int hops = 1;             ///< neighbourhood size (§4.4.8)
+  double max_step_m = 2.0;  ///< per-iteration step cap (§5.4)
+  int min_iterations = 20;  ///< the thesis' threshold_lim as chapter 5 uses it
+  int patience = 5;         ///< the thesis' turns_lim
+  double tolerance = 1e-5;  ///< quiet when H^R improves its best by at most this (normalized)
   int max_iterations = 300;
   Schedule schedule = Schedule::kSequential;
 };
@@ -35,13 +35,13 @@ struct AdaptiveParams {
 /// What validate(AdaptiveParams) accepts, field by field; the scenario key table documents these.
 /// The iteration counts fit the wire's 16-bit iteration field.
 namespace adaptive_limits {
-inline constexpr Interval kAlpha = Interval::closed(0.0, 1.0);  ///< alpha
-inline constexpr Interval kK = Interval::above(0.0);  ///< k
-inline constexpr Interval kHops = Interval::closed(1.0, 100000.0);  ///< hops
-inline constexpr Interval kMaxStep_m = Interval::above(0.0);  ///< max_step_m
+inline constexpr Interval kAlpha = Interval::closed(0.0, 1.0);              ///< alpha
+inline constexpr Interval kK = Interval::above(0.0);                        ///< k
+inline constexpr Interval kHops = Interval::closed(1.0, 100000.0);          ///< hops
+inline constexpr Interval kMaxStep_m = Interval::above(0.0);                ///< max_step_m
 inline constexpr Interval kMinIterations = Interval::closed(0.0, 65535.0);  ///< min_iterations
-inline constexpr Interval kPatience = Interval::closed(1.0, 1000000.0);  ///< patience
-inline constexpr Interval kTolerance = Interval::at_least(0.0);  ///< tolerance
+inline constexpr Interval kPatience = Interval::closed(1.0, 1000000.0);     ///< patience
+inline constexpr Interval kTolerance = Interval::at_least(0.0);             ///< tolerance
 inline constexpr Interval kMaxIterations = Interval::closed(1.0, 65535.0);  ///< max_iterations
 }  // namespace adaptive_limits
 
@@ -113,7 +113,9 @@ double local_objective(const SensingObjective& objective, const AdaptiveParams& 
                        const std::vector<Point>& known, double slab_lo_m, double slab_hi_m,
                        const std::vector<std::pair<Point, Point>>& pairs);
 /// Adds a sensor's term to the sum the token carries (float32 on the wire, rounded at every hop).
-inline float accumulate_objective(float partial, double term) { return static_cast<float>(static_cast<double>(partial) + term); }
+inline float accumulate_objective(float partial, double term) {
+  return static_cast<float>(static_cast<double>(partial) + term);
+}
 /// The sweep objective from the sum the last sensor holds: H^R with the constant offsets.
 double finish_objective(float partial, const AdaptiveParams& params, const Normalization& norm);
 
@@ -126,8 +128,8 @@ class AdaptiveController {
                      const Normalization& norm);
   /// What one iteration did.
   struct Step {
-    double largest_move_m = 0.0;  ///< largest |Δz| of any node
-    double sweep_objective = 0.0; ///< the objective the convergence rule reads (local sums)
+    double largest_move_m = 0.0;   ///< largest |Δz| of any node
+    double sweep_objective = 0.0;  ///< the objective the convergence rule reads (local sums)
   };
   /// Moves every node once in the order a token visits a chain of sensors: out along the
   /// sensors in ascending x (each moves itself), then back (each moves its waypoints in
@@ -156,8 +158,7 @@ class AdaptiveController {
 /// Runs Alg. 4 (with no waypoints and α = 0 it is Alg. 1) to convergence in-process.
 /// `progress` (may be empty) is called after every iteration.
 AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& initial, const AdaptiveParams& params,
-                            const Normalization& norm,
-                            const std::function<void(const IterationRecord&)>& progress = {},
+                            const Normalization& norm, const std::function<void(const IterationRecord&)>& progress = {},
                             bool record_posterior = true);
 
 }  // namespace aquapath::core

@@ -101,7 +101,8 @@ double SensingObjective::value(const std::vector<Point>& nodes) const {
   // of it (farther ones add < e^-40 ≈ 4e-18 of A each). A cell whose windowed sum underflows is
   // redone exactly in log space over every node.
   double sigma_s_max = 0.0;
-  for (int s = 0; s < covariance_.scale_count(); ++s) sigma_s_max = std::max(sigma_s_max, covariance_.scales(s).sigma_s);
+  for (int s = 0; s < covariance_.scale_count(); ++s)
+    sigma_s_max = std::max(sigma_s_max, covariance_.scales(s).sigma_s);
   const double cutoff_m = kCutoffSigmas * sigma_s_max;
   std::vector<size_t> order(nodes.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -149,7 +150,8 @@ double SensingObjective::value_in(const std::vector<Point>& nodes, double x_lo_m
       if (sum[iz] > kTinySum) {
         total += 1.0 / sum[iz];
       } else {
-        const double log_g = nodes.empty() ? kLogGCap : -cell_log_sum(nodes, grid_.point(ix, iz), cell_region_[ix * nz + iz]);
+        const double log_g =
+            nodes.empty() ? kLogGCap : -cell_log_sum(nodes, grid_.point(ix, iz), cell_region_[ix * nz + iz]);
         total += std::exp(std::min(log_g, kLogGCap));
       }
     }
@@ -157,8 +159,7 @@ double SensingObjective::value_in(const std::vector<Point>& nodes, double x_lo_m
   return total * grid_.cell_area_m2();
 }
 
-double SensingObjective::gradient_z(const std::vector<Point>& nodes, size_t self, double x_lo_m,
-                                    double x_hi_m) const {
+double SensingObjective::gradient_z(const std::vector<Point>& nodes, size_t self, double x_lo_m, double x_hi_m) const {
   const auto [c0, c1] = grid_.columns_in(x_lo_m, x_hi_m);
   if (c0 >= c1 || self >= nodes.size()) return 0.0;
   const size_t nz = grid_.nz();

@@ -28,8 +28,7 @@ double thorp_absorption_db_per_km(double f_khz) {
   return 0.11 * f2 / (1.0 + f2) + 44.0 * f2 / (4100.0 + f2) + 2.75e-4 * f2 + 0.003;
 }
 
-AcousticChannel::AcousticChannel(const ChannelConfig& config, std::uint64_t seed)
-    : config_(config), rng_(seed) {
+AcousticChannel::AcousticChannel(const ChannelConfig& config, std::uint64_t seed) : config_(config), rng_(seed) {
   if (auto bad = validate(config)) throw std::invalid_argument(describe(*bad, "channel"));
 }
 

@@ -17,35 +17,34 @@ enum class LossModel { kNone, kFixed, kSnr };
 
 /// The acoustic channel (SCENARIO.md `channel`); used by the network mode.
 struct ChannelConfig {
-  bool ideal = false;               ///< infinite rate, zero delay, unlimited range, no loss
+  bool ideal = false;  ///< infinite rate, zero delay, unlimited range, no loss
   double bit_rate_bps = 300.0;
-  int frame_overhead_bytes = 8;     ///< preamble, header, CRC per frame
+  int frame_overhead_bytes = 8;  ///< preamble, header, CRC per frame
   double sound_speed_mps = 1500.0;
   double range_m = 40.0;
   LossModel loss = LossModel::kNone;
-  double loss_probability = 0.0;    ///< for `fixed`
-  double carrier_khz = 30.0;        ///< for `snr`: Thorp absorption at this carrier (the thesis' modem)
-  double source_level_db = 170.0;   ///< for `snr`: dB re 1 µPa at 1 m
-  double noise_level_db = 70.0;     ///< for `snr`: dB re 1 µPa in the band
-  double snr_threshold_db = 10.0;   ///< for `snr`: SNR at which half the frames are lost
+  double loss_probability = 0.0;   ///< for `fixed`
+  double carrier_khz = 30.0;       ///< for `snr`: Thorp absorption at this carrier (the thesis' modem)
+  double source_level_db = 170.0;  ///< for `snr`: dB re 1 µPa at 1 m
+  double noise_level_db = 70.0;    ///< for `snr`: dB re 1 µPa in the band
+  double snr_threshold_db = 10.0;  ///< for `snr`: SNR at which half the frames are lost
 };
 
 /// What validate(ChannelConfig) accepts, field by field; the scenario key table documents these.
 namespace channel_limits {
-inline constexpr Interval kBitRate_bps = Interval::above(0.0);  ///< bit_rate_bps
+inline constexpr Interval kBitRate_bps = Interval::above(0.0);                    ///< bit_rate_bps
 inline constexpr Interval kFrameOverhead_bytes = Interval::closed(0.0, 65535.0);  ///< frame_overhead_bytes
-inline constexpr Interval kSoundSpeed_mps = Interval::above(0.0);  ///< sound_speed_mps
+inline constexpr Interval kSoundSpeed_mps = Interval::above(0.0);                 ///< sound_speed_mps
 /// > 0: a channel over which no two nodes apart can ever hear each other is a mistake;
 /// unlimited range is `ideal`.
-inline constexpr Interval kRange_m = Interval::above(0.0);  ///< range_m
+inline constexpr Interval kRange_m = Interval::above(0.0);                ///< range_m
 inline constexpr Interval kLossProbability = Interval::closed(0.0, 1.0);  ///< loss_probability
-inline constexpr Interval kCarrier_khz = Interval::above(0.0);  ///< carrier_khz
+inline constexpr Interval kCarrier_khz = Interval::above(0.0);            ///< carrier_khz
 }  // namespace channel_limits
 
 /// The first field of `config` that cannot be used (name, value, what is accepted), or nullopt.
 /// Every field is checked, whatever `ideal` and `loss` select, so that one rule holds everywhere.
 std::optional<FieldError> validate(const ChannelConfig& config);
-
 
 /// Thorp's absorption, dB/km, at `f_khz`:
 /// 0.11 f²/(1+f²) + 44 f²/(4100+f²) + 2.75e-4 f² + 0.003 (≈ 8.28 dB/km at 30 kHz).

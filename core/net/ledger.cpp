@@ -27,8 +27,7 @@ void Ledger::record_sent(NodeId sender, const std::string& type, Phase phase, st
   cell.frames_sent += 1;
 }
 
-void Ledger::record_reception(NodeId receiver, const std::string& type, Phase phase,
-                              RxOutcome outcome) {
+void Ledger::record_reception(NodeId receiver, const std::string& type, Phase phase, RxOutcome outcome) {
   LedgerTotals& cell = cells_[Key{receiver, type, phase}];
   switch (outcome) {
     case RxOutcome::kDelivered:

@@ -44,15 +44,15 @@ enum class TokenPhase : std::uint8_t {
 /// depths it relays for nodes up to hops-1 away; the sweep token and its partial objective.
 struct DepthUpdate {
   std::uint16_t iteration = 0;
-  std::uint8_t phase = 0;           ///< a TokenPhase: 0 sensors move, 1 waypoints move, 3 converged, 4 stopped
-  std::uint16_t token_to = 0;       ///< the sensor whose turn is next (0: none)
-  float objective_partial = 0.0f;   ///< running sum of the sweep's local objectives
+  std::uint8_t phase = 0;          ///< a TokenPhase: 0 sensors move, 1 waypoints move, 3 converged, 4 stopped
+  std::uint16_t token_to = 0;      ///< the sensor whose turn is next (0: none)
+  float objective_partial = 0.0f;  ///< running sum of the sweep's local objectives
   std::vector<DepthEntry> entries;
 };
 
 /// VORONOI: positions convergecast towards the planner at the shore, hop by hop.
 struct PositionReport {
-  std::uint16_t relay_to = 0;   ///< next hop (a sensor id or kPlannerId)
+  std::uint16_t relay_to = 0;  ///< next hop (a sensor id or kPlannerId)
   std::vector<std::uint16_t> ids;
   std::vector<WirePoint> positions;
 };

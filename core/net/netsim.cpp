@@ -61,9 +61,7 @@ struct NetworkSimulator::Impl {
     Context(Impl& sim, std::size_t node) : sim_(sim), node_(node) {}
     SimTime now() const override { return sim_.now_s; }
     void send(const Frame& frame, Phase phase) override { sim_.send(node_, frame, phase); }
-    void set_timer(std::uint32_t id, SimTime delay_s) override {
-      sim_.set_timer(node_, id, delay_s);
-    }
+    void set_timer(std::uint32_t id, SimTime delay_s) override { sim_.set_timer(node_, id, delay_s); }
     void cancel_timer(std::uint32_t id) override { sim_.nodes[node_].timers.erase(id); }
     void send_surface(const Frame& frame) override { sim_.send_surface(node_, frame); }
 
@@ -106,8 +104,7 @@ struct NetworkSimulator::Impl {
     if (started) throw std::logic_error("NetworkSimulator::add_agent: the run has started");
     const NodeId id = agent->id();
     if (index_of.count(id) != 0) {
-      throw std::invalid_argument("NetworkSimulator::add_agent: duplicate node id " +
-                                  std::to_string(id));
+      throw std::invalid_argument("NetworkSimulator::add_agent: duplicate node id " + std::to_string(id));
     }
     index_of[id] = nodes.size();
     Node n;
@@ -139,8 +136,7 @@ struct NetworkSimulator::Impl {
   void start_transmission(std::size_t node, Queued q) {
     Node& n = nodes[node];
     const std::string type = payload_name(q.frame.payload);
-    const std::size_t bytes =
-        payload_bytes(q.frame) + static_cast<std::size_t>(channel.config().frame_overhead_bytes);
+    const std::size_t bytes = payload_bytes(q.frame) + static_cast<std::size_t>(channel.config().frame_overhead_bytes);
     const SimTime airtime_s = channel.airtime_s(bytes);
     n.transmitting = true;
     n.tx_start_s = now_s;
@@ -180,8 +176,7 @@ struct NetworkSimulator::Impl {
         Reception& o = receptions.at(other);
         if (overlap(o.start_s, o.end_s, rx.start_s, rx.end_s)) o.collided = rx.collided = true;
       }
-      if (r.transmitting && overlap(r.tx_start_s, r.tx_end_s, rx.start_s, rx.end_s))
-        rx.collided = true;
+      if (r.transmitting && overlap(r.tx_start_s, r.tx_end_s, rx.start_s, rx.end_s)) rx.collided = true;
       const std::uint64_t id = next_reception++;
       const SimTime end_s = rx.end_s;
       receptions.emplace(id, std::move(rx));
@@ -193,8 +188,7 @@ struct NetworkSimulator::Impl {
 
   void set_timer(std::size_t node, std::uint32_t id, SimTime delay_s) {
     if (!(delay_s >= 0.0) || !std::isfinite(delay_s)) {
-      throw std::invalid_argument("set_timer: delay_s = " + std::to_string(delay_s) +
-                                  ": must be finite and >= 0");
+      throw std::invalid_argument("set_timer: delay_s = " + std::to_string(delay_s) + ": must be finite and >= 0");
     }
     nodes[node].timers[id] = push(now_s + delay_s, EventKind::kTimer, node, id);
   }
@@ -312,12 +306,11 @@ struct NetworkSimulator::Impl {
   }
 };
 
-NetworkSimulator::NetworkSimulator(AcousticChannel channel, FrameSizer payload_bytes,
-                                   SimOptions options) {
+NetworkSimulator::NetworkSimulator(AcousticChannel channel, FrameSizer payload_bytes, SimOptions options) {
   if (!payload_bytes) throw std::invalid_argument("NetworkSimulator: the frame sizer is empty");
   if (!(options.max_sim_time_s >= 0.0)) {
-    throw std::invalid_argument("NetworkSimulator: max_sim_time_s = " +
-                                std::to_string(options.max_sim_time_s) + ": must be >= 0");
+    throw std::invalid_argument("NetworkSimulator: max_sim_time_s = " + std::to_string(options.max_sim_time_s) +
+                                ": must be >= 0");
   }
   impl_ = std::make_unique<Impl>(std::move(channel), std::move(payload_bytes), options);
 }

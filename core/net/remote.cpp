@@ -50,9 +50,15 @@ StepReply AgentHost::handle(const StepRequest& request) {
   reply.step = request.step;
   RecordingContext ctx(request.time_s, reply.actions);
   switch (request.kind) {
-    case StepKind::kStart: agent_.on_start(ctx); break;
-    case StepKind::kFrame: agent_.on_frame(request.frame, ctx); break;
-    case StepKind::kTimer: agent_.on_timer(request.timer_id, ctx); break;
+    case StepKind::kStart:
+      agent_.on_start(ctx);
+      break;
+    case StepKind::kFrame:
+      agent_.on_frame(request.frame, ctx);
+      break;
+    case StepKind::kTimer:
+      agent_.on_timer(request.timer_id, ctx);
+      break;
   }
   reply.motion = agent_.motion();
   reply.done = agent_.done();
@@ -69,16 +75,24 @@ void RemoteAgent::step(StepKind kind, std::uint32_t timer_id, const Frame* frame
   if (frame) req.frame = *frame;
   const StepReply reply = transport_.step(req);
   if (reply.node != id_ || reply.step != req.step) {
-    throw std::runtime_error("node " + std::to_string(id_) + " answered step " + std::to_string(reply.step) + " of node " +
-                             std::to_string(reply.node) + " instead of step " + std::to_string(req.step));
+    throw std::runtime_error("node " + std::to_string(id_) + " answered step " + std::to_string(reply.step) +
+                             " of node " + std::to_string(reply.node) + " instead of step " + std::to_string(req.step));
   }
   // Replay in the agent's order: the simulator sees exactly the calls the agent made.
   for (const Action& a : reply.actions) {
     switch (a.kind) {
-      case Action::Kind::kSend: ctx.send(a.frame, a.phase); break;
-      case Action::Kind::kSurface: ctx.send_surface(a.frame); break;
-      case Action::Kind::kSetTimer: ctx.set_timer(a.timer_id, a.delay_s); break;
-      case Action::Kind::kCancelTimer: ctx.cancel_timer(a.timer_id); break;
+      case Action::Kind::kSend:
+        ctx.send(a.frame, a.phase);
+        break;
+      case Action::Kind::kSurface:
+        ctx.send_surface(a.frame);
+        break;
+      case Action::Kind::kSetTimer:
+        ctx.set_timer(a.timer_id, a.delay_s);
+        break;
+      case Action::Kind::kCancelTimer:
+        ctx.cancel_timer(a.timer_id);
+        break;
     }
   }
   motion_ = reply.motion;

@@ -18,10 +18,10 @@ namespace aquapath::core {
 struct Action {
   enum class Kind : std::uint8_t { kSend = 0, kSurface = 1, kSetTimer = 2, kCancelTimer = 3 };
   Kind kind = Kind::kSend;
-  Frame frame;                 ///< kSend, kSurface
-  Phase phase = Phase::kSetup; ///< kSend
-  std::uint32_t timer_id = 0;  ///< kSetTimer, kCancelTimer
-  SimTime delay_s = 0.0;       ///< kSetTimer
+  Frame frame;                  ///< kSend, kSurface
+  Phase phase = Phase::kSetup;  ///< kSend
+  std::uint32_t timer_id = 0;   ///< kSetTimer, kCancelTimer
+  SimTime delay_s = 0.0;        ///< kSetTimer
 };
 
 /// What the node is asked to react to.
@@ -30,7 +30,7 @@ enum class StepKind : std::uint8_t { kStart = 0, kFrame = 1, kTimer = 2 };
 /// The emulator's request: one event at simulated time `time_s`.
 struct StepRequest {
   NodeId node = 0;
-  std::uint32_t step = 0;      ///< consecutive per node, from 1
+  std::uint32_t step = 0;  ///< consecutive per node, from 1
   StepKind kind = StepKind::kStart;
   SimTime time_s = 0.0;
   std::uint32_t timer_id = 0;  ///< kTimer

@@ -60,24 +60,21 @@ Point clamp_to_column(const Point& p, const WaterColumn& col) {
 
 namespace tanbug {
 
-std::optional<std::pair<Point, Point>> tangent_points(const Point& from, const Point& centre,
-                                                      double radius_m) {
+std::optional<std::pair<Point, Point>> tangent_points(const Point& from, const Point& centre, double radius_m) {
   const double d = distance_m(from, centre);
   if (!(d > radius_m) || !(radius_m > 0.0)) return std::nullopt;
   // The touching points see `from` at angle acos(r/d) from the centre (Alg. 5 FIND_TANGENT_POINTS).
   const double base = angle_of(centre, from);
   const double alpha = std::acos(radius_m / d);
-  return std::make_pair(on_circle(centre, radius_m, base + alpha),
-                        on_circle(centre, radius_m, base - alpha));
+  return std::make_pair(on_circle(centre, radius_m, base + alpha), on_circle(centre, radius_m, base - alpha));
 }
 
-std::optional<std::pair<Point, Point>> circle_intersections(const Point& c1, double r1_m,
-                                                            const Point& c2, double r2_m) {
+std::optional<std::pair<Point, Point>> circle_intersections(const Point& c1, double r1_m, const Point& c2,
+                                                            double r2_m) {
   const double d = distance_m(c1, c2);
   if (d == 0.0 || d > r1_m + r2_m || d < std::abs(r1_m - r2_m)) return std::nullopt;
   // Law of cosines in the triangle c1, c2, intersection (Alg. 5 CIR2INTERSECTION).
-  const double cos_a =
-      std::clamp((d * d + r1_m * r1_m - r2_m * r2_m) / (2.0 * d * r1_m), -1.0, 1.0);
+  const double cos_a = std::clamp((d * d + r1_m * r1_m - r2_m * r2_m) / (2.0 * d * r1_m), -1.0, 1.0);
   const double a = std::acos(cos_a);
   const double base = angle_of(c1, c2);
   return std::make_pair(on_circle(c1, r1_m, base + a), on_circle(c1, r1_m, base - a));
@@ -92,8 +89,7 @@ double distance_to_segment_m(const Point& p, const Point& a, const Point& b) {
   return distance_m(p, {a.x_m + t * dx, a.z_m + t * dz});
 }
 
-bool segment_enters_disc(const Point& a, const Point& b, const Point& centre, double radius_m,
-                         double tol_m) {
+bool segment_enters_disc(const Point& a, const Point& b, const Point& centre, double radius_m, double tol_m) {
   return distance_to_segment_m(centre, a, b) < radius_m - tol_m;
 }
 
@@ -116,38 +112,33 @@ std::optional<std::string> validate_tanbug_params(const TanBugParams& p, const W
     s << "tanbug: " << field << " = " << value << " is invalid; expected " << accepted;
     return s.str();
   };
-  if (!(col.depth_m > 0.0) || !std::isfinite(col.depth_m))
-    return bad("column.depth_m", col.depth_m, "> 0");
+  if (!(col.depth_m > 0.0) || !std::isfinite(col.depth_m)) return bad("column.depth_m", col.depth_m, "> 0");
   if (!(col.x_max_m > col.x_min_m) || !std::isfinite(col.x_min_m) || !std::isfinite(col.x_max_m)) {
     return bad("column.x_max_m", col.x_max_m, "finite and > column.x_min_m");
   }
   if (auto error = validate(p)) return bad(error->field.c_str(), error->value, error->accepted.c_str());
   if (!finite(p.start) || !in_column(p.start, col, kColumnTol_m)) {
-    return "tanbug: start = " + to_string(p.start) +
-           " is invalid; expected a point inside the water column";
+    return "tanbug: start = " + to_string(p.start) + " is invalid; expected a point inside the water column";
   }
   if (!finite(p.end) || !in_column(p.end, col, kColumnTol_m)) {
-    return "tanbug: end = " + to_string(p.end) +
-           " is invalid; expected a point inside the water column";
+    return "tanbug: end = " + to_string(p.end) + " is invalid; expected a point inside the water column";
   }
   return std::nullopt;
 }
 
-TanBugPlanner::TanBugPlanner(const TanBugParams& params, const WaterColumn& column)
-    : params_(params), column_(column) {
+TanBugPlanner::TanBugPlanner(const TanBugParams& params, const WaterColumn& column) : params_(params), column_(column) {
   if (auto error = validate_tanbug_params(params, column)) throw std::invalid_argument(*error);
   interval_m_ = std::min(params.interval_m, params.r_r_m);  // §5.8.2
   // A leg is at most: to the far side of the column and back, once round a bubble, one tangent.
   const double diag_m = std::hypot(column.x_max_m - column.x_min_m, column.depth_m);
   const double leg_m = 2.0 * diag_m + kTwoPi * params.r_s_m + 2.0 * (params.r_s_m + params.r_r_m);
-  const double derived =
-      std::ceil(leg_m / interval_m_) + std::ceil(kTwoPi / kMaxArcStep_rad) + 64.0;
+  const double derived = std::ceil(leg_m / interval_m_) + std::ceil(kTwoPi / kMaxArcStep_rad) + 64.0;
   if (params.max_steps_per_leg > 0) {
     max_steps_ = params.max_steps_per_leg;
   } else if (derived > static_cast<double>(kMaxStepsLimit)) {
     std::ostringstream s;
-    s << "tanbug: interval_m = " << params.interval_m << " is invalid; a leg would take more than "
-      << kMaxStepsLimit << " steps in this column";
+    s << "tanbug: interval_m = " << params.interval_m << " is invalid; a leg would take more than " << kMaxStepsLimit
+      << " steps in this column";
     throw std::invalid_argument(s.str());
   } else {
     max_steps_ = static_cast<long long>(derived);
@@ -183,8 +174,8 @@ TanBugPlanner::Status TanBugPlanner::advance(std::vector<Point>& path_out) {
     if (steps > max_steps_) {
       mode_ = Mode::Failed;
       std::ostringstream s;
-      s << "tanbug: no contact with the " << (to_end_ ? "end" : "next sensor") << " after "
-        << max_steps_ << " steps (robot at " << to_string(position_) << ")";
+      s << "tanbug: no contact with the " << (to_end_ ? "end" : "next sensor") << " after " << max_steps_
+        << " steps (robot at " << to_string(position_) << ")";
       message_ = s.str();
       return Status::Failed;
     }
@@ -195,8 +186,7 @@ TanBugPlanner::Status TanBugPlanner::advance(std::vector<Point>& path_out) {
 Point TanBugPlanner::aim() const { return to_end_ ? params_.end : *target_sensor_; }
 
 void TanBugPlanner::move_to(const Point& p, std::vector<Point>& out) {
-  const Point q =
-      clamp_to_column(p, column_);  // only ever corrects rounding: every move stays inside
+  const Point q = clamp_to_column(p, column_);  // only ever corrects rounding: every move stays inside
   if (q != position_) out.push_back(q);
   position_ = q;
 }
@@ -351,8 +341,7 @@ void TanBugPlanner::choose_tangent() {
   // Penalties: leaving the column (2) outweighs cutting the bubble just left (1).
   auto penalty = [this](const Point& p) {
     int score = in_column(p, column_, kColumnTol_m) ? 0 : 2;
-    if (current_sensor_ &&
-        distance_m(position_, *current_sensor_) >= params_.r_s_m - kContactTol_m &&
+    if (current_sensor_ && distance_m(position_, *current_sensor_) >= params_.r_s_m - kContactTol_m &&
         tanbug::segment_enters_disc(position_, p, *current_sensor_, params_.r_s_m, kBlockTol_m)) {
       score += 1;
     }
@@ -379,8 +368,7 @@ void TanBugPlanner::choose_tangent() {
   mode_ = Mode::Tangent;
 }
 
-TanBugResult tanbug_path(const std::vector<Point>& sensors, const TanBugParams& params,
-                         const WaterColumn& column) {
+TanBugResult tanbug_path(const std::vector<Point>& sensors, const TanBugParams& params, const WaterColumn& column) {
   TanBugResult result;
   if (auto error = validate_tanbug_params(params, column)) {
     result.message = *error;
@@ -409,8 +397,7 @@ TanBugResult tanbug_path(const std::vector<Point>& sensors, const TanBugParams& 
     }
     const auto status = planner->advance(result.path);
     if (status == TanBugPlanner::Status::Failed) return fail(planner->message());
-    const auto expected =
-        i < sensors.size() ? TanBugPlanner::Status::NeedSensor : TanBugPlanner::Status::ReachedEnd;
+    const auto expected = i < sensors.size() ? TanBugPlanner::Status::NeedSensor : TanBugPlanner::Status::ReachedEnd;
     if (status != expected) return fail("tanbug: planner stopped in an unexpected state");
   }
   result.ok = true;
@@ -423,8 +410,7 @@ std::vector<Point> tanbug_sensing_points(const std::vector<Point>& path, int n_s
   return every_nth_point(path, n_sense);
 }
 
-std::vector<Point> tanbug_sensing_points(const std::vector<Point>& path,
-                                         const std::vector<double>& xs) {
+std::vector<Point> tanbug_sensing_points(const std::vector<Point>& path, const std::vector<double>& xs) {
   return points_at_x(path, xs);
 }
 

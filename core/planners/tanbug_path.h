@@ -41,20 +41,20 @@ namespace aquapath::core {
 
 /// Parameters of TANBUG_PATH (Alg. 3 "Require", §5.8).
 struct TanBugParams {
-  double r_s_m = 5.0;       ///< sensor bubble radius r_S (sensing and acoustic range of a sensor)
-  double r_r_m = 5.0;       ///< robot look-ahead radius r_R
-  double interval_m = 1.0;  ///< step length along the direction of travel; clamped to r_R (§5.8.2)
-  Point start;              ///< p_start, inside the column
-  Point end;                ///< p_end, inside the column
+  double r_s_m = 5.0;         ///< sensor bubble radius r_S (sensing and acoustic range of a sensor)
+  double r_r_m = 5.0;         ///< robot look-ahead radius r_R
+  double interval_m = 1.0;    ///< step length along the direction of travel; clamped to r_R (§5.8.2)
+  Point start;                ///< p_start, inside the column
+  Point end;                  ///< p_end, inside the column
   int max_steps_per_leg = 0;  ///< cap on steps between two contacts; 0: derived from the column
   int n_sense = 9;            ///< the robot senses at every floor(N_path / n_sense)-th path point
 };
 
 /// What validate(TanBugParams) accepts, field by field; the scenario key table documents these.
 namespace tanbug_limits {
-inline constexpr Interval kRs_m = Interval::above(0.0);  ///< r_s_m
-inline constexpr Interval kRr_m = Interval::above(0.0);  ///< r_r_m
-inline constexpr Interval kInterval_m = Interval::above(0.0);  ///< interval_m
+inline constexpr Interval kRs_m = Interval::above(0.0);               ///< r_s_m
+inline constexpr Interval kRr_m = Interval::above(0.0);               ///< r_r_m
+inline constexpr Interval kInterval_m = Interval::above(0.0);         ///< interval_m
 inline constexpr Interval kMaxStepsPerLeg = Interval::at_least(0.0);  ///< max_steps_per_leg
 inline constexpr Interval kNSense = Interval::closed(1.0, 100000.0);  ///< n_sense
 }  // namespace tanbug_limits
@@ -65,8 +65,7 @@ std::optional<FieldError> validate(const TanBugParams& params);
 
 /// Why `params` cannot be used in `column` (naming the field and value), or nullopt when they can:
 /// the column, validate(params), then start and end inside the column.
-std::optional<std::string> validate_tanbug_params(const TanBugParams& params,
-                                                  const WaterColumn& column);
+std::optional<std::string> validate_tanbug_params(const TanBugParams& params, const WaterColumn& column);
 
 /// The incremental, event-driven TANBUG_PATH planner that runs on board the robot (Alg. 3).
 class TanBugPlanner {
@@ -146,32 +145,27 @@ struct TanBugResult {
 
 /// TANBUG_PATH over a whole layout (Alg. 3): feeds `sensors` (ordered along the route) one at a
 /// time to a TanBugPlanner, exactly as a robot agent would, then heads for the end.
-TanBugResult tanbug_path(const std::vector<Point>& sensors, const TanBugParams& params,
-                         const WaterColumn& column);
+TanBugResult tanbug_path(const std::vector<Point>& sensors, const TanBugParams& params, const WaterColumn& column);
 
 /// The robot's sensing locations: every floor(N_path / n_sense)-th path point (§5.8.1).
 std::vector<Point> tanbug_sensing_points(const std::vector<Point>& path, int n_sense);
 
 /// The robot's sensing locations at given x positions along the path.
-std::vector<Point> tanbug_sensing_points(const std::vector<Point>& path,
-                                         const std::vector<double>& xs);
+std::vector<Point> tanbug_sensing_points(const std::vector<Point>& path, const std::vector<double>& xs);
 
 /// Circle geometry of Alg. 5, exposed for tests.
 namespace tanbug {
 
 /// The two points where the tangents from `from` touch the circle (FIND_TANGENT_POINTS); nullopt
 /// when `from` is not strictly outside it.
-std::optional<std::pair<Point, Point>> tangent_points(const Point& from, const Point& centre,
-                                                      double radius_m);
+std::optional<std::pair<Point, Point>> tangent_points(const Point& from, const Point& centre, double radius_m);
 
 /// The intersections of two circles (CIR2INTERSECTION); nullopt when apart, nested or concentric.
-std::optional<std::pair<Point, Point>> circle_intersections(const Point& c1, double r1_m,
-                                                            const Point& c2, double r2_m);
+std::optional<std::pair<Point, Point>> circle_intersections(const Point& c1, double r1_m, const Point& c2, double r2_m);
 
 /// Whether segment a-b comes closer than radius_m - tol_m to `centre` (CIR_LINE_INTERSECTION on a
 /// segment, IF_MOVE_ALONG_CURVE).
-bool segment_enters_disc(const Point& a, const Point& b, const Point& centre, double radius_m,
-                         double tol_m);
+bool segment_enters_disc(const Point& a, const Point& b, const Point& centre, double radius_m, double tol_m);
 
 /// Distance from `p` to segment a-b, metres.
 double distance_to_segment_m(const Point& p, const Point& a, const Point& b);

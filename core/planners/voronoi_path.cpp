@@ -181,8 +181,8 @@ class Graph {
 bool finite(const Point& p) { return std::isfinite(p.x_m) && std::isfinite(p.z_m); }
 
 bool inside(const Point& p, const WaterColumn& c) {
-  return p.x_m >= c.x_min_m - kSnapTol_m && p.x_m <= c.x_max_m + kSnapTol_m &&
-         p.z_m >= -kSnapTol_m && p.z_m <= c.depth_m + kSnapTol_m;
+  return p.x_m >= c.x_min_m - kSnapTol_m && p.x_m <= c.x_max_m + kSnapTol_m && p.z_m >= -kSnapTol_m &&
+         p.z_m <= c.depth_m + kSnapTol_m;
 }
 
 double nearest_sensor_m(const Point& p, const std::vector<Point>& sensors) {
@@ -291,9 +291,8 @@ std::optional<FieldError> validate(const VoronoiOptions& o) {
 VoronoiPathResult voronoi_path(const std::vector<Point>& sensors, const WaterColumn& column,
                                const VoronoiOptions& options) {
   // Expected outcomes, not exceptions: the planner reports them and carries on.
-  if (!(column.depth_m > 0.0) || !(column.x_max_m > column.x_min_m) ||
-      !std::isfinite(column.depth_m) || !std::isfinite(column.x_min_m) ||
-      !std::isfinite(column.x_max_m)) {
+  if (!(column.depth_m > 0.0) || !(column.x_max_m > column.x_min_m) || !std::isfinite(column.depth_m) ||
+      !std::isfinite(column.x_min_m) || !std::isfinite(column.x_max_m)) {
     return failure("water column: need 0 < depth_m and x_min_m < x_max_m, all finite");
   }
   if (auto bad = validate(options)) {
@@ -311,14 +310,12 @@ VoronoiPathResult voronoi_path(const std::vector<Point>& sensors, const WaterCol
   std::vector<Point> unique;
   for (const Point& s : sensors) {
     if (!finite(s)) return failure("sensor at " + to_string(s) + ": not finite");
-    const bool seen = std::any_of(unique.begin(), unique.end(), [&](const Point& u) {
-      return distance_m(u, s) < kDuplicateTol_m;
-    });
+    const bool seen =
+        std::any_of(unique.begin(), unique.end(), [&](const Point& u) { return distance_m(u, s) < kDuplicateTol_m; });
     if (!seen) unique.push_back(s);
   }
   if (unique.size() < 2) {
-    return failure("VORONOI_PATH needs at least 2 distinct sensors, got " +
-                   std::to_string(unique.size()));
+    return failure("VORONOI_PATH needs at least 2 distinct sensors, got " + std::to_string(unique.size()));
   }
 
   // ADJACENCY MATRIX (Alg. 2 l. 9-17, erratum 7): the clipped Voronoi edges, weighted by length.
@@ -358,8 +355,7 @@ VoronoiPathResult voronoi_path(const std::vector<Point>& sensors, const WaterCol
     for (size_t k = 1; k < on.size(); ++k) {
       const size_t a = on[k - 1].second;
       const size_t b = on[k].second;
-      graph.add_edge(
-          a, b, options.boundary_weight_factor * distance_m(graph.nodes()[a], graph.nodes()[b]));
+      graph.add_edge(a, b, options.boundary_weight_factor * distance_m(graph.nodes()[a], graph.nodes()[b]));
     }
   };
   const auto x_of = [](const Point& p) { return p.x_m; };

@@ -42,8 +42,8 @@ struct VoronoiOptions {
 /// What validate(VoronoiOptions) accepts, field by field; the scenario key table documents these.
 namespace voronoi_limits {
 inline constexpr Interval kPointsPerEdge = Interval::closed(0.0, 10000.0);  ///< points_per_edge
-inline constexpr Interval kSpacing_m = Interval::at_least(0.0);  ///< spacing_m
-inline constexpr Interval kBoundaryWeightFactor = Interval::above(0.0);  ///< boundary_weight_factor
+inline constexpr Interval kSpacing_m = Interval::at_least(0.0);             ///< spacing_m
+inline constexpr Interval kBoundaryWeightFactor = Interval::above(0.0);     ///< boundary_weight_factor
 }  // namespace voronoi_limits
 
 /// The first field of `options` that cannot be used (name, value, what is accepted), or nullopt;

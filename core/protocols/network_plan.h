@@ -20,12 +20,12 @@ enum class Protocol { kDepth, kVoronoi, kTanBug, kAdaptive };
 
 /// What every node is configured with before a deployment (the scenario's settings).
 struct ProtocolConfig {
-  std::uint64_t seed = 1;      ///< seeds the retry back-off of every node
-  AdaptiveParams adaptive;     ///< Alg. 1 / Alg. 4
-  TanBugParams tanbug;         ///< start and end: the robot's route ends
-  VoronoiOptions voronoi;      ///< start and end: the robot's
+  std::uint64_t seed = 1;   ///< seeds the retry back-off of every node
+  AdaptiveParams adaptive;  ///< Alg. 1 / Alg. 4
+  TanBugParams tanbug;      ///< start and end: the robot's route ends
+  VoronoiOptions voronoi;   ///< start and end: the robot's
   RobotConfig robot;
-  ChannelConfig channel;       ///< the scenario's, or SCENARIO.md's defaults when it has none
+  ChannelConfig channel;  ///< the scenario's, or SCENARIO.md's defaults when it has none
 };
 
 /// The deployment every node is configured with before the run: its configuration, the initial
@@ -36,16 +36,16 @@ struct NetworkPlan {
   bool run_controller = true;  ///< run Alg. 1 / Alg. 4 first (depth, adaptive)
   ProtocolConfig config;
   const SensingObjective* objective = nullptr;
-  AdaptiveParams params;       ///< α = 0 for Alg. 1
+  AdaptiveParams params;  ///< α = 0 for Alg. 1
   Normalization norm;
-  Layout initial;              ///< quantized to the wire
+  Layout initial;  ///< quantized to the wire
   std::vector<Neighbourhood> hoods;
   std::vector<SensorShare> shares;
-  std::vector<size_t> owners;  ///< waypoint -> sensor index
+  std::vector<size_t> owners;      ///< waypoint -> sensor index
   std::vector<double> sense_at_x;  ///< VORONOI / TANBUG sense at these x (§5.10), else their own rule
-  Point planner_position;      ///< at the surface at the shore end
+  Point planner_position;          ///< at the surface at the shore end
   double sensor_speed_mps = 0.5;   ///< §3.2
-  double timeout_s = 1.0;      ///< first retry after 1-2 timeouts, then exponential back-off (x16 at most)
+  double timeout_s = 1.0;          ///< first retry after 1-2 timeouts, then exponential back-off (x16 at most)
   int max_retries = 30;
 
   /// Builds the plan for `protocol` on `initial` (sensors at their current depths); `payload_bytes`

@@ -11,8 +11,7 @@ namespace {
 constexpr std::uint32_t kArriveTimer = 10;
 }  // namespace
 
-RobotAgent::RobotAgent(const NetworkPlan& plan)
-    : plan_(plan), rng_(detail::backoff_seed(plan.config.seed, kRobotId)) {
+RobotAgent::RobotAgent(const NetworkPlan& plan) : plan_(plan), rng_(detail::backoff_seed(plan.config.seed, kRobotId)) {
   std::tie(start_, end_) = robot_route_ends(plan.config.robot, plan.objective->column(), plan.initial.sensors);
   from_ = start_;
   travelled_.push_back(start_);
@@ -105,10 +104,14 @@ void RobotAgent::retry_query(std::uint8_t want, AgentContext& ctx) {
 
 std::unique_ptr<RobotAgent> make_robot(const NetworkPlan& plan) {
   switch (plan.protocol) {
-    case Protocol::kVoronoi: return std::make_unique<VoronoiRobot>(plan);
-    case Protocol::kTanBug: return std::make_unique<TanBugRobot>(plan);
-    case Protocol::kAdaptive: return std::make_unique<AdaptiveRobot>(plan);
-    case Protocol::kDepth: break;
+    case Protocol::kVoronoi:
+      return std::make_unique<VoronoiRobot>(plan);
+    case Protocol::kTanBug:
+      return std::make_unique<TanBugRobot>(plan);
+    case Protocol::kAdaptive:
+      return std::make_unique<AdaptiveRobot>(plan);
+    case Protocol::kDepth:
+      break;
   }
   return nullptr;
 }

@@ -93,16 +93,16 @@ class RobotAgent : public Agent {
   const NetworkPlan& plan_;
   State state_ = State::kNotStarted;
   Point start_, end_;
-  std::vector<Point> queue_;        // points still to visit, in order
+  std::vector<Point> queue_;  // points still to visit, in order
   std::vector<Point> travelled_;
   Point from_;
   SimTime t_from_ = 0.0, t_to_ = 0.0;
   SimTime dive_time_ = 0.0;
   SimTime arrived_at_ = 0.0;
   std::optional<std::string> failure_;
-  std::optional<size_t> ask_;       // TANBUG / ADAPTIVE: the sensor to ask next
-  bool waiting_reply_ = false;      // a query to ask_ is outstanding
-  int retries_ = 0;                 // resends of the outstanding query
+  std::optional<size_t> ask_;   // TANBUG / ADAPTIVE: the sensor to ask next
+  bool waiting_reply_ = false;  // a query to ask_ is outstanding
+  int retries_ = 0;             // resends of the outstanding query
   std::uint16_t seq_ = 1;
   int rejected_ = 0;
   std::uint64_t rng_;

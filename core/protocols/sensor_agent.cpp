@@ -179,12 +179,14 @@ void SensorAgent::take_turn(TokenPhase phase, float partial, AgentContext& ctx) 
   // and adds its term); the first sensor decides, and a stop goes out again.
   switch (phase) {
     case TokenPhase::kConverged:
-    case TokenPhase::kStopped: return stop(phase, ctx);
+    case TokenPhase::kStopped:
+      return stop(phase, ctx);
     case TokenPhase::kSensorsMove:
       move_self(ctx);
       if (index_ + 1 < plan_.sensor_count()) return pass_token(index_ + 1, TokenPhase::kSensorsMove, 0.0f, ctx);
       return turn_back(0.0f, ctx);  // the last sensor turns the token round
-    default: return turn_back(partial, ctx);  // kWaypointsMove (and the unused 2, which valid() lets through)
+    default:
+      return turn_back(partial, ctx);  // kWaypointsMove (and the unused 2, which valid() lets through)
   }
 }
 
@@ -400,8 +402,6 @@ bool SensorAgent::expected_token(const Frame& frame, const DepthUpdate& u) const
          std::abs(u.objective_partial) < 1e30f;
 }
 
-bool SensorAgent::done() const {
-  return failed() || (state_ == State::kStopped && !report_ && !moving_);
-}
+bool SensorAgent::done() const { return failed() || (state_ == State::kStopped && !report_ && !moving_); }
 
 }  // namespace aquapath::core

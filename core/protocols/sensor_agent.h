@@ -15,9 +15,10 @@
 ///                |   ... at the first sensor                 | decide: go on (broadcast, next sweep)  | Passing
 ///                |                                           |   or stop (Converged / Stopped)        | see below
 ///                |   ... in a network of one, go on          | its next turn on a zero-delay timer    | NextTurn
-///                | fresh token, phase Converged / Stopped    | pass the stop on (the last Acks it)    | Stopping/Stopped
-///   NextTurn     | self timer                                | the next iteration's turn              | NextTurn/Stopped
-///   Passing      | answer of the token's receiver            | cancel the token timer                 | WaitingToken
+///                | fresh token, phase Converged / Stopped    | pass the stop on (the last Acks it)    |
+///                Stopping/Stopped
+///   NextTurn     | self timer                                | the next iteration's turn              |
+///   NextTurn/Stopped Passing      | answer of the token's receiver            | cancel the token timer | WaitingToken
 ///   Stopping     | answer of the stop's receiver             | cancel the token timer                 | Stopped
 ///   Passing,     | token timer                               | resend the token with back-off         | (same)
 ///   Stopping     | token timer, max_retries exceeded         | give up: failed(), unanswered()        | WaitingToken/

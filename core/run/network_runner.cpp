@@ -1,9 +1,9 @@
 #include "core/run/network_runner.h"
 
-#include "core/protocols/agents.h"
 #include "core/io/ledger_json.h"
 #include "core/model/path_sampling.h"
 #include "core/model/posterior.h"
+#include "core/protocols/agents.h"
 #include "core/run/roles.h"
 
 namespace aquapath::core {
@@ -11,10 +11,14 @@ namespace aquapath::core {
 namespace {
 Protocol protocol_of(Algorithm a) {
   switch (a) {
-    case Algorithm::kDepth: return Protocol::kDepth;
-    case Algorithm::kVoronoi: return Protocol::kVoronoi;
-    case Algorithm::kTanBug: return Protocol::kTanBug;
-    default: return Protocol::kAdaptive;
+    case Algorithm::kDepth:
+      return Protocol::kDepth;
+    case Algorithm::kVoronoi:
+      return Protocol::kVoronoi;
+    case Algorithm::kTanBug:
+      return Protocol::kTanBug;
+    default:
+      return Protocol::kAdaptive;
   }
 }
 }  // namespace
@@ -36,7 +40,8 @@ SensorReport report_of(const SensorAgent& agent, const NetworkPlan& plan) {
   const auto s = *plan.sensor_index(agent.id());
   const size_t n = plan.sensor_count();
   r.depths.emplace_back(static_cast<std::uint32_t>(s), agent.known_depth(s));
-  for (size_t w : plan.shares[s].owned) r.depths.emplace_back(static_cast<std::uint32_t>(n + w), agent.known_depth(n + w));
+  for (size_t w : plan.shares[s].owned)
+    r.depths.emplace_back(static_cast<std::uint32_t>(n + w), agent.known_depth(n + w));
   r.iterations = agent.iterations();
   r.converged = agent.converged();
   r.converged_at_s = agent.converged_at();
@@ -67,8 +72,8 @@ NetworkPlan make_run_plan(const Scenario& scenario, const SensingObjective& obje
                           const std::vector<double>& sense_at_x, const FrameSizer& payload_bytes) {
   const Protocol protocol = protocol_of(algorithm);
   const bool controller = protocol == Protocol::kDepth || protocol == Protocol::kAdaptive;
-  NetworkPlan plan = NetworkPlan::make(protocol_config(scenario), objective, protocol, scenario.layout, controller,
-                                       payload_bytes);
+  NetworkPlan plan =
+      NetworkPlan::make(protocol_config(scenario), objective, protocol, scenario.layout, controller, payload_bytes);
   plan.sense_at_x = sense_at_x;
   return plan;
 }
@@ -100,7 +105,8 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
     for (const auto& a : nodes.sensors) sensor_reports.push_back(report_of(*a, plan));
     if (nodes.robot) robot_report = report_of(*nodes.robot);
     if (nodes.planner) planner_report = report_of(*nodes.planner);
-    return make_network_record(scenario, algorithm, plan, sensor_reports, robot_report, planner_report, res, sim.ledger());
+    return make_network_record(scenario, algorithm, plan, sensor_reports, robot_report, planner_report, res,
+                               sim.ledger());
   }
   // The same simulator, with proxies in the nodes' place (in the order the local run adds them).
   std::vector<std::unique_ptr<RemoteAgent>> proxies;
@@ -110,7 +116,8 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   }
   const SimResult res = sim.run();
   remote->reports(sensor_reports, robot_report, planner_report);
-  return make_network_record(scenario, algorithm, plan, sensor_reports, robot_report, planner_report, res, sim.ledger());
+  return make_network_record(scenario, algorithm, plan, sensor_reports, robot_report, planner_report, res,
+                             sim.ledger());
 }
 
 RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, const NetworkPlan& plan,
@@ -172,7 +179,9 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
   for (const SensorReport& r : sensors) {
     if (r.failed) {
       const NodeId who = r.unanswered;
-      const std::string name = who == kPlannerId ? "the planner" : who == kRobotId ? "the robot" : "sensor " + std::to_string(who);
+      const std::string name = who == kPlannerId ? "the planner"
+                               : who == kRobotId ? "the robot"
+                                                 : "sensor " + std::to_string(who);
       rec.status = "failed";
       rec.message = "sensor " + std::to_string(r.id) + " gave up after " + std::to_string(plan.max_retries) +
                     " retries: no answer from " + name + " (out of range or lost)";
@@ -197,7 +206,8 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
 
   // What the robot sensed, judged as the reference mode judges it.
   const PosteriorError posterior(scenario.column, scenario.covariance);
-  const std::vector<Point> initial_points = protocol == Protocol::kAdaptive ? plan.initial.nodes() : plan.initial.sensors;
+  const std::vector<Point> initial_points =
+      protocol == Protocol::kAdaptive ? plan.initial.nodes() : plan.initial.sensors;
   rec.posterior_initial = posterior.mean(initial_points);
   rec.posterior_final_without_robot = posterior.mean(final_layout.sensors);
   if (robot) {
@@ -205,8 +215,12 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
     rec.sim_time_dive_s = robot->dive_s;
     if (robot->done && !robot->failed) rec.sim_time_s = robot->arrived_s;
     switch (protocol) {
-      case Protocol::kAdaptive: rec.sensing_points = final_layout.waypoints; break;
-      case Protocol::kVoronoi: rec.sensing_points = planner ? planner->sensing_points : std::vector<Point>{}; break;
+      case Protocol::kAdaptive:
+        rec.sensing_points = final_layout.waypoints;
+        break;
+      case Protocol::kVoronoi:
+        rec.sensing_points = planner ? planner->sensing_points : std::vector<Point>{};
+        break;
       default:
         rec.sensing_points = sense_at_x.empty() ? every_nth_point(rec.robot_path, plan.config.tanbug.n_sense)
                                                 : points_at_x(rec.robot_path, sense_at_x);
@@ -230,9 +244,10 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
 }
 
 Report run_network(const Scenario& scenario, Algorithm algorithm, const FrameSizer& payload_bytes) {
-  Report report = run_scenario(scenario, algorithm, [&](Algorithm a, const Scenario& sc, const std::vector<double>& xs) {
-    return run_network_one(sc, a, xs, payload_bytes);
-  });
+  Report report =
+      run_scenario(scenario, algorithm, [&](Algorithm a, const Scenario& sc, const std::vector<double>& xs) {
+        return run_network_one(sc, a, xs, payload_bytes);
+      });
   return report;
 }
 

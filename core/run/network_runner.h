@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "core/protocols/agents.h"
 #include "core/net/netsim.h"
 #include "core/net/remote.h"
+#include "core/protocols/agents.h"
 #include "core/run/runner.h"
 
 namespace aquapath::core {
@@ -70,7 +70,8 @@ NetworkNodes make_nodes(const NetworkPlan& plan);
 /// The report of a run from its nodes' reports.
 RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, const NetworkPlan& plan,
                               const std::vector<SensorReport>& sensors, const std::optional<RobotReport>& robot,
-                              const std::optional<PlannerReport>& planner, const SimResult& result, const Ledger& ledger);
+                              const std::optional<PlannerReport>& planner, const SimResult& result,
+                              const Ledger& ledger);
 
 /// How a run reaches its nodes: nullptr runs them in this process; otherwise the transport of
 /// each node id, and a function that fetches the nodes' final reports after the run.

@@ -10,9 +10,12 @@ namespace aquapath::core {
 namespace {
 bool needs(Algorithm algorithm, Role role) {
   switch (role) {
-    case Role::kSensor: return true;
-    case Role::kPlanner: return algorithm == Algorithm::kVoronoi;  // VORONOI_PATH plans at the shore
-    case Role::kRobot: return algorithm != Algorithm::kDepth;      // Alg. 1 moves the sensors only
+    case Role::kSensor:
+      return true;
+    case Role::kPlanner:
+      return algorithm == Algorithm::kVoronoi;  // VORONOI_PATH plans at the shore
+    case Role::kRobot:
+      return algorithm != Algorithm::kDepth;  // Alg. 1 moves the sensors only
   }
   return false;
 }
@@ -27,9 +30,12 @@ bool needs_any(Algorithm algorithm, Role role) {
 
 const char* to_string(Role role) {
   switch (role) {
-    case Role::kSensor: return "sensor";
-    case Role::kRobot: return "robot";
-    case Role::kPlanner: return "planner";
+    case Role::kSensor:
+      return "sensor";
+    case Role::kRobot:
+      return "robot";
+    case Role::kPlanner:
+      return "planner";
   }
   return "unknown";
 }
@@ -56,8 +62,12 @@ std::vector<NodeId> node_ids(const std::vector<int>& sensor_ids, Algorithm algor
       case Role::kSensor:
         for (int id : sensor_ids) ids.push_back(static_cast<NodeId>(id));
         break;
-      case Role::kPlanner: ids.push_back(kPlannerId); break;
-      case Role::kRobot: ids.push_back(kRobotId); break;
+      case Role::kPlanner:
+        ids.push_back(kPlannerId);
+        break;
+      case Role::kRobot:
+        ids.push_back(kRobotId);
+        break;
     }
   }
   return ids;

@@ -18,8 +18,8 @@ std::vector<Point> route_through(const Scenario& scenario, const std::vector<Poi
 
 namespace {
 
-RunRecord controller_run(const Scenario& scenario, const Layout& initial, AdaptiveParams params, const std::string& name,
-                         const ProgressFn& progress) {
+RunRecord controller_run(const Scenario& scenario, const Layout& initial, AdaptiveParams params,
+                         const std::string& name, const ProgressFn& progress) {
   const SensingObjective objective(scenario.column, scenario.covariance);
   const PosteriorError posterior(scenario.column, scenario.covariance);
   const Normalization norm = make_normalization(objective, initial);
@@ -92,14 +92,14 @@ void finish_planner_record(const Scenario& scenario, const std::vector<Point>& s
 }
 
 /// A planner that found no path: the sensors as they are, the reason in the message.
-RunRecord no_path(RunRecord rec, const std::string& why, const std::vector<Point>& sensors, const std::vector<int>& ids) {
+RunRecord no_path(RunRecord rec, const std::string& why, const std::vector<Point>& sensors,
+                  const std::vector<int>& ids) {
   rec.status = "no_path";
   rec.message = why;
   rec.sensor_ids = ids;
   rec.sensors = rec.sensors_initial = sensors;
   return rec;
 }
-
 
 }  // namespace
 
@@ -132,10 +132,10 @@ RunRecord run_tanbug(const Scenario& scenario, const std::vector<Point>& sensors
   }
   const TanBugResult res = tanbug_path(sensors, params, scenario.column);
   if (!res.ok) return no_path(rec, res.message, sensors, ids);
-  finish_planner_record(scenario, sensors, ids, res.path,
-                        sense_at_x.empty() ? tanbug_sensing_points(res.path, scenario.tanbug.n_sense)
-                                           : points_at_x(res.path, sense_at_x),
-                        rec);
+  finish_planner_record(
+      scenario, sensors, ids, res.path,
+      sense_at_x.empty() ? tanbug_sensing_points(res.path, scenario.tanbug.n_sense) : points_at_x(res.path, sense_at_x),
+      rec);
   return rec;
 }
 
@@ -165,10 +165,14 @@ Report run_reference(const Scenario& scenario, Algorithm algorithm, const Progre
   return run_scenario(scenario, algorithm, [&](Algorithm a, const Scenario& sc, const std::vector<double>& xs) {
     const auto& l = sc.layout;
     switch (a) {
-      case Algorithm::kDepth: return run_depth(sc, progress);
-      case Algorithm::kVoronoi: return run_voronoi(sc, l.sensors, l.sensor_ids, xs);
-      case Algorithm::kTanBug: return run_tanbug(sc, l.sensors, l.sensor_ids, xs);
-      default: return run_adaptive_path(sc, progress);
+      case Algorithm::kDepth:
+        return run_depth(sc, progress);
+      case Algorithm::kVoronoi:
+        return run_voronoi(sc, l.sensors, l.sensor_ids, xs);
+      case Algorithm::kTanBug:
+        return run_tanbug(sc, l.sensors, l.sensor_ids, xs);
+      default:
+        return run_adaptive_path(sc, progress);
     }
   });
 }

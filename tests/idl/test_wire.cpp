@@ -11,6 +11,9 @@
 //   RobotQuery                                                16 B
 //   Ack                                                       12 B
 
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
+#include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -22,10 +25,6 @@
 #include <type_traits>
 #include <utility>
 #include <vector>
-
-#include <fastcdr/Cdr.h>
-#include <fastcdr/FastBuffer.h>
-#include <fastdds/rtps/common/SerializedPayload.h>
 
 #include "aquapathPubSubTypes.h"
 #include "idl/registry.h"

@@ -40,9 +40,7 @@ RunRecord small_run() {
   r.sensing_points = {{22, 14}, {38, 8}};
   r.robot_path = {{0, 0}, {22, 14}, {38, 8}, {60, 0}};
   r.path_length_m = polyline_length_m(r.robot_path);
-  r.history = {{0, 0.80, 1.0, 30.0, 0.0, 0.85},
-               {1, 0.70, 0.9, 32.0, 4.0, 0.80},
-               {2, 0.65, 0.85, 33.0, 1.0, 0.78}};
+  r.history = {{0, 0.80, 1.0, 30.0, 0.0, 0.85}, {1, 0.70, 0.9, 32.0, 4.0, 0.80}, {2, 0.65, 0.85, 33.0, 1.0, 0.78}};
   r.posterior_initial = 0.85;
   r.posterior_final = 0.78;
   r.objective_initial = 0.80;
@@ -70,21 +68,17 @@ size_t count(const std::string& s, const std::string& sub) {
     }
     if (svg[i] != '<') continue;
     const size_t end = svg.find('>', i);
-    if (end == std::string::npos)
-      return ::testing::AssertionFailure() << "unterminated tag at " << i;
+    if (end == std::string::npos) return ::testing::AssertionFailure() << "unterminated tag at " << i;
     const std::string tag = svg.substr(i + 1, end - i - 1);
-    if (tag.find('<') != std::string::npos)
-      return ::testing::AssertionFailure() << "'<' inside a tag at " << i;
+    if (tag.find('<') != std::string::npos) return ::testing::AssertionFailure() << "'<' inside a tag at " << i;
     i = end;
     if (tag.back() == '/') continue;  // self-closing
     const bool closing = tag.front() == '/';
-    const std::string name =
-        tag.substr(closing ? 1 : 0, tag.find_first_of(" \n\t/", 1) - (closing ? 1 : 0));
+    const std::string name = tag.substr(closing ? 1 : 0, tag.find_first_of(" \n\t/", 1) - (closing ? 1 : 0));
     if (!closing) {
       open.push_back(name);
     } else if (open.empty() || open.back() != name) {
-      return ::testing::AssertionFailure()
-             << "</" << name << "> closes <" << (open.empty() ? "" : open.back()) << ">";
+      return ::testing::AssertionFailure() << "</" << name << "> closes <" << (open.empty() ? "" : open.back()) << ">";
     } else {
       open.pop_back();
     }
@@ -131,14 +125,12 @@ TEST(LayoutSvg, OneFilledCirclePerFinalSensor) {
   ASSERT_EQ(finals.size(), run.sensors.size());
   for (size_t i = 0; i < finals.size(); ++i) {
     EXPECT_EQ(finals[i].rfind("<circle", 0), 0u);
-    EXPECT_NE(finals[i].find("data-id=\"" + std::to_string(run.sensor_ids[i]) + "\""),
-              std::string::npos);
+    EXPECT_NE(finals[i].find("data-id=\"" + std::to_string(run.sensor_ids[i]) + "\""), std::string::npos);
     EXPECT_EQ(finals[i].find("fill=\"none\""), std::string::npos) << "final sensors are filled";
   }
   const auto initials = elements_with(svg, "class=\"sensor-initial\"");
   ASSERT_EQ(initials.size(), run.sensors_initial.size());
-  for (const auto& e : initials)
-    EXPECT_NE(e.find("fill=\"none\""), std::string::npos) << "initial sensors are hollow";
+  for (const auto& e : initials) EXPECT_NE(e.find("fill=\"none\""), std::string::npos) << "initial sensors are hollow";
   EXPECT_EQ(elements_with(svg, "class=\"waypoint-initial\"").size(), run.waypoints_initial.size());
   EXPECT_EQ(elements_with(svg, "class=\"sensing-point\"").size(), run.sensing_points.size());
 }
@@ -180,8 +172,8 @@ TEST(LayoutSvg, SurfaceIsOnTop) {
 
 TEST(LayoutSvg, LegendAxesAndColourBarArePresentAndOffTheData) {
   const std::string svg = layout_svg(small_run(), small_column(), model());
-  for (const char* label : {"initial sensor", "final sensor", "initial waypoint", "robot path",
-                            "sensing point", "x (m)", "depth (m)", "posterior variance"})
+  for (const char* label : {"initial sensor", "final sensor", "initial waypoint", "robot path", "sensing point",
+                            "x (m)", "depth (m)", "posterior variance"})
     EXPECT_NE(svg.find(std::string(">") + label + "<"), std::string::npos) << label;
   EXPECT_EQ(count(svg, "class=\"legend\""), 1u);
   EXPECT_EQ(count(svg, "class=\"colour-bar\""), 1u);
@@ -218,8 +210,7 @@ TEST(LayoutSvg, NoPointsGiveAUniformMapOfOneRunPerColumn) {
   const std::string map = svg.substr(begin, svg.find("</g>", begin) - begin);
   EXPECT_EQ(count(map, "<rect"), Grid(column).nx());
   std::set<std::string> fills;
-  for (const auto& rect : elements_with(map, "<rect"))
-    fills.insert(rect.substr(rect.find("fill=")));
+  for (const auto& rect : elements_with(map, "<rect")) fills.insert(rect.substr(rect.find("fill=")));
   EXPECT_EQ(fills.size(), 1u);
   EXPECT_TRUE(well_formed(svg));
 }

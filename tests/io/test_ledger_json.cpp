@@ -13,12 +13,10 @@ TEST(Ledger, BreakdownSumsToTotals) {
     const NodeId node = static_cast<NodeId>(1 + i % 4);
     const Phase phase = i % 3 == 0 ? Phase::kTraversal : Phase::kSetup;
     l.record_sent(node, types[i % 3], phase, 10 + i);
-    l.record_reception(static_cast<NodeId>(1 + (i + 1) % 4), types[(i + 1) % 3], phase,
-                       static_cast<RxOutcome>(i % 3));
+    l.record_reception(static_cast<NodeId>(1 + (i + 1) % 4), types[(i + 1) % 3], phase, static_cast<RxOutcome>(i % 3));
   }
   const nlohmann::json b = ledger_breakdown(l);
-  const char* keys[] = {"bytes_sent", "frames_sent", "frames_delivered", "frames_lost",
-                        "frames_collided"};
+  const char* keys[] = {"bytes_sent", "frames_sent", "frames_delivered", "frames_lost", "frames_collided"};
   for (const char* k : keys) {
     long long by_node = 0, by_type = 0, by_phase = 0, by_cell = 0;
     for (const auto& n : b["by_node"]) by_node += n[k].get<long long>();

@@ -7,8 +7,8 @@
 #include <sstream>
 #include <string>
 
-#include "core/model/posterior.h"
 #include "core/io/scenario.h"
+#include "core/model/posterior.h"
 
 namespace aquapath::core {
 namespace {
@@ -54,7 +54,8 @@ TEST(Scenario, EveryShippedScenarioLoads) {
 }
 
 TEST(Scenario, MissingSensorsKeepTheirWaypoints) {
-  const Scenario s = parse_scenario("sensors: {spacing_m: 15, depths_m: [10, 10, 10, 10], missing: [2]}\nrobot_waypoints: {per_gap: 1}\n", "t");
+  const Scenario s = parse_scenario(
+      "sensors: {spacing_m: 15, depths_m: [10, 10, 10, 10], missing: [2]}\nrobot_waypoints: {per_gap: 1}\n", "t");
   ASSERT_EQ(s.layout.sensors.size(), 3u);
   EXPECT_EQ(s.layout.sensor_ids, (std::vector<int>{1, 3, 4}));
   EXPECT_EQ(s.layout.waypoints.size(), 3u);  // 22.5, 37.5, 52.5 as in the full deployment
@@ -64,7 +65,8 @@ TEST(Scenario, PositionsAndPerWaypointDepths) {
   const Scenario s = parse_scenario(R"(
 sensors: {positions: [{x_m: 10, z_m: 5}, {x_m: 30, z_m: 25}], count: 2}
 robot_waypoints: {per_gap: 2, depths_m: [3, 4]}
-)", "t");
+)",
+                                    "t");
   EXPECT_DOUBLE_EQ(s.layout.waypoints[1].z_m, 4.0);
   EXPECT_DOUBLE_EQ(s.column.x_max_m, 40.0);  // last sensor + the first sensor's margin
 }
@@ -164,13 +166,25 @@ TEST(ScenarioKeys, AValueOfTheWrongTypeNamesTheKey) {
     std::string bad;
     switch (k.type) {
       case KeyType::kNumber:
-      case KeyType::kNumberOrList: bad = "deep"; break;
-      case KeyType::kInteger: bad = "1.5"; break;
-      case KeyType::kBool: bad = "maybe"; break;
-      case KeyType::kChoice: bad = "nonsense"; break;
+      case KeyType::kNumberOrList:
+        bad = "deep";
+        break;
+      case KeyType::kInteger:
+        bad = "1.5";
+        break;
+      case KeyType::kBool:
+        bad = "maybe";
+        break;
+      case KeyType::kChoice:
+        bad = "nonsense";
+        break;
       case KeyType::kNumberList:
-      case KeyType::kIntegerList: bad = "twelve"; break;
-      case KeyType::kMappingList: bad = "7"; break;
+      case KeyType::kIntegerList:
+        bad = "twelve";
+        break;
+      case KeyType::kMappingList:
+        bad = "7";
+        break;
     }
     expect_refused(yaml_with(k.path, bad), message_key(k.path), bad);
   }
@@ -186,7 +200,8 @@ TEST(ScenarioKeys, AValueOutOfRangeNamesTheKeyAndWhatIsAccepted) {
     const bool list = k.type == KeyType::kNumberList || k.type == KeyType::kIntegerList;
     const std::string msg = refusal(yaml_with(k.path, list ? "[" + text.str() + "]" : text.str()));
     const std::string key = message_key(k.path) + (list ? "[0]" : "");
-    EXPECT_NE(msg.find(key + ": " + text.str() + " is out of range: must be " + k.range.requirement()), std::string::npos)
+    EXPECT_NE(msg.find(key + ": " + text.str() + " is out of range: must be " + k.range.requirement()),
+              std::string::npos)
         << k.path << ": " << msg;
     ++checked;
   }

@@ -129,7 +129,8 @@ TEST(Algorithm4, RegionOfInterestDrawsNodesIntoIt) {
     const Layout start = straight_layout(10, 1, z);
     const int without = inside(run(thesis_column(10), base, start, p).result.final);
     const int with = inside(run(thesis_column(10), with_roi, start, p).result.final);
-    EXPECT_GT(with, without) << "start at " << z << " m: " << with << " nodes in the region with it, " << without << " without";
+    EXPECT_GT(with, without) << "start at " << z << " m: " << with << " nodes in the region with it, " << without
+                             << " without";
     gained += with - without;
   }
   EXPECT_GE(gained, 4);  // measured: 1, 2 and 1 more of the 19 nodes in the region (starts 10, 20, 25 m)
@@ -169,7 +170,8 @@ TEST(Algorithm4, StepCapAndColumnBoundsAlwaysHold) {
     p.max_iterations = 30;
     p.schedule = schedule;
     const SensingObjective obj(thesis_column(6), kThesisCov);
-    Layout layout = thesis_layout(6, 2, [](int i) { return i % 2 ? 0.0 : 30.0; }, 29.5);
+    Layout layout = thesis_layout(
+        6, 2, [](int i) { return i % 2 ? 0.0 : 30.0; }, 29.5);
     AdaptiveController c(obj, layout, p, make_normalization(obj, layout));
     for (int it = 0; it < p.max_iterations; ++it) {
       const Layout before = c.layout();

@@ -79,8 +79,9 @@ TEST(CombinedObjective, GradientOfNormalizedHRMatchesFiniteDifferences) {
     Layout plus = layout, minus = layout;
     plus.node(k).z_m += kStep;
     minus.node(k).z_m -= kStep;
-    const double fd = (combined_objective(obj, norm, params.alpha, plus) - combined_objective(obj, norm, params.alpha, minus)) /
-                      (2.0 * kStep);
+    const double fd =
+        (combined_objective(obj, norm, params.alpha, plus) - combined_objective(obj, norm, params.alpha, minus)) /
+        (2.0 * kStep);
     EXPECT_NEAR(g, fd, kRelTol * std::abs(fd) + 1e-9) << "node " << k;
   }
 }

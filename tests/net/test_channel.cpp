@@ -88,14 +88,12 @@ TEST(Channel, TransmissionLossIsSpreadingPlusAbsorption) {
 TEST(Channel, SnrLossIsLogisticAndGrowsWithDistance) {
   ChannelConfig c = snr_config();
   // Put the 50 % point at 1 km: SNR(1000 m) = threshold.
-  c.source_level_db =
-      c.noise_level_db + c.snr_threshold_db + 60.0 + thorp_absorption_db_per_km(30.0);
+  c.source_level_db = c.noise_level_db + c.snr_threshold_db + 60.0 + thorp_absorption_db_per_km(30.0);
   const AcousticChannel ch(c, 1);
   EXPECT_NEAR(ch.loss_probability(1000.0), 0.5, 1e-9);
   // 1 dB scale: where the SNR is one dB above the threshold, 1/(1+e) of the frames are lost.
   for (double d : {300.0, 1000.0, 3000.0}) {
-    EXPECT_NEAR(ch.loss_probability(d), 1.0 / (1.0 + std::exp(ch.snr_db(d) - c.snr_threshold_db)),
-                1e-15);
+    EXPECT_NEAR(ch.loss_probability(d), 1.0 / (1.0 + std::exp(ch.snr_db(d) - c.snr_threshold_db)), 1e-15);
   }
   double previous = -1.0;
   for (double d : {1.0, 10.0, 100.0, 500.0, 900.0, 1000.0, 1100.0, 2000.0, 5000.0}) {

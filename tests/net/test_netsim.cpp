@@ -38,15 +38,14 @@ class ScriptAgent : public Agent {
   void on_frame(const Frame& frame, AgentContext& ctx) override {
     received.push_back({ctx.now(), frame});
     if (trace)
-      trace->push_back(std::to_string(id_) + " frame " + std::to_string(frame.src) + "/" +
-                       std::to_string(frame.seq) + " @" + std::to_string(ctx.now()));
+      trace->push_back(std::to_string(id_) + " frame " + std::to_string(frame.src) + "/" + std::to_string(frame.seq) +
+                       " @" + std::to_string(ctx.now()));
     if (frame_hook) frame_hook(frame, ctx);
   }
   void on_timer(std::uint32_t id, AgentContext& ctx) override {
     fired.push_back({ctx.now(), id});
     if (trace)
-      trace->push_back(std::to_string(id_) + " timer " + std::to_string(id) + " @" +
-                       std::to_string(ctx.now()));
+      trace->push_back(std::to_string(id_) + " timer " + std::to_string(id) + " @" + std::to_string(ctx.now()));
     if (timer_hook) timer_hook(id, ctx);
   }
   bool done() const override { return is_done; }
@@ -72,8 +71,7 @@ Frame ack(NodeId dst, std::uint16_t seq) {
   return f;
 }
 
-NetworkSimulator make_sim(const ChannelConfig& config, std::uint64_t seed = 1,
-                          SimOptions options = {}) {
+NetworkSimulator make_sim(const ChannelConfig& config, std::uint64_t seed = 1, SimOptions options = {}) {
   return NetworkSimulator(
       AcousticChannel(config, seed), [](const Frame&) { return kPayloadBytes; }, options);
 }
@@ -285,14 +283,12 @@ TEST(NetSim, SnrLossGrowsWithDistance) {
   ChannelConfig c;
   c.loss = LossModel::kSnr;
   c.range_m = 1e5;
-  c.source_level_db =
-      c.noise_level_db + c.snr_threshold_db + 60.0 + thorp_absorption_db_per_km(c.carrier_khz);
+  c.source_level_db = c.noise_level_db + c.snr_threshold_db + 60.0 + thorp_absorption_db_per_km(c.carrier_khz);
   NetworkSimulator sim = make_sim(c, 5);
   ScriptAgent a(1, {0, 10}), near(2, {100, 10}), mid(3, {1000, 10}), far(4, {5000, 10});
   const int n = 400;
   a.start = [n](AgentContext& ctx) {
-    for (int i = 0; i < n; ++i)
-      ctx.send(ack(kBroadcast, static_cast<std::uint16_t>(i)), Phase::kSetup);
+    for (int i = 0; i < n; ++i) ctx.send(ack(kBroadcast, static_cast<std::uint16_t>(i)), Phase::kSetup);
   };
   for (ScriptAgent* x : {&a, &near, &mid, &far}) sim.add_agent(x);
   sim.run();
@@ -314,9 +310,7 @@ TEST(NetSim, IdealChannelIsInstantUnlimitedAndLossless) {
     ctx.send(ack(2, 1), Phase::kSetup);
     ctx.send(ack(2, 2), Phase::kSetup);
   };
-  d.start = [](AgentContext& ctx) {
-    ctx.send(ack(2, 3), Phase::kSetup);
-  };  // would collide with airtime
+  d.start = [](AgentContext& ctx) { ctx.send(ack(2, 3), Phase::kSetup); };  // would collide with airtime
   for (ScriptAgent* x : {&a, &b, &d}) sim.add_agent(x);
   const SimResult r = sim.run();
   ASSERT_EQ(b.received.size(), 3u);
@@ -417,8 +411,7 @@ TEST(NetSim, TimersFireInOrderReplaceAndCancel) {
   };
   sim.add_agent(&a);
   const SimResult r = sim.run();
-  const std::vector<std::pair<SimTime, std::uint32_t>> expected{
-      {1.0, 20}, {1.0, 30}, {3.0, 10}, {3.0, 50}};
+  const std::vector<std::pair<SimTime, std::uint32_t>> expected{{1.0, 20}, {1.0, 30}, {3.0, 10}, {3.0, 50}};
   EXPECT_EQ(a.fired, expected);
   EXPECT_EQ(r.events_processed, 4u);  // the replaced and the cancelled timer do not count
   EXPECT_EQ(r.reason, kEndAllDone);
@@ -443,8 +436,7 @@ TEST(NetSim, TiesAtEqualTimeFollowInsertionOrder) {
   sim.add_agent(&a);
   sim.add_agent(&b);
   sim.run();
-  const std::vector<std::string> expected{"1 timer 1 @0.000000", "2 frame 1/9 @0.000000",
-                                          "2 timer 2 @0.000000"};
+  const std::vector<std::string> expected{"1 timer 1 @0.000000", "2 frame 1/9 @0.000000", "2 timer 2 @0.000000"};
   EXPECT_EQ(trace, expected);
 }
 
@@ -524,8 +516,7 @@ TEST(NetSim, OwnsAgentsAndRefusesBadInput) {
   sim.run();
   EXPECT_EQ(b.received.size(), 1u);
   EXPECT_THROW(sim.run(), std::logic_error);
-  EXPECT_THROW(NetworkSimulator(AcousticChannel(ChannelConfig{}, 1), FrameSizer{}),
-               std::invalid_argument);
+  EXPECT_THROW(NetworkSimulator(AcousticChannel(ChannelConfig{}, 1), FrameSizer{}), std::invalid_argument);
 
   NetworkSimulator timers = make_sim(ChannelConfig{});
   ScriptAgent a(1, {0, 0});

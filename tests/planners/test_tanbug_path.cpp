@@ -19,8 +19,8 @@ constexpr double kPi = 3.14159265358979323846;
 // The thesis set-up (§5.4): 10 sensors at x = 15 i, a 30 m column, x in [0, 165].
 WaterColumn thesis_column() { return WaterColumn{30.0, 1.0, 0.0, 165.0}; }
 
-std::vector<Point> alternating(double first_z_m, double second_z_m, int n = 10,
-                               double spacing_m = 15.0, double x0_m = 0.0) {
+std::vector<Point> alternating(double first_z_m, double second_z_m, int n = 10, double spacing_m = 15.0,
+                               double x0_m = 0.0) {
   std::vector<Point> sensors;
   for (int i = 1; i <= n; ++i) {
     sensors.push_back({x0_m + spacing_m * i, i % 2 == 1 ? first_z_m : second_z_m});
@@ -45,8 +45,7 @@ double chord_sagitta_m(double r_m, double interval_m) {
   return r_m * (1.0 - std::cos(step_rad / 2.0));
 }
 
-bool bubbles_disjoint_and_in_column(const std::vector<Point>& sensors, double r_m,
-                                    const WaterColumn& col) {
+bool bubbles_disjoint_and_in_column(const std::vector<Point>& sensors, double r_m, const WaterColumn& col) {
   for (size_t i = 0; i < sensors.size(); ++i) {
     const Point& s = sensors[i];
     if (s.z_m - r_m < 0.0 || s.z_m + r_m > col.depth_m) return false;
@@ -58,8 +57,7 @@ bool bubbles_disjoint_and_in_column(const std::vector<Point>& sensors, double r_
 }
 
 // The properties every TANBUG path must have (start, end, column, step length, bounded length).
-void expect_valid_path(const TanBugResult& r, const TanBugParams& p, const WaterColumn& col,
-                       size_t n_sensors) {
+void expect_valid_path(const TanBugResult& r, const TanBugParams& p, const WaterColumn& col, size_t n_sensors) {
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_TRUE(r.message.empty());
   ASSERT_GE(r.path.size(), 2u);
@@ -76,24 +74,20 @@ void expect_valid_path(const TanBugResult& r, const TanBugParams& p, const Water
   }
   // No step is longer than the clamped interval (straight steps = interval, arc chords < interval).
   const double step_m = std::min(p.interval_m, p.r_r_m);
-  for (size_t i = 1; i < r.path.size(); ++i)
-    EXPECT_LE(distance_m(r.path[i - 1], r.path[i]), step_m + 1e-9);
+  for (size_t i = 1; i < r.path.size(); ++i) EXPECT_LE(distance_m(r.path[i - 1], r.path[i]), step_m + 1e-9);
   EXPECT_NEAR(r.length_m, polyline_length_m(r.path), 1e-9);
   EXPECT_LE(r.length_m, 3.0 * distance_m(p.start, p.end));
 }
 
 // Vertices are on or outside each bubble (1e-6 m = the contact tolerance); segments may cut in
 // only by the sagitta of a boundary-following chord.
-void expect_no_bubble_entry(const TanBugResult& r, const std::vector<Point>& sensors, double r_s_m,
-                            double interval_m) {
+void expect_no_bubble_entry(const TanBugResult& r, const std::vector<Point>& sensors, double r_s_m, double interval_m) {
   const double sagitta_m = chord_sagitta_m(r_s_m, interval_m);
   for (const Point& s : sensors) {
     for (size_t i = 0; i < r.path.size(); ++i) {
-      ASSERT_GE(distance_m(r.path[i], s), r_s_m - 1e-6)
-          << "point " << i << " inside bubble at x=" << s.x_m;
+      ASSERT_GE(distance_m(r.path[i], s), r_s_m - 1e-6) << "point " << i << " inside bubble at x=" << s.x_m;
       if (i > 0) {
-        ASSERT_GE(tanbug::distance_to_segment_m(s, r.path[i - 1], r.path[i]),
-                  r_s_m - sagitta_m - 1e-6)
+        ASSERT_GE(tanbug::distance_to_segment_m(s, r.path[i - 1], r.path[i]), r_s_m - sagitta_m - 1e-6)
             << "segment " << i << " cuts bubble at x=" << s.x_m;
       }
     }
@@ -103,8 +97,7 @@ void expect_no_bubble_entry(const TanBugResult& r, const std::vector<Point>& sen
 // Progress: contacts are made in route order, left to right, and the robot never doubles back by
 // more than a bubble radius (boundary following may move it back at most r_S in x).
 void expect_progress(const TanBugResult& r, double r_s_m) {
-  for (size_t i = 1; i < r.contacts.size(); ++i)
-    EXPECT_GE(r.contacts[i].x_m, r.contacts[i - 1].x_m);
+  for (size_t i = 1; i < r.contacts.size(); ++i) EXPECT_GE(r.contacts[i].x_m, r.contacts[i - 1].x_m);
   double max_x = -std::numeric_limits<double>::infinity();
   for (const Point& q : r.path) {
     EXPECT_GE(q.x_m, max_x - r_s_m - 1e-9);
@@ -144,17 +137,13 @@ TEST(TanBugGeometry, CircleIntersectionsAndSegmentTest) {
   EXPECT_NEAR(x->first.x_m, 4.0, 1e-12);
   EXPECT_NEAR(std::abs(x->first.z_m), 3.0, 1e-12);
   EXPECT_NEAR(x->second.z_m, -x->first.z_m, 1e-12);
-  EXPECT_FALSE(
-      tanbug::circle_intersections({0.0, 0.0}, 5.0, {11.0, 0.0}, 5.0).has_value());  // apart
-  EXPECT_FALSE(
-      tanbug::circle_intersections({0.0, 0.0}, 5.0, {1.0, 0.0}, 1.0).has_value());  // nested
-  EXPECT_FALSE(tanbug::circle_intersections({0.0, 0.0}, 5.0, {0.0, 0.0}, 5.0).has_value());  // same
+  EXPECT_FALSE(tanbug::circle_intersections({0.0, 0.0}, 5.0, {11.0, 0.0}, 5.0).has_value());  // apart
+  EXPECT_FALSE(tanbug::circle_intersections({0.0, 0.0}, 5.0, {1.0, 0.0}, 1.0).has_value());   // nested
+  EXPECT_FALSE(tanbug::circle_intersections({0.0, 0.0}, 5.0, {0.0, 0.0}, 5.0).has_value());   // same
 
   EXPECT_TRUE(tanbug::segment_enters_disc({-10.0, 0.0}, {10.0, 0.0}, {0.0, 0.0}, 5.0, 1e-9));
-  EXPECT_FALSE(
-      tanbug::segment_enters_disc({-10.0, 5.0}, {10.0, 5.0}, {0.0, 0.0}, 5.0, 1e-9));  // grazes
-  EXPECT_FALSE(
-      tanbug::segment_enters_disc({-10.0, 0.0}, {-6.0, 0.0}, {0.0, 0.0}, 5.0, 1e-9));  // short
+  EXPECT_FALSE(tanbug::segment_enters_disc({-10.0, 5.0}, {10.0, 5.0}, {0.0, 0.0}, 5.0, 1e-9));  // grazes
+  EXPECT_FALSE(tanbug::segment_enters_disc({-10.0, 0.0}, {-6.0, 0.0}, {0.0, 0.0}, 5.0, 1e-9));  // short
 }
 
 TEST(TanBugPath, ThesisLayoutsReachTheEndWithoutEnteringBubbles) {
@@ -193,16 +182,14 @@ TEST(TanBugPath, RandomLayoutsAlwaysReachTheEnd) {
   // Fixed seed: 2000 random layouts (0-15 sensors anywhere in the column, in random or x order,
   // bubbles from 0.5 to 15 m, r_R 0.5-12 m, interval 0.2-8 m). The planner must always get there.
   std::mt19937 rng(20140601);
-  std::uniform_real_distribution<double> ux(0.0, 165.0), uz(0.0, 30.0), urs(0.5, 15.0),
-      urr(0.5, 12.0), uiv(0.2, 8.0);
+  std::uniform_real_distribution<double> ux(0.0, 165.0), uz(0.0, 30.0), urs(0.5, 15.0), urr(0.5, 12.0), uiv(0.2, 8.0);
   std::uniform_int_distribution<int> un(0, 15);
   const WaterColumn col = thesis_column();
   for (int it = 0; it < 2000; ++it) {
     std::vector<Point> sensors(static_cast<size_t>(un(rng)));
     for (Point& s : sensors) s = {ux(rng), uz(rng)};
     if (it % 2 == 1) {
-      std::sort(sensors.begin(), sensors.end(),
-                [](const Point& a, const Point& b) { return a.x_m < b.x_m; });
+      std::sort(sensors.begin(), sensors.end(), [](const Point& a, const Point& b) { return a.x_m < b.x_m; });
     }
     TanBugParams p;
     p.r_s_m = urs(rng);
@@ -219,8 +206,7 @@ TEST(TanBugPath, RandomLayoutsAlwaysReachTheEnd) {
     for (size_t i = 0; i < r.path.size(); ++i) {
       const Point& q = r.path[i];
       // Inside the column exactly: points are clamped, so no tolerance is needed.
-      ASSERT_TRUE(q.x_m >= col.x_min_m && q.x_m <= col.x_max_m && q.z_m >= 0.0 &&
-                  q.z_m <= col.depth_m);
+      ASSERT_TRUE(q.x_m >= col.x_min_m && q.x_m <= col.x_max_m && q.z_m >= 0.0 && q.z_m <= col.depth_m);
       if (i > 0) {
         ASSERT_LE(distance_m(r.path[i - 1], q), step_m + 1e-9);  // 1e-9: rounding
       }
@@ -258,10 +244,8 @@ TEST_P(TanBugSweep, ReachesTheEnd) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Thesis, TanBugSweep,
-                         ::testing::Combine(::testing::Values(0, 1, 2),
-                                            ::testing::Values(3.0, 5.0, 7.0),
-                                            ::testing::Values(2.0, 5.0, 7.0, 10.0),
-                                            ::testing::Values(1.0, 5.0)));
+                         ::testing::Combine(::testing::Values(0, 1, 2), ::testing::Values(3.0, 5.0, 7.0),
+                                            ::testing::Values(2.0, 5.0, 7.0, 10.0), ::testing::Values(1.0, 5.0)));
 
 TEST(TanBugPath, OverlappingBubblesReachTheEnd) {
   // §5.8.3: r_S >= half the 15 m spacing makes neighbouring bubbles overlap (one big obstacle).
@@ -286,8 +270,7 @@ TEST(TanBugPath, SensorsCloseTogetherReachTheEnd) {
     const TanBugResult r = tanbug_path(sensors, p, col);
     expect_valid_path(r, p, col, sensors.size());
     // Every contact is within (or on) the sensor's bubble: 1e-6 m contact tolerance.
-    for (size_t i = 0; i < sensors.size(); ++i)
-      EXPECT_LE(distance_m(r.contacts[i], sensors[i]), 5.0 + 1e-6);
+    for (size_t i = 0; i < sensors.size(); ++i) EXPECT_LE(distance_m(r.contacts[i], sensors[i]), 5.0 + 1e-6);
   }
 }
 
@@ -295,8 +278,7 @@ TEST(TanBugPath, CoincidentAndDegenerateSensorsReachTheEnd) {
   const WaterColumn col = thesis_column();
   const TanBugParams p = thesis_params();
   // Duplicates, a sensor on the surface, one at the bottom, one out of route order.
-  const std::vector<Point> sensors{{20.0, 10.0}, {20.0, 10.0}, {40.0, 0.0},
-                                   {60.0, 30.0}, {50.0, 15.0}, {165.0, 10.0}};
+  const std::vector<Point> sensors{{20.0, 10.0}, {20.0, 10.0}, {40.0, 0.0}, {60.0, 30.0}, {50.0, 15.0}, {165.0, 10.0}};
   const TanBugResult r = tanbug_path(sensors, p, col);
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_LE(distance_m(r.path.back(), p.end), 1e-9);
@@ -335,8 +317,7 @@ TEST(TanBugPath, IntervalLargerThanRobotRadiusIsClamped) {
   const TanBugResult r = tanbug_path(alternating(7.0, 23.0), p, col);
   ASSERT_TRUE(r.ok) << r.message;
   double longest_m = 0.0;
-  for (size_t i = 1; i < r.path.size(); ++i)
-    longest_m = std::max(longest_m, distance_m(r.path[i - 1], r.path[i]));
+  for (size_t i = 1; i < r.path.size(); ++i) longest_m = std::max(longest_m, distance_m(r.path[i - 1], r.path[i]));
   // Straight steps are exactly r_R long (1e-9: rounding).
   EXPECT_NEAR(longest_m, 2.0, 1e-9);
   EXPECT_EQ(TanBugPlanner(thesis_params(5.0, 5.0, 3.0), col).interval_m(),

@@ -45,13 +45,11 @@ VoronoiOptions start_end() {
 }
 
 bool on_boundary(const Point& p, const WaterColumn& c, double tol_m) {
-  return p.z_m <= tol_m || p.z_m >= c.depth_m - tol_m || p.x_m <= c.x_min_m + tol_m ||
-         p.x_m >= c.x_max_m - tol_m;
+  return p.z_m <= tol_m || p.z_m >= c.depth_m - tol_m || p.x_m <= c.x_min_m + tol_m || p.x_m >= c.x_max_m - tol_m;
 }
 
 bool inside(const Point& p, const WaterColumn& c, double tol_m) {
-  return p.x_m >= c.x_min_m - tol_m && p.x_m <= c.x_max_m + tol_m && p.z_m >= -tol_m &&
-         p.z_m <= c.depth_m + tol_m;
+  return p.x_m >= c.x_min_m - tol_m && p.x_m <= c.x_max_m + tol_m && p.z_m >= -tol_m && p.z_m <= c.depth_m + tol_m;
 }
 
 // Length of the path that runs along the surface or along the bottom, metres.
@@ -69,8 +67,8 @@ double length_on_surface_or_bottom_m(const std::vector<Point>& path, const Water
 // Tolerance 1e-6 m: vertices are circumcentres in double precision (error ~1e-13 m); 1e-6 m is
 // the graph's node-merge distance, the largest a vertex may legitimately move.
 TEST(VoronoiPath, InteriorVerticesAreEquidistantFromTwoNearestSensors) {
-  const std::vector<std::vector<Point>> layouts = {
-      zigzag(0.0, 30.0), zigzag(5.0, 25.0), seeded_layout(1), seeded_layout(2), seeded_layout(3)};
+  const std::vector<std::vector<Point>> layouts = {zigzag(0.0, 30.0), zigzag(5.0, 25.0), seeded_layout(1),
+                                                   seeded_layout(2), seeded_layout(3)};
   for (const auto& sensors : layouts) {
     for (const VoronoiOptions& options : {start_end(), VoronoiOptions{}}) {
       const VoronoiPathResult r = voronoi_path(sensors, kColumn, options);
@@ -97,8 +95,8 @@ TEST(VoronoiPath, InteriorVerticesAreEquidistantFromTwoNearestSensors) {
 // (2) Tolerance 1e-9 m: clipped points are clamped to the walls exactly; 1e-9 m is the
 // tolerance within which a start or end on a wall is accepted.
 TEST(VoronoiPath, PathAndSensingPointsStayInTheColumn) {
-  std::vector<std::vector<Point>> layouts = {zigzag(0.0, 30.0), zigzag(5.0, 25.0),
-                                             zigzag(10.0, 12.0), layout(std::vector(10, 10.0))};
+  std::vector<std::vector<Point>> layouts = {zigzag(0.0, 30.0), zigzag(5.0, 25.0), zigzag(10.0, 12.0),
+                                             layout(std::vector(10, 10.0))};
   for (unsigned seed = 10; seed < 30; ++seed) layouts.push_back(seeded_layout(seed));
   for (const auto& sensors : layouts) {
     for (VoronoiOptions options : {start_end(), VoronoiOptions{}}) {
@@ -199,9 +197,8 @@ TEST(VoronoiPath, PathBeginsAtStartAndEndsAtEnd) {
 
 // (7) Fewer than 2 distinct sensors: no Voronoi edge, a value not an exception.
 TEST(VoronoiPath, FewerThanTwoSensorsIsNotOk) {
-  for (const std::vector<Point>& sensors :
-       {std::vector<Point>{}, std::vector<Point>{{15.0, 10.0}},
-        std::vector<Point>{{15.0, 10.0}, {15.0, 10.0}, {15.0, 10.0}}}) {
+  for (const std::vector<Point>& sensors : {std::vector<Point>{}, std::vector<Point>{{15.0, 10.0}},
+                                            std::vector<Point>{{15.0, 10.0}, {15.0, 10.0}, {15.0, 10.0}}}) {
     const VoronoiPathResult r = voronoi_path(sensors, kColumn, start_end());
     EXPECT_FALSE(r.ok);
     EXPECT_FALSE(r.message.empty());

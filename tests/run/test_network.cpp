@@ -26,7 +26,8 @@ robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 165, z_m: 10}}
 const char* kIdeal = "channel: {ideal: true}";
 const char* kModem = "channel: {bit_rate_bps: 300, frame_overhead_bytes: 8, sound_speed_mps: 1500, range_m: 40}";
 const char* kLossy =
-    "channel: {bit_rate_bps: 300, frame_overhead_bytes: 8, sound_speed_mps: 1500, range_m: 40, loss: {model: fixed, probability: 0.1}}";
+    "channel: {bit_rate_bps: 300, frame_overhead_bytes: 8, sound_speed_mps: 1500, range_m: 40, loss: {model: fixed, "
+    "probability: 0.1}}";
 
 void expect_same_outcome(const RunRecord& net, const RunRecord& ref) {
   ASSERT_EQ(net.status, "ok") << net.message;
@@ -62,8 +63,10 @@ TEST(Network, IdealChannelSynchronousAndDepthEqualReference) {
 TEST(Network, IdealChannelPlannersEqualReference) {
   const Scenario s = with_channel(kIdeal);
   const auto& l = s.layout;
-  expect_same_outcome(run_network_one(s, Algorithm::kVoronoi, {}, wire::cdr_size), run_voronoi(s, l.sensors, l.sensor_ids));
-  expect_same_outcome(run_network_one(s, Algorithm::kTanBug, {}, wire::cdr_size), run_tanbug(s, l.sensors, l.sensor_ids));
+  expect_same_outcome(run_network_one(s, Algorithm::kVoronoi, {}, wire::cdr_size),
+                      run_voronoi(s, l.sensors, l.sensor_ids));
+  expect_same_outcome(run_network_one(s, Algorithm::kTanBug, {}, wire::cdr_size),
+                      run_tanbug(s, l.sensors, l.sensor_ids));
 }
 
 TEST(Network, EveryProtocolFinishesWithAndWithoutLoss) {
@@ -151,7 +154,8 @@ class HostileAgent : public Agent {
 TEST(Network, MalformedFramesAreRejectedAndCounted) {
   const Scenario s = with_channel(kModem);
   const SensingObjective objective(s.column, s.covariance);
-  const NetworkPlan plan = NetworkPlan::make(protocol_config(s), objective, Protocol::kDepth, s.layout, true, wire::cdr_size);
+  const NetworkPlan plan =
+      NetworkPlan::make(protocol_config(s), objective, Protocol::kDepth, s.layout, true, wire::cdr_size);
   NetworkSimulator sim(AcousticChannel(*s.channel, s.seed), wire::cdr_size);
   std::vector<SensorAgent*> sensors;
   for (size_t i = 0; i < plan.sensor_count(); ++i) {
@@ -219,13 +223,15 @@ channel: {ideal: true}
   const RunRecord ref_v = run_voronoi(s, l.sensors, l.sensor_ids);
   expect_same_outcome(net_v, ref_v);
   EXPECT_NEAR(net_v.path_length_m, ref_v.path_length_m, 0.2);  // the plan crosses the wire in dm / cm
-  expect_same_outcome(run_network_one(s, Algorithm::kTanBug, {}, wire::cdr_size), run_tanbug(s, l.sensors, l.sensor_ids));
+  expect_same_outcome(run_network_one(s, Algorithm::kTanBug, {}, wire::cdr_size),
+                      run_tanbug(s, l.sensors, l.sensor_ids));
 }
 
 TEST(Network, ASingleSensorNetworkRunsAndStops) {
-  const Scenario s = parse_scenario("sensors: {spacing_m: 15, depths_m: [10]}\nrobot_waypoints: {per_gap: 0}\n"
-                                    "adaptive: {max_iterations: 500, min_iterations: 400}\nchannel: {range_m: 40}\n",
-                                    "test");
+  const Scenario s = parse_scenario(
+      "sensors: {spacing_m: 15, depths_m: [10]}\nrobot_waypoints: {per_gap: 0}\n"
+      "adaptive: {max_iterations: 500, min_iterations: 400}\nchannel: {range_m: 40}\n",
+      "test");
   const RunRecord r = run_network_one(s, Algorithm::kDepth, {}, wire::cdr_size);
   EXPECT_EQ(r.status, "ok") << r.message;
   EXPECT_GE(r.iterations, 400);
@@ -252,14 +258,17 @@ struct LoopbackNodes {
     if (nodes.planner) host(*nodes.planner);
     if (nodes.robot) host(*nodes.robot);
     remote.transport = [this](NodeId id) -> StepTransport& {
-      for (auto& [k, t] : by_id) if (k == id) return *t;
+      for (auto& [k, t] : by_id)
+        if (k == id) return *t;
       throw std::runtime_error("no node");
     };
     remote.initial_motion = [this](NodeId id) {
-      for (auto& [k, a] : agents) if (k == id) return a->motion();
+      for (auto& [k, a] : agents)
+        if (k == id) return a->motion();
       throw std::runtime_error("no node");
     };
-    remote.reports = [this](std::vector<SensorReport>& s, std::optional<RobotReport>& r, std::optional<PlannerReport>& p) {
+    remote.reports = [this](std::vector<SensorReport>& s, std::optional<RobotReport>& r,
+                            std::optional<PlannerReport>& p) {
       for (auto& a : nodes.sensors) s.push_back(report_of(*a, this->plan));
       if (nodes.robot) r = report_of(*nodes.robot);
       if (nodes.planner) p = report_of(*nodes.planner);
@@ -294,7 +303,8 @@ TEST(Remote, MissingReportMarksTheRunFailed) {
   const SensingObjective objective(s.column, s.covariance);
   const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kDepth, {}, wire::cdr_size);
   LoopbackNodes loop(plan);
-  loop.remote.reports = [&](std::vector<SensorReport>& out, std::optional<RobotReport>&, std::optional<PlannerReport>&) {
+  loop.remote.reports = [&](std::vector<SensorReport>& out, std::optional<RobotReport>&,
+                            std::optional<PlannerReport>&) {
     for (size_t i = 0; i < loop.nodes.sensors.size(); ++i) {
       if (i != 3) out.push_back(report_of(*loop.nodes.sensors[i], plan));  // sensor 4's process died
     }

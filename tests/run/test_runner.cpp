@@ -67,8 +67,8 @@ TEST(Runner, AdaptiveOnTheDefaultScenarioLowersThePosteriorAndReportsIt) {
   EXPECT_LT(r.posterior_final, r.posterior_initial - 0.05);
   const auto j = nlohmann::json::parse(to_json(report));
   const auto& run = j["runs"][0];
-  for (const char* key : {"algorithm", "converged", "iterations", "posterior_error", "objective", "path_length_m", "sensors",
-                          "robot_path", "sensing_points", "ledger", "sim_time_s"}) {
+  for (const char* key : {"algorithm", "converged", "iterations", "posterior_error", "objective", "path_length_m",
+                          "sensors", "robot_path", "sensing_points", "ledger", "sim_time_s"}) {
     EXPECT_TRUE(run.contains(key)) << key;
   }
   EXPECT_DOUBLE_EQ(run["posterior_error"]["final"].get<double>(), r.posterior_final);

@@ -2,7 +2,6 @@
 /// partitions (modem/rx of a node and modem/tx), as a broken or hostile DDS tool would.
 
 #include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <limits>
 #include <thread>
@@ -49,7 +48,7 @@ int main(int argc, char** argv) {
     bad.src(1);
     bad.dst(0xFFFF);
     bad.seq(static_cast<uint16_t>(60000 + sent));
-    bad.phase(9);                                                   // no such phase
+    bad.phase(9);                                                    // no such phase
     bad.objective_partial(std::numeric_limits<float>::quiet_NaN());  // not a number
     rx_updates->write(&bad);
     tx_updates->write(&bad);
