@@ -120,57 +120,33 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
                              sim.ledger());
 }
 
-RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, const NetworkPlan& plan,
-                              const std::vector<SensorReport>& sensors, const std::optional<RobotReport>& robot,
-                              const std::optional<PlannerReport>& planner, const SimResult& res, const Ledger& ledger) {
-  const Protocol protocol = plan.protocol;
-  const bool controller = plan.run_controller;
-  const std::vector<double>& sense_at_x = plan.sense_at_x;
-  const SensingObjective& objective = *plan.objective;
-  RunRecord rec;
-  rec.algorithm = to_string(algorithm);
-  rec.mode = "network";
-  rec.waypoints_per_gap = protocol == Protocol::kAdaptive || !sense_at_x.empty() ? scenario.waypoints_per_gap : 0;
-  const size_t n = plan.sensor_count();
-  rec.sensor_ids = plan.initial.sensor_ids;
-  rec.sensors_initial = plan.initial.sensors;
-  rec.waypoints_initial = plan.initial.waypoints;
-  // Every node's final depth as its owner reports it; a node whose owner did not report keeps
-  // its initial depth (and the run is marked failed below).
-  Layout final_layout = plan.initial;
-  std::vector<bool> reported(n, false);
-  const SensorReport* decider = nullptr;
+namespace {
+
+/// Every node's final depth as its owner reports it; a node whose owner did not report keeps its
+/// initial depth (`reported` says which did; the run is then marked failed). `decider`: the
+/// first sensor's report, which closes each sweep and decides.
+Layout final_layout_of(const NetworkPlan& plan, const std::vector<SensorReport>& sensors, std::vector<bool>& reported,
+                       const SensorReport*& decider) {
+  Layout layout = plan.initial;
+  reported.assign(plan.sensor_count(), false);
+  decider = nullptr;
   for (const SensorReport& r : sensors) {
     const auto s = plan.sensor_index(r.id);
     if (!s) continue;
     reported[*s] = true;
-    if (*s == 0) decider = &r;  // the first sensor closes each sweep and decides
+    if (*s == 0) decider = &r;
     for (const auto& [k, z] : r.depths) {
-      if (k < final_layout.node_count()) final_layout.node(k).z_m = z;
+      if (k < layout.node_count()) layout.node(k).z_m = z;
     }
   }
-  rec.sensors = final_layout.sensors;
-  rec.iterations = controller && decider ? decider->iterations : 0;
-  rec.converged = controller ? decider && decider->converged : true;
-  rec.sim_time_converged_s = controller && decider ? decider->converged_at_s : 0.0;
-  // Finished when the robot is at the end (or, without one, when the network fell silent).
-  rec.sim_time_s = res.end_time_s;
-  rec.sim_time_end_s = res.end_time_s;
-  rec.ledger = ledger.totals();
-  rec.ledger_breakdown = ledger_breakdown(ledger);
-  for (const SensorReport& r : sensors) rec.frames_rejected += r.rejected;
-  if (robot) rec.frames_rejected += robot->rejected;
-  if (decider) {
-    for (size_t i = 0; i < decider->objectives.size(); ++i) {
-      IterationRecord h;
-      h.iteration = static_cast<int>(i + 1);
-      h.objective = decider->objectives[i];
-      rec.history.push_back(h);
-    }
-  }
+  return layout;
+}
 
-  // Outcome and its reason.
-  for (size_t s = 0; s < n; ++s) {
+/// The run's status and its reason: each check below overrides the ones before it.
+void judge(const NetworkPlan& plan, const std::vector<SensorReport>& sensors, const std::vector<bool>& reported,
+           const std::optional<RobotReport>& robot, const std::optional<PlannerReport>& planner, const SimResult& res,
+           RunRecord& rec) {
+  for (size_t s = 0; s < reported.size(); ++s) {
     if (!reported[s]) {
       rec.status = "failed";
       rec.message = "sensor " + std::to_string(plan.sensor_id(s)) + " did not report (its process ended)";
@@ -195,7 +171,7 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
     rec.status = "no_path";
     rec.message = planner->message;
   }
-  if (rec.status == "ok" && protocol != Protocol::kDepth && (!robot || !robot->done)) {
+  if (rec.status == "ok" && plan.protocol != Protocol::kDepth && (!robot || !robot->done)) {
     rec.status = "failed";
     rec.message = "the robot did not reach the end (" + std::string(res.reason) + ")";
   }
@@ -203,6 +179,68 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
     rec.status = "failed";
     rec.message = std::string("the run ended (") + res.reason + ") before every node finished";
   }
+}
+
+/// The robot's route, timing and sensing points: ADAPTIVE senses at the final waypoints, VORONOI
+/// where the planner said, TANBUG by its own rule or at the §5.10 x positions.
+void record_robot(const Scenario& scenario, const NetworkPlan& plan, const Layout& final_layout,
+                  const RobotReport& robot, const std::optional<PlannerReport>& planner, RunRecord& rec) {
+  rec.robot_path = robot.travelled;
+  rec.sim_time_dive_s = robot.dive_s;
+  if (robot.done && !robot.failed) rec.sim_time_s = robot.arrived_s;
+  switch (plan.protocol) {
+    case Protocol::kAdaptive:
+      rec.sensing_points = final_layout.waypoints;
+      break;
+    case Protocol::kVoronoi:
+      rec.sensing_points = planner ? planner->sensing_points : std::vector<Point>{};
+      break;
+    default:
+      rec.sensing_points = plan.sense_at_x.empty() ? every_nth_point(rec.robot_path, plan.config.tanbug.n_sense)
+                                                   : points_at_x(rec.robot_path, plan.sense_at_x);
+  }
+  rec.path_length_m = polyline_length_m(rec.robot_path);
+  rec.sensing_path_length_m = polyline_length_m(rec.sensing_points);
+  rec.travel_time_s = rec.path_length_m / scenario.robot.speed_mps;
+}
+
+}  // namespace
+
+RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, const NetworkPlan& plan,
+                              const std::vector<SensorReport>& sensors, const std::optional<RobotReport>& robot,
+                              const std::optional<PlannerReport>& planner, const SimResult& res, const Ledger& ledger) {
+  const Protocol protocol = plan.protocol;
+  const bool controller = plan.run_controller;
+  RunRecord rec;
+  rec.algorithm = to_string(algorithm);
+  rec.mode = "network";
+  rec.waypoints_per_gap = protocol == Protocol::kAdaptive || !plan.sense_at_x.empty() ? scenario.waypoints_per_gap : 0;
+  rec.sensor_ids = plan.initial.sensor_ids;
+  rec.sensors_initial = plan.initial.sensors;
+  rec.waypoints_initial = plan.initial.waypoints;
+  std::vector<bool> reported;
+  const SensorReport* decider = nullptr;
+  const Layout final_layout = final_layout_of(plan, sensors, reported, decider);
+  rec.sensors = final_layout.sensors;
+  rec.iterations = controller && decider ? decider->iterations : 0;
+  rec.converged = controller ? decider && decider->converged : true;
+  rec.sim_time_converged_s = controller && decider ? decider->converged_at_s : 0.0;
+  // Finished when the robot is at the end (or, without one, when the network fell silent).
+  rec.sim_time_s = res.end_time_s;
+  rec.sim_time_end_s = res.end_time_s;
+  rec.ledger = ledger.totals();
+  rec.ledger_breakdown = ledger_breakdown(ledger);
+  for (const SensorReport& r : sensors) rec.frames_rejected += r.rejected;
+  if (robot) rec.frames_rejected += robot->rejected;
+  if (decider) {
+    for (size_t i = 0; i < decider->objectives.size(); ++i) {
+      IterationRecord h;
+      h.iteration = static_cast<int>(i + 1);
+      h.objective = decider->objectives[i];
+      rec.history.push_back(h);
+    }
+  }
+  judge(plan, sensors, reported, robot, planner, res, rec);
 
   // What the robot sensed, judged as the reference mode judges it.
   const PosteriorError posterior(scenario.column, scenario.covariance);
@@ -210,25 +248,7 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
       protocol == Protocol::kAdaptive ? plan.initial.nodes() : plan.initial.sensors;
   rec.posterior_initial = posterior.mean(initial_points);
   rec.posterior_final_without_robot = posterior.mean(final_layout.sensors);
-  if (robot) {
-    rec.robot_path = robot->travelled;
-    rec.sim_time_dive_s = robot->dive_s;
-    if (robot->done && !robot->failed) rec.sim_time_s = robot->arrived_s;
-    switch (protocol) {
-      case Protocol::kAdaptive:
-        rec.sensing_points = final_layout.waypoints;
-        break;
-      case Protocol::kVoronoi:
-        rec.sensing_points = planner ? planner->sensing_points : std::vector<Point>{};
-        break;
-      default:
-        rec.sensing_points = sense_at_x.empty() ? every_nth_point(rec.robot_path, plan.config.tanbug.n_sense)
-                                                : points_at_x(rec.robot_path, sense_at_x);
-    }
-    rec.path_length_m = polyline_length_m(rec.robot_path);
-    rec.sensing_path_length_m = polyline_length_m(rec.sensing_points);
-    rec.travel_time_s = rec.path_length_m / scenario.robot.speed_mps;
-  }
+  if (robot) record_robot(scenario, plan, final_layout, *robot, planner, rec);
   std::vector<Point> all = final_layout.sensors;
   all.insert(all.end(), rec.sensing_points.begin(), rec.sensing_points.end());
   rec.posterior_final = posterior.mean(all);
@@ -236,6 +256,7 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
   if (controller) {
     // The report's objectives are the global H^R, as in reference mode; the history holds the
     // sweep objective the network decided on.
+    const SensingObjective& objective = *plan.objective;
     rec.objective_initial = combined_objective(objective, plan.norm, plan.params.alpha, plan.initial);
     rec.objective_final = combined_objective(objective, plan.norm, plan.params.alpha, final_layout);
     if (!rec.converged && rec.message.empty()) rec.message = "stopped at max_iterations without converging";
