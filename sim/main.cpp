@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -88,6 +89,10 @@ int posterior_command(const std::string& scenario_path, bool as_json) {
   const core::PosteriorError posterior(scenario.column, scenario.covariance);
   const double with_robot = posterior.mean(scenario.layout.nodes());
   const double sensors_only = posterior.mean(scenario.layout.sensors);
+  // JSON has no NaN or Infinity (nlohmann would print null): refuse rather than print one.
+  if (!std::isfinite(with_robot) || !std::isfinite(sensors_only)) {
+    throw std::runtime_error("posterior: the posterior error is not a finite number");
+  }
   if (as_json) {
     std::cout << nlohmann::json{{"with_robot", with_robot}, {"sensors_only", sensors_only}}.dump() << "\n";
   } else {

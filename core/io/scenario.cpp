@@ -12,6 +12,8 @@
 #include <sstream>
 #include <type_traits>
 
+#include "core/model/posterior.h"
+
 namespace aquapath::core {
 
 namespace {
@@ -122,84 +124,111 @@ const std::vector<Entry>& entries() {
   namespace vo = voronoi_limits;
   namespace ch = channel_limits;
   const std::string in_column = "[0, water_column.depth_m]";
+  namespace lim = scenario_limits;
+  // Coordinates the nodes send fit the wire (x in [0, 6553.5] m); the grid and the regions may
+  // reach one wire span beyond either end. Scales and levels are bounded so that every square and
+  // exponential stays a finite, normal double.
+  const Interval wire_x = I::closed(0.0, lim::kMaxX_m);
+  const Interval span_x = I::closed(-lim::kMaxX_m, 2.0 * lim::kMaxX_m);
+  const Interval span_z = I::closed(-lim::kMaxDepth_m, 2.0 * lim::kMaxDepth_m);
+  const Interval sigma = I::closed(0.01, 1e5);
+  const Interval level_db = I::closed(-1000.0, 1000.0);
+  const Interval length_m = Interval{0.0, lim::kMaxX_m, true, false};  // (0, 6553.5]
   static const std::vector<Entry> table = {
       key("seed", K::kInteger)
-          .range(I::at_least(0))
+          .range(I::closed(0, lim::kMaxWhole))
           .fallback(1)
           .to(into(&S::seed))
           .doc("seed of every random generator (channel loss in network mode)"),
       key("water_column.depth_m", K::kNumber)
-          .range(I::above(0))
+          .range(Interval{0.0, lim::kMaxDepth_m, true, false})
           .unit("m")
           .fallback(30)
           .to(into(&S::column, &WaterColumn::depth_m))
           .doc("z from 0 (surface) to depth_m (bottom)"),
       key("water_column.grid_m", K::kNumber)
-          .range(I::above(0))
+          .range(I::closed(0.01, lim::kMaxDepth_m))
           .unit("m")
           .fallback(1)
-          .accepting("(0, depth_m]")
+          .accepting("[0.01, depth_m]; at most 10⁷ grid cells (see Limits)")
           .to(into(&S::column, &WaterColumn::grid_m))
           .doc("integration / evaluation grid step"),
-      key("water_column.x_min_m", K::kNumber).unit("m").doc("left edge of the grid"),
+      key("water_column.x_min_m", K::kNumber).range(span_x).unit("m").doc("left edge of the grid"),
       key("water_column.x_max_m", K::kNumber)
+          .range(span_x)
           .unit("m")
-          .accepting("> x_min_m")
+          .accepting("> x_min_m, in " + span_x.text())
           .shown_default("last sensor x + spacing (or + first sensor's margin for `positions`)")
           .doc("right edge (exclusive): 10 sensors 15 m apart give x = 0 … 164"),
       key("covariance.sigma_s", K::kNumber)
-          .range(I::above(0))
+          .range(sigma)
           .unit("m")
           .fallback(5)
           .doc("horizontal (surface-distance) scale of eq. 3.11"),
       key("covariance.sigma_d", K::kNumber)
-          .range(I::above(0))
+          .range(sigma)
           .unit("m")
           .fallback(4)
           .doc("vertical (depth) scale of eq. 3.11"),
-      key("covariance.amplitude", K::kNumber).range(I::above(0)).fallback(1).doc("A of eq. 3.11"),
+      key("covariance.amplitude", K::kNumber).range(I::closed(1e-6, 1e6)).fallback(1).doc("A of eq. 3.11"),
       key("covariance.regions", K::kMappingList)
           .shown_default("none")
           .accepting("at most 250")
           .doc("regions of interest (§5.9.6): a point of interest inside uses the region's σs, σd (first match wins)"),
-      key("covariance.regions[].x_min_m", K::kNumber).unit("m").doc("left edge of the region"),
-      key("covariance.regions[].x_max_m", K::kNumber).unit("m").accepting("> x_min_m").doc("right edge of the region"),
-      key("covariance.regions[].z_min_m", K::kNumber).unit("m").doc("top of the region"),
+      key("covariance.regions[].x_min_m", K::kNumber).range(span_x).unit("m").doc("left edge of the region"),
+      key("covariance.regions[].x_max_m", K::kNumber)
+          .range(span_x)
+          .unit("m")
+          .accepting("> x_min_m, in " + span_x.text())
+          .doc("right edge of the region"),
+      key("covariance.regions[].z_min_m", K::kNumber).range(span_z).unit("m").doc("top of the region"),
       key("covariance.regions[].z_max_m", K::kNumber)
+          .range(span_z)
           .unit("m")
           .shown_default("water_column.depth_m")
-          .accepting("> z_min_m")
+          .accepting("> z_min_m, in " + span_z.text())
           .doc("bottom of the region"),
       key("covariance.regions[].sigma_s", K::kNumber)
-          .range(I::above(0))
+          .range(sigma)
           .unit("m")
           .shown_default("covariance.sigma_s")
           .doc("horizontal scale inside the region"),
       key("covariance.regions[].sigma_d", K::kNumber)
-          .range(I::above(0))
+          .range(sigma)
           .unit("m")
           .shown_default("covariance.sigma_d")
           .doc("vertical scale inside the region"),
       key("sensors.spacing_m", K::kNumber)
-          .range(I::above(0))
+          .range(length_m)
           .unit("m")
           .fallback(15)
+          .accepting("(0, 6553.5]; the last sensor's x at most 6553.5 (the wire)")
           .doc("sensor i (1-based) at x = spacing_m · i"),
       key("sensors.depths_m", K::kNumberList)
           .unit("m")
           .shown_default("—")
-          .accepting("each in " + in_column)
+          .accepting("each in " + in_column + "; at most 32767 sensors")
           .doc("one initial depth per sensor"),
       key("sensors.positions", K::kMappingList)
           .shown_default("—")
-          .accepting("non-empty, ascending x")
+          .accepting("non-empty, ascending x; at most 32767")
           .doc("instead of spacing_m / depths_m"),
-      key("sensors.positions[].x_m", K::kNumber).unit("m").doc("the sensor's x"),
-      key("sensors.positions[].z_m", K::kNumber).unit("m").accepting(in_column).doc("the sensor's initial depth"),
+      key("sensors.positions[].x_m", K::kNumber)
+          .range(wire_x)
+          .unit("m")
+          .shown_default("required")
+          .doc("the sensor's x"),
+      key("sensors.positions[].z_m", K::kNumber)
+          .unit("m")
+          .shown_default("required")
+          .accepting(in_column)
+          .doc("the sensor's initial depth"),
       key("sensors.count", K::kInteger)
+          .range(I::closed(1, lim::kMaxSensors))
           .shown_default("—")
           .doc("optional check: must equal the number of depths / positions"),
       key("sensors.missing", K::kIntegerList)
+          .range(I::closed(1, lim::kMaxSensors))
           .shown_default("[]")
           .accepting("distinct sensor ids, 1-based")
           .doc("absent sensors (§5.9.5); their waypoints stay"),
@@ -211,7 +240,7 @@ const std::vector<Entry>& entries() {
       key("robot_waypoints.depths_m", K::kNumberOrList)
           .unit("m")
           .shown_default("10 (depth_m if shallower)")
-          .accepting("each in " + in_column + "; one for all, or one per waypoint")
+          .accepting("each in " + in_column + "; one for all, or one per waypoint (at most 32768 waypoints)")
           .doc("initial waypoint depths"),
       key("algorithm", K::kChoice)
           .choices(algorithm_names())
@@ -224,7 +253,7 @@ const std::vector<Entry>& entries() {
           .to(into(&S::adaptive, &AdaptiveParams::alpha))
           .doc("weight of the path cost (eq. 4.23)"),
       key("adaptive.k", K::kNumber)
-          .range(ad::kK)
+          .range(Interval{0.0, 1e12, true, false})
           .fallback(2000)
           .to(into(&S::adaptive, &AdaptiveParams::k))
           .doc("controller gain (eq. 3.9)"),
@@ -234,7 +263,7 @@ const std::vector<Entry>& entries() {
           .to(into(&S::adaptive, &AdaptiveParams::hops))
           .doc("neighbourhood size (§4.4.8; see algorithms.md)"),
       key("adaptive.max_step_m", K::kNumber)
-          .range(ad::kMaxStep_m)
+          .range(length_m)
           .unit("m")
           .fallback(2)
           .to(into(&S::adaptive, &AdaptiveParams::max_step_m))
@@ -250,7 +279,7 @@ const std::vector<Entry>& entries() {
           .to(into(&S::adaptive, &AdaptiveParams::patience))
           .doc("the thesis' turns_lim"),
       key("adaptive.tolerance", K::kNumber)
-          .range(ad::kTolerance)
+          .range(I::closed(0, 1))
           .fallback(1e-5)
           .to(into(&S::adaptive, &AdaptiveParams::tolerance))
           .doc("an iteration is quiet when it improves the best normalized objective by at most this"),
@@ -266,19 +295,19 @@ const std::vector<Entry>& entries() {
           .doc("one node after another as a token visits them (sensors in ascending x, then waypoints in descending "
                "x; see algorithms.md), or every node from the iteration's previous state"),
       key("tanbug.r_s_m", K::kNumber)
-          .range(tb::kRs_m)
+          .range(I::closed(0.01, lim::kMaxX_m))
           .unit("m")
           .fallback(5)
           .to(into(&S::tanbug, &TanBugParams::r_s_m))
           .doc("sensor bubble radius"),
       key("tanbug.r_r_m", K::kNumber)
-          .range(tb::kRr_m)
+          .range(I::closed(0.01, lim::kMaxX_m))
           .unit("m")
           .fallback(5)
           .to(into(&S::tanbug, &TanBugParams::r_r_m))
           .doc("robot look-ahead radius"),
       key("tanbug.interval_m", K::kNumber)
-          .range(tb::kInterval_m)
+          .range(I::closed(0.01, lim::kMaxX_m))
           .unit("m")
           .fallback(1)
           .to(into(&S::tanbug, &TanBugParams::interval_m))
@@ -294,24 +323,26 @@ const std::vector<Entry>& entries() {
           .to(into(&S::voronoi, &VoronoiOptions::points_per_edge))
           .doc("intermediate sensing points per path segment"),
       key("voronoi.spacing_m", K::kNumber)
-          .range(vo::kSpacing_m)
+          .range(I::closed(0, lim::kMaxX_m))
           .unit("m")
           .fallback(0)
-          .accepting(">= 0; 0 when points_per_edge is set")
+          .accepting("0, or [0.01, 6553.5]; 0 when points_per_edge is set")
           .to(into(&S::voronoi, &VoronoiOptions::spacing_m))
           .doc("or one sensing point every spacing_m along the path (0: off)"),
       key("robot.speed_mps", K::kNumber)
-          .range(robot_limits::kSpeed_mps)
+          .range(I::closed(1e-3, 100))
           .unit("m/s")
           .fallback(1)
           .to(into(&S::robot, &RobotConfig::speed_mps))
           .doc("travel time = path length / speed"),
       key("robot.start.x_m", K::kNumber)
+          .range(wire_x)
           .unit("m")
           .doc("the robot's start (without `robot.start`: VORONOI takes the first vertex, TANBUG the column's left "
                "end at the first sensor's depth)"),
       key("robot.start.z_m", K::kNumber).unit("m").accepting(in_column).doc("the robot's start depth"),
       key("robot.end.x_m", K::kNumber)
+          .range(wire_x)
           .unit("m")
           .doc("the robot's end (without `robot.end`: the last vertex, or the column's right end at the last "
                "sensor's depth)"),
@@ -320,7 +351,7 @@ const std::vector<Entry>& entries() {
           .to(into(&S::channel, &ChannelConfig::ideal))
           .doc("network mode: infinite rate, zero delay, unlimited range, no loss"),
       key("channel.bit_rate_bps", K::kNumber)
-          .range(ch::kBitRate_bps)
+          .range(I::closed(1, 1e9))
           .unit("bps")
           .fallback(300)
           .to(into(&S::channel, &ChannelConfig::bit_rate_bps))
@@ -332,13 +363,13 @@ const std::vector<Entry>& entries() {
           .to(into(&S::channel, &ChannelConfig::frame_overhead_bytes))
           .doc("preamble, header, CRC per frame"),
       key("channel.sound_speed_mps", K::kNumber)
-          .range(ch::kSoundSpeed_mps)
+          .range(I::closed(1, 1e5))
           .unit("m/s")
           .fallback(1500)
           .to(into(&S::channel, &ChannelConfig::sound_speed_mps))
           .doc("propagation delay = distance / speed"),
       key("channel.range_m", K::kNumber)
-          .range(ch::kRange_m)
+          .range(Interval{0.0, 1e6, true, false})
           .unit("m")
           .fallback(40)
           .to(into(&S::channel, &ChannelConfig::range_m))
@@ -360,16 +391,19 @@ const std::vector<Entry>& entries() {
           .to(into(&S::channel, &ChannelConfig::carrier_khz))
           .doc("`snr`: Thorp absorption at this carrier"),
       key("channel.loss.source_level_db", K::kNumber)
+          .range(level_db)
           .unit("dB re 1 µPa at 1 m")
           .fallback(170)
           .to(into(&S::channel, &ChannelConfig::source_level_db))
           .doc("`snr`: source level"),
       key("channel.loss.noise_level_db", K::kNumber)
+          .range(level_db)
           .unit("dB re 1 µPa")
           .fallback(70)
           .to(into(&S::channel, &ChannelConfig::noise_level_db))
           .doc("`snr`: noise level in the band"),
       key("channel.loss.snr_threshold_db", K::kNumber)
+          .range(level_db)
           .unit("dB")
           .fallback(10)
           .to(into(&S::channel, &ChannelConfig::snr_threshold_db))
@@ -443,11 +477,16 @@ class Values {
 
  private:
   void read_mapping(const YAML::Node& node, const std::string& table_path, const std::string& path) {
-    if (!node.IsMap()) fail(path.empty() ? "(top level)" : path, "must be a mapping");
+    const std::string here = path.empty() ? "(top level)" : path;
+    if (!node.IsMap()) fail(here, "must be a mapping");
+    std::map<std::string, YAML::Mark> seen;  // most tools take a duplicate's last value, yaml-cpp its first
     for (const auto& kv : node) {
+      if (!kv.first.IsScalar()) fail(here, "'" + text(kv.first) + "' is not a key name (keys are plain names)");
       const std::string k = kv.first.as<std::string>();
+      const auto [first, fresh] = seen.emplace(k, kv.first.Mark());
       const std::string tp = table_path.empty() ? k : table_path + "." + k;
       const std::string p = path.empty() ? k : path + "." + k;
+      if (!fresh) fail(p, "duplicate key" + lines(first->second, kv.first.Mark()));
       const Entry* e = find_entry(tp);
       if (!e && !is_section(tp)) fail(p, "unknown key (see docs/scenario.md for the accepted keys)");
       if (!kv.second || kv.second.IsNull()) continue;  // null: as if absent
@@ -513,8 +552,16 @@ class Values {
   }
   double integer(const YAML::Node& n, const std::string& path) const {
     const double v = number(n, path);
-    if (v != std::floor(v) || std::abs(v) > 9e15) fail(path, "'" + text(n) + "' is not a whole number");
+    if (v != std::floor(v)) fail(path, "'" + text(n) + "' is not a whole number");
+    if (std::abs(v) > scenario_limits::kMaxWhole) {
+      fail(path, "'" + text(n) + "' is out of range: whole numbers must lie in [-9e15, 9e15]");
+    }
     return v;
+  }
+  /// " (lines 3 and 7)" from the marks of two nodes, or "" when yaml-cpp gave none.
+  static std::string lines(const YAML::Mark& a, const YAML::Mark& b) {
+    if (a.is_null() || b.is_null()) return "";
+    return " (lines " + std::to_string(a.line + 1) + " and " + std::to_string(b.line + 1) + ")";
   }
   double boolean(const YAML::Node& n, const std::string& path) const {
     try {
@@ -591,6 +638,9 @@ std::vector<Point> read_sensors(const Values& v, Scenario& sc) {
     if (v.size("sensors.positions") == 0) v.fail("sensors.positions", "must be a non-empty list of {x_m, z_m}");
     for (size_t i = 0; i < v.size("sensors.positions"); ++i) {
       const std::string p = "sensors.positions[" + std::to_string(i) + "].";
+      for (const char* k : {"x_m", "z_m"}) {
+        if (!v.present(p + k)) v.fail(p + k, "missing: every position needs x_m and z_m");
+      }
       const Point pt{v.at(p + "x_m", 0.0), v.at(p + "z_m", 0.0)};
       require_in_column(v, sc.column, p + "z_m", pt.z_m);
       if (i > 0 && !(pt.x_m > all.back().x_m)) {
@@ -602,11 +652,21 @@ std::vector<Point> read_sensors(const Values& v, Scenario& sc) {
   } else {
     sc.sensor_spacing_m = v.value("sensors.spacing_m");
     if (v.size("sensors.depths_m") == 0) v.fail("sensors.depths_m", "must be a non-empty list, one depth per sensor");
+    const double last_x_m = sc.sensor_spacing_m * static_cast<double>(v.size("sensors.depths_m"));
+    if (v.size("sensors.depths_m") <= scenario_limits::kMaxSensors && last_x_m > scenario_limits::kMaxX_m) {
+      v.fail("sensors.spacing_m", show(sc.sensor_spacing_m) + " puts sensor " +
+                                      std::to_string(v.size("sensors.depths_m")) + " at x = " + show(last_x_m) +
+                                      ": the wire carries x up to 6553.5 m");
+    }
     for (size_t i = 0; i < v.size("sensors.depths_m"); ++i) {
       const std::string k = "sensors.depths_m[" + std::to_string(i) + "]";
       require_in_column(v, sc.column, k, v.at(k, 0.0));
       all.push_back({sc.sensor_spacing_m * static_cast<double>(i + 1), v.at(k, 0.0)});
     }
+  }
+  if (static_cast<double>(all.size()) > scenario_limits::kMaxSensors) {
+    v.fail(by_position ? "sensors.positions" : "sensors.depths_m",
+           std::to_string(all.size()) + " sensors: at most 32767 (the wire's sensor ids)");
   }
   const long long count = static_cast<long long>(v.value("sensors.count"));
   if (v.present("sensors.count") && count != static_cast<long long>(all.size())) {
@@ -636,6 +696,14 @@ void set_column_x(const Values& v, const std::vector<Point>& all, Scenario& sc) 
   if (!(sc.column.x_max_m > sc.column.x_min_m)) {
     v.fail("water_column.x_max_m", show(sc.column.x_max_m) + " is out of range: must be > x_min_m");
   }
+  // The grid's size budget, before anything allocates it (Grid refuses the same).
+  const auto [nx, nz] = Grid::axis_counts(sc.column);
+  if (!(nx >= 1.0 && nz >= 1.0 && nx * nz <= Grid::kMaxCells)) {
+    v.fail("water_column.grid_m", show(sc.column.grid_m) + " m over x in [" + show(sc.column.x_min_m) + ", " +
+                                      show(sc.column.x_max_m) + ") and depth " + show(sc.column.depth_m) + " m gives " +
+                                      show(nx) + " x " + show(nz) +
+                                      " grid cells: must be at least 1 and at most 1e7 (see docs/scenario.md, Limits)");
+  }
   for (size_t i = 0; i < all.size(); ++i) {
     const double x = all[i].x_m;
     if (x < sc.column.x_min_m || x > sc.column.x_max_m) {
@@ -652,6 +720,12 @@ void set_layout(const Values& v, const std::vector<Point>& all, Scenario& sc) {
   const std::string key = "robot_waypoints.depths_m";
   if (!v.present(key)) sc.waypoint_start_depth_m = std::min(10.0, sc.column.depth_m);
   if (v.present(key) && !v.is_list(key)) sc.waypoint_start_depth_m = v.at(key, 0.0);
+  const double n_waypoints =
+      static_cast<double>(sc.waypoints_per_gap) * static_cast<double>(sc.deployment_x_m.size() - 1);
+  if (n_waypoints > scenario_limits::kMaxWaypoints) {
+    v.fail("robot_waypoints.per_gap", std::to_string(sc.waypoints_per_gap) + " per gap gives " + show(n_waypoints) +
+                                          " waypoints: at most 32768 (the wire's waypoint indices)");
+  }
   std::vector<Point> waypoints =
       evenly_spaced_waypoints(sc.deployment_x_m, sc.waypoints_per_gap, sc.waypoint_start_depth_m);
   if (v.is_list(key)) {
@@ -671,6 +745,33 @@ void set_layout(const Values& v, const std::vector<Point>& all, Scenario& sc) {
     sc.layout.sensor_ids.push_back(id);
   }
   sc.layout.waypoints = waypoints;
+}
+
+/// The posterior's memory budget (PosteriorError::kMaxDoubles) for the layout with V waypoints per
+/// gap, V the scenario's own and every one of comparison.per_gap, before any run allocates it.
+void check_posterior_budget(const Values& v, const Scenario& sc) {
+  const auto [nx, nz] = Grid::axis_counts(sc.column);
+  const double cells = nx * nz;
+  const double gaps = static_cast<double>(sc.deployment_x_m.size() - 1);
+  auto check = [&](const std::string& key, double per_gap) {
+    const double waypoints = per_gap * gaps;
+    const double points = static_cast<double>(sc.layout.sensors.size()) + waypoints;
+    const double doubles = PosteriorError::doubles_needed(points, cells);
+    if (waypoints > scenario_limits::kMaxWaypoints) {
+      v.fail(key, show(per_gap) + " per gap gives " + show(waypoints) +
+                      " waypoints: at most 32768 (the wire's waypoint indices)");
+    }
+    if (!(doubles <= PosteriorError::kMaxDoubles)) {
+      v.fail(key, show(per_gap) + " per gap gives " + show(points) + " sensing points over " + show(cells) +
+                      " grid cells: the posterior would hold " + show(doubles) +
+                      " doubles, more than its budget of 2^29 (4 GiB; see docs/scenario.md, Limits)");
+    }
+  };
+  check("robot_waypoints.per_gap", sc.waypoints_per_gap);
+  for (size_t i = 0; i < v.size("comparison.per_gap"); ++i) {
+    const std::string k = "comparison.per_gap[" + std::to_string(i) + "]";
+    check(k, v.at(k, 0.0));
+  }
 }
 
 /// The robot's route ends, when given.
@@ -803,7 +904,12 @@ Algorithm parse_algorithm(const std::string& name, const std::string& key) {
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
+    const std::vector<YAML::Node> documents = YAML::LoadAll(yaml_text);
+    if (documents.size() > 1) {
+      throw ScenarioError(source + ": holds " + std::to_string(documents.size()) +
+                          " YAML documents (separated by ---): a scenario is one document");
+    }
+    if (!documents.empty()) root = documents.front();
   } catch (const YAML::Exception& e) {
     throw ScenarioError(source + ": not valid YAML: " + e.what());
   }
@@ -823,8 +929,12 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   const std::vector<Point> sensors = read_sensors(values, sc);
   set_column_x(values, sensors, sc);
   set_layout(values, sensors, sc);
+  check_posterior_budget(values, sc);
   set_robot_ends(values, sc);
   validate_components(values, sc);
+  if (sc.voronoi.spacing_m > 0.0 && sc.voronoi.spacing_m < 0.01) {
+    values.fail("voronoi.spacing_m", show(sc.voronoi.spacing_m) + " is out of range: must be 0 (off) or at least 0.01");
+  }
   for (size_t i = 0; i < values.size("comparison.per_gap"); ++i) {
     sc.comparison_per_gap.push_back(static_cast<int>(values.at("comparison.per_gap[" + std::to_string(i) + "]", 0.0)));
   }

@@ -25,6 +25,16 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// What a scenario may ask for, so that every problem it states is representable and fits in
+/// memory (docs/scenario.md, "Limits"); checked before anything is allocated.
+namespace scenario_limits {
+inline constexpr double kMaxX_m = 6553.5;       ///< the wire's x: uint16 decimetres
+inline constexpr double kMaxDepth_m = 655.35;   ///< the wire's z: uint16 centimetres
+inline constexpr double kMaxWhole = 9e15;       ///< whole numbers: |v| <= 9e15 (exact in a double)
+inline constexpr double kMaxSensors = 32767;    ///< sensor ids 1 … 32767 (below the wire's waypoint flag)
+inline constexpr double kMaxWaypoints = 32768;  ///< waypoint indices 0 … 32767 on the wire
+}  // namespace scenario_limits
+
 /// Algorithms a run can execute.
 enum class Algorithm { kDepth, kAdaptive, kVoronoi, kTanBug, kAll };
 

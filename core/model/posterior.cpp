@@ -4,6 +4,8 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace aquapath::core {
 
@@ -18,6 +20,10 @@ PosteriorMap PosteriorError::map(const std::vector<Point>& points) const {
     out.mean = amp;
     return out;
   }
+  if (!(doubles_needed(static_cast<double>(points.size()), static_cast<double>(grid_.size())) <= kMaxDoubles)) {
+    throw std::length_error("posterior: " + std::to_string(points.size()) + " points over " +
+                            std::to_string(grid_.size()) + " grid cells exceed the budget of 2^29 doubles");
+  }
   const auto n = static_cast<Eigen::Index>(points.size());
   Eigen::MatrixXd gram(n, n);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -28,10 +34,13 @@ PosteriorMap PosteriorError::map(const std::vector<Point>& points) const {
     }
   }
   Eigen::LLT<Eigen::MatrixXd> llt;
+  bool factored = false;
   for (double jitter = 0.0; jitter < amp; jitter = jitter == 0.0 ? 1e-10 * amp : jitter * 10.0) {
     llt.compute(gram + jitter * Eigen::MatrixXd::Identity(n, n));
-    if (llt.info() == Eigen::Success) break;
+    factored = llt.info() == Eigen::Success;
+    if (factored) break;
   }
+  if (!factored) throw std::runtime_error("posterior: the sensing points' covariance cannot be factored");
   // Σ_Pq for every grid point as columns; one triangular solve for all of them.
   const auto cells = static_cast<Eigen::Index>(grid_.size());
   Eigen::MatrixXd cross(n, cells);
@@ -51,6 +60,7 @@ PosteriorMap PosteriorError::map(const std::vector<Point>& points) const {
     total += v;
   }
   out.mean = total / static_cast<double>(cells);
+  if (!std::isfinite(out.mean)) throw std::runtime_error("posterior: the mean posterior error is not finite");
   return out;
 }
 

@@ -2,6 +2,7 @@
 /// The water column and the evaluation / integration grid (thesis §5.4, §5.5).
 
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 #include "core/geometry/geometry.h"
@@ -23,7 +24,17 @@ struct WaterColumn {
 /// (10 sensors 15 m apart: 165 x 30 points). Cells are stored column-major: index = ix * nz + iz.
 class Grid {
  public:
+  /// The most cells a grid may have (10 million: 80 MB per per-cell vector); the scenario checks
+  /// the same budget first, so that a bad scenario is refused with its key named.
+  static constexpr double kMaxCells = 1e7;
+
+  /// Throws std::invalid_argument when the column is not finite and positive or its grid would
+  /// have no cell or more than kMaxCells, before anything is allocated.
   explicit Grid(const WaterColumn& column);
+
+  /// The number of x and z grid lines the column gives, as doubles (finite only for a finite
+  /// column; no allocation): what the constructor would build.
+  static std::pair<double, double> axis_counts(const WaterColumn& column);
 
   size_t nx() const { return xs_.size(); }
   size_t nz() const { return zs_.size(); }

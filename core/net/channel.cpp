@@ -24,7 +24,11 @@ std::optional<FieldError> validate(const ChannelConfig& c) {
 }
 
 double thorp_absorption_db_per_km(double f_khz) {
-  const double f2 = f_khz * f_khz;
+  // Far beyond any carrier (|f| > 1e6 kHz) f² would overflow near 1.3e154: evaluate at 1e6 kHz,
+  // so that the absorption is finite for every finite input. In range the value is unchanged.
+  constexpr double kMaxFormula_khz = 1e6;
+  const double f = std::abs(f_khz) > kMaxFormula_khz ? kMaxFormula_khz : f_khz;
+  const double f2 = f * f;
   return 0.11 * f2 / (1.0 + f2) + 44.0 * f2 / (4100.0 + f2) + 2.75e-4 * f2 + 0.003;
 }
 

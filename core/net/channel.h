@@ -39,7 +39,8 @@ inline constexpr Interval kSoundSpeed_mps = Interval::above(0.0);               
 /// unlimited range is `ideal`.
 inline constexpr Interval kRange_m = Interval::above(0.0);                ///< range_m
 inline constexpr Interval kLossProbability = Interval::closed(0.0, 1.0);  ///< loss_probability
-inline constexpr Interval kCarrier_khz = Interval::above(0.0);            ///< carrier_khz
+/// Acoustic modems' carriers: 0.1 … 1000 kHz (Thorp's formula is fitted below ~50 kHz).
+inline constexpr Interval kCarrier_khz = Interval::closed(0.1, 1000.0);  ///< carrier_khz
 }  // namespace channel_limits
 
 /// The first field of `config` that cannot be used (name, value, what is accepted), or nullopt.
@@ -47,7 +48,8 @@ inline constexpr Interval kCarrier_khz = Interval::above(0.0);            ///< c
 std::optional<FieldError> validate(const ChannelConfig& config);
 
 /// Thorp's absorption, dB/km, at `f_khz`:
-/// 0.11 f²/(1+f²) + 44 f²/(4100+f²) + 2.75e-4 f² + 0.003 (≈ 8.28 dB/km at 30 kHz).
+/// 0.11 f²/(1+f²) + 44 f²/(4100+f²) + 2.75e-4 f² + 0.003 (≈ 8.28 dB/km at 30 kHz); finite for
+/// every finite f (|f| beyond 1e6 kHz is evaluated at 1e6 kHz).
 double thorp_absorption_db_per_km(double f_khz);
 
 /// The medium: what a frame costs in time, whether it reaches, and whether it survives.

@@ -248,5 +248,89 @@ TEST(Scenario, PosteriorOfDefaultScenarioMatchesTable57) {
   EXPECT_NEAR(pe.mean(s.layout.sensors), 0.873, 5e-4);
 }
 
+// Issue 13 (a fuzzer's finds): each of these printed null, crashed or exited 1 without a key.
+TEST(Scenario, RefusesProblemsTooLargeToRepresent) {
+  expect_refused("sensors: {spacing_m: 1e30, depths_m: [10, 10]}", "sensors.spacing_m", "1e+30");
+  expect_refused(kMinimal + "covariance: {sigma_s: 1e-300}", "covariance.sigma_s", "1e-300");
+  expect_refused(kMinimal + "covariance: {sigma_d: 1e300}", "covariance.sigma_d", "1e+300");
+  expect_refused(kMinimal + "covariance: {amplitude: 1e-300}", "covariance.amplitude");
+  expect_refused(kMinimal + "covariance: {regions: [{x_min_m: 0, x_max_m: 10, sigma_s: 1e-300}]}",
+                 "covariance.regions[0].sigma_s");
+  expect_refused(kMinimal + "water_column: {x_min_m: -1e300}", "water_column.x_min_m", "-1e+300");
+  expect_refused(kMinimal + "water_column: {x_max_m: 1e19}", "water_column.x_max_m", "1e+19");
+  expect_refused(kMinimal + "water_column: {depth_m: 1e6}", "water_column.depth_m");
+  expect_refused(kMinimal + "channel: {loss: {model: snr, carrier_khz: 1.3e154}}", "channel.loss.carrier_khz");
+  expect_refused(kMinimal + "channel: {loss: {model: snr, carrier_khz: 2000}}", "channel.loss.carrier_khz", "1000");
+  expect_refused(kMinimal + "channel: {bit_rate_bps: 1e-300}", "channel.bit_rate_bps");
+  expect_refused(kMinimal + "channel: {loss: {source_level_db: 1e300}}", "channel.loss.source_level_db");
+  expect_refused(kMinimal + "robot: {speed_mps: 1e-300}", "robot.speed_mps");
+  expect_refused(kMinimal + "tanbug: {interval_m: 1e-300}", "tanbug.interval_m");
+  expect_refused(kMinimal + "voronoi: {spacing_m: 1e-300}", "voronoi.spacing_m");
+  expect_refused(kMinimal + "robot: {start: {x_m: -5, z_m: 10}}", "robot.start.x_m", "-5");
+  expect_refused("sensors: {positions: [{x_m: 7000, z_m: 10}]}", "sensors.positions[0].x_m", "7000");
+  // Every sensor's x fits the wire's uint16 decimetres.
+  expect_refused("sensors: {spacing_m: 3000, depths_m: [10, 10, 10]}", "sensors.spacing_m", "6553.5");
+}
+
+TEST(Scenario, RefusesGridsBeyondTheCellBudgetNamingTheKey) {
+  // 6500 x 30000 cells of 1 cm: 2e9, beyond the 1e7 budget, refused before allocating.
+  expect_refused("water_column: {depth_m: 300, grid_m: 0.01}\nsensors: {spacing_m: 3000, depths_m: [10, 10]}\n",
+                 "water_column.grid_m", "1e7");
+  expect_refused(kMinimal + "water_column: {grid_m: 0.001}", "water_column.grid_m", "0.001");
+  // Positive x extent, but not one grid line.
+  expect_refused("water_column: {x_min_m: 15, x_max_m: 15.0000000000001}\nsensors: {positions: [{x_m: 15, z_m: 1}]}",
+                 "water_column.grid_m", "at least 1");
+}
+
+TEST(Scenario, RefusesLayoutsBeyondThePosteriorBudgetNamingTheKey) {
+  // 200 sensors over 6000 x 300 cells of 0.1 m... the posterior would need ~2e10 doubles.
+  std::string depths;
+  for (int i = 0; i < 200; ++i) depths += (i ? ", " : "") + std::string("10");
+  const std::string sensors = "sensors: {spacing_m: 30, depths_m: [" + depths + "]}\n";
+  expect_refused("water_column: {depth_m: 30, grid_m: 0.25}\n" + sensors + "robot_waypoints: {per_gap: 100}\n",
+                 "robot_waypoints.per_gap", "2^29");
+  expect_refused(sensors + "robot_waypoints: {per_gap: 1}\ncomparison: {per_gap: [1, 100]}\n", "comparison.per_gap[1]",
+                 "2^29");
+  // ... while every shipped scenario passes with a wide margin.
+  for (const char* name : {"default", "scale-50", "scale-200", "thesis-5-10", "thesis-5-9-5-missing",
+                           "thesis-5-9-6-roi", "thesis-5-7-zigzag"}) {
+    const Scenario s = load_scenario(std::string(AQUAPATH_SOURCE_DIR) + "/deploy/scenarios/" + name + ".yaml");
+    const auto [nx, nz] = Grid::axis_counts(s.column);
+    EXPECT_LE(nx * nz * 100.0, Grid::kMaxCells) << name;
+    const double points = static_cast<double>(s.layout.nodes().size());
+    EXPECT_LE(PosteriorError::doubles_needed(points, nx * nz) * 5.0, PosteriorError::kMaxDoubles) << name;
+  }
+}
+
+TEST(Scenario, RefusesDuplicateKeysNamingBothLines) {
+  expect_refused("sensors: {spacing_m: 15, depths_m: [10, 10]}\nseed: 1\nseed: 2\n", "seed", "lines 2 and 3");
+  expect_refused("sensors:\n  spacing_m: 15\n  depths_m: [10, 10]\n  spacing_m: 20\n", "sensors.spacing_m",
+                 "lines 2 and 4");
+  expect_refused(kMinimal + "robot: {start: {x_m: 0, x_m: 1, z_m: 10}}", "robot.start.x_m", "duplicate");
+}
+
+TEST(Scenario, RefusesMoreThanOneDocument) {
+  expect_refused(kMinimal + "---\n" + kMinimal, "test.yaml", "2 YAML documents");
+}
+
+TEST(Scenario, RefusesANonScalarKeyNamingTheMapping) {
+  expect_refused(kMinimal + "? [a, b]\n: 1\n", "(top level)", "not a key name");
+  expect_refused(kMinimal + "adaptive:\n  ? [a, b]\n  : 1\n", "adaptive", "not a key name");
+}
+
+TEST(Scenario, AWholeNumberBeyondTheCapSaysTheCap) {
+  const std::string msg = refusal(kMinimal + "seed: 9000000000000001");
+  EXPECT_NE(msg.find("seed"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("9e15"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("not a whole number"), std::string::npos) << msg;
+  EXPECT_NO_THROW(parse_scenario(kMinimal + "seed: 9000000000000000", "t"));
+}
+
+TEST(Scenario, APositionNeedsBothCoordinates) {
+  expect_refused("sensors: {positions: [{}]}", "sensors.positions[0].x_m", "missing");
+  expect_refused("sensors: {positions: [{x_m: 15}]}", "sensors.positions[0].z_m", "missing");
+  expect_refused("sensors: {positions: [{z_m: 10}]}", "sensors.positions[0].x_m", "missing");
+}
+
 }  // namespace
 }  // namespace aquapath::core

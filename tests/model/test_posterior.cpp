@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <vector>
 
 #include "core/model/posterior.h"
 #include "test_support.h"
@@ -69,6 +72,40 @@ TEST(Posterior, VarianceMapIsWithinPriorAndZeroAtASensedCell) {
     EXPECT_LE(v, 1.0);
   }
   EXPECT_NEAR(map.variance[15 * pe.grid().nz() + 10], 0.0, 1e-9);  // the cell holding the sensor
+}
+
+// Issue 13: a cell count beyond size_t was cast unchecked (undefined behaviour), or reserved
+// until std::length_error ("vector::reserve"); the grid refuses it before allocating.
+TEST(Grid, RefusesMoreCellsThanItsBudgetBeforeAllocating) {
+  WaterColumn c;
+  c.x_max_m = 1e19;
+  EXPECT_THROW(Grid{c}, std::invalid_argument);
+  c.x_max_m = 1e30;
+  c.x_min_m = -1e300;
+  EXPECT_THROW(Grid{c}, std::invalid_argument);
+  c = WaterColumn{};
+  c.x_max_m = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(Grid{c}, std::invalid_argument);
+  c = WaterColumn{};
+  c.x_max_m = c.x_min_m + 1e-12;  // positive extent, no grid line
+  EXPECT_THROW(Grid{c}, std::invalid_argument);
+  c = WaterColumn{};
+  EXPECT_EQ(Grid{c}.size(), 165u * 30u);
+  EXPECT_EQ(Grid::axis_counts(c), (std::pair<double, double>{165.0, 30.0}));
+}
+
+// Issue 13: a NaN covariance (σ² underflowing to 0) left the factorization failed and the mean
+// NaN (printed as null); the posterior now refuses instead of answering NaN.
+TEST(Posterior, RefusesRatherThanAnsweringNaN) {
+  const PosteriorError p(thesis_column(3), CovarianceModel(Sigmas{1e-300, 4}, {}));
+  EXPECT_THROW(p.mean({{15, 10}, {30, 10}}), std::runtime_error);
+}
+
+TEST(Posterior, RefusesMorePointsThanItsBudget) {
+  const PosteriorError p(thesis_column(3), CovarianceModel(Sigmas{5, 4}, {}));
+  const std::vector<Point> many(30000, Point{15, 10});  // 30000² doubles for Σ_PP alone: 7 GB
+  EXPECT_THROW(p.mean(many), std::length_error);
+  EXPECT_GT(PosteriorError::doubles_needed(30000, 45 * 30), PosteriorError::kMaxDoubles);
 }
 
 }  // namespace

@@ -186,5 +186,22 @@ TEST(Ledger, PhaseNames) {
   EXPECT_STREQ(phase_name(Phase::kTraversal), "traversal");
 }
 
+// Issue 13: f² overflowed beyond ~1.3e154 kHz (an infinite absorption, then a NaN loss probability).
+TEST(Thorp, FiniteForEveryFiniteCarrier) {
+  for (double f : {1e154, 1.3e154, 1e200, 1.7e308, -1.7e308}) {
+    EXPECT_TRUE(std::isfinite(thorp_absorption_db_per_km(f))) << f;
+  }
+  EXPECT_DOUBLE_EQ(thorp_absorption_db_per_km(1e300), thorp_absorption_db_per_km(1e6));
+  ChannelConfig c;
+  c.loss = LossModel::kSnr;
+  c.carrier_khz = 1000.0;  // the largest accepted: the loss probability is a probability
+  const double p = AcousticChannel(c, 1).loss_probability(40.0);
+  EXPECT_TRUE(p >= 0.0 && p <= 1.0) << p;
+  c.carrier_khz = 1001.0;
+  EXPECT_TRUE(validate(c).has_value());
+  c.carrier_khz = 0.05;
+  EXPECT_TRUE(validate(c).has_value());
+}
+
 }  // namespace
 }  // namespace aquapath::core
