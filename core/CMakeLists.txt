@@ -41,3 +41,7 @@ target_link_libraries(aquapath_io PUBLIC aquapath_model aquapath_planners aquapa
 # The runners: reference mode on the model, network mode over the simulated channel.
 add_library(aquapath_run STATIC run/runner.cpp run/network_runner.cpp run/roles.cpp)
 target_link_libraries(aquapath_run PUBLIC aquapath_io aquapath_protocols)
+
+# Each of these compiles as one translation unit: the split into files is for readers, and one
+# unit per library keeps a clean build (CI) as fast as the single core library it replaced.
+set_target_properties(aquapath_model aquapath_net aquapath_protocols aquapath_run PROPERTIES UNITY_BUILD ON)
