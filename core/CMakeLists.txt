@@ -45,3 +45,6 @@ target_link_libraries(aquapath_run PUBLIC aquapath_io aquapath_protocols)
 # Each of these compiles as one translation unit: the split into files is for readers, and one
 # unit per library keeps a clean build (CI) as fast as the single core library it replaced.
 set_target_properties(aquapath_model aquapath_net aquapath_protocols aquapath_run PROPERTIES UNITY_BUILD ON)
+# The simulator's private types live in an anonymous namespace, which GCC's -Wsubobject-linkage
+# flags once the file is included into a unity source: it compiles on its own.
+set_source_files_properties(net/netsim.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -36,20 +36,26 @@ AcousticChannel::AcousticChannel(const ChannelConfig& config, std::uint64_t seed
   if (auto bad = validate(config)) throw std::invalid_argument(describe(*bad, "channel"));
 }
 
-double AcousticChannel::airtime_s(std::size_t bytes) const {
-  if (config_.ideal) return 0.0;
-  return static_cast<double>(bytes) * 8.0 / config_.bit_rate_bps;
+double airtime_s(const ChannelConfig& config, std::size_t bytes) {
+  if (config.ideal) return 0.0;
+  return static_cast<double>(bytes) * 8.0 / config.bit_rate_bps;
 }
 
-double AcousticChannel::delay_s(double distance_m) const {
-  if (config_.ideal) return 0.0;
-  return distance_m / config_.sound_speed_mps;
+double delay_s(const ChannelConfig& config, double distance_m) {
+  if (config.ideal) return 0.0;
+  return distance_m / config.sound_speed_mps;
 }
 
-bool AcousticChannel::in_range(double distance_m) const {
-  if (config_.ideal) return true;
-  return distance_m <= config_.range_m;  // false for NaN
+bool in_range(const ChannelConfig& config, double distance_m) {
+  if (config.ideal) return true;
+  return distance_m <= config.range_m;  // false for NaN
 }
+
+double AcousticChannel::airtime_s(std::size_t bytes) const { return core::airtime_s(config_, bytes); }
+
+double AcousticChannel::delay_s(double distance_m) const { return core::delay_s(config_, distance_m); }
+
+bool AcousticChannel::in_range(double distance_m) const { return core::in_range(config_, distance_m); }
 
 double AcousticChannel::transmission_loss_db(double distance_m) const {
   // Spreading is only defined beyond the 1 m reference distance of the source level.

@@ -52,6 +52,13 @@ std::optional<FieldError> validate(const ChannelConfig& config);
 /// every finite f (|f| beyond 1e6 kHz is evaluated at 1e6 kHz).
 double thorp_absorption_db_per_km(double f_khz);
 
+/// Seconds a frame of `bytes` (overhead included) occupies a modem: bytes·8 / bit rate; 0 when ideal.
+double airtime_s(const ChannelConfig& config, std::size_t bytes);
+/// Propagation delay over `distance_m`: distance / sound speed; 0 when ideal.
+double delay_s(const ChannelConfig& config, double distance_m);
+/// True when a receiver `distance_m` away hears the sender (distance ≤ range_m; always when ideal).
+bool in_range(const ChannelConfig& config, double distance_m);
+
 /// The medium: what a frame costs in time, whether it reaches, and whether it survives.
 class AcousticChannel {
  public:

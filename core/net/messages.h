@@ -32,6 +32,10 @@ struct WirePoint {
   std::uint16_t z_cm = 0;
 };
 
+/// A position as the wire carries it (x in decimetres, z in centimetres), and back.
+inline WirePoint to_wire(const Point& p) { return {x_to_wire(p.x_m), depth_to_wire(p.z_m)}; }
+inline Point from_wire(const WirePoint& w) { return {x_from_wire(w.x_dm), depth_from_wire(w.z_cm)}; }
+
 /// The token holder's task, DepthUpdate::phase on the wire (the values are the IDL's; 2 is unused).
 enum class TokenPhase : std::uint8_t {
   kSensorsMove = 0,    ///< outwards: each sensor moves itself

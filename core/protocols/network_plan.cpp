@@ -55,10 +55,9 @@ NetworkPlan NetworkPlan::make(const ProtocolConfig& config, const SensingObjecti
     // Long enough for the largest frame there and its answer back, over the range, plus a guard.
     size_t largest = 0;
     for (const Frame& f : largest_frames(p)) largest = std::max(largest, payload_bytes(f));
-    const auto largest_bytes = static_cast<double>(largest);
-    const double airtime =
-        (largest_bytes + p.config.channel.frame_overhead_bytes) * 8.0 / p.config.channel.bit_rate_bps;
-    p.timeout_s = 2.0 * airtime + 2.0 * p.config.channel.range_m / p.config.channel.sound_speed_mps + 0.5;
+    const ChannelConfig& c = p.config.channel;
+    const double airtime = airtime_s(c, largest + static_cast<size_t>(c.frame_overhead_bytes));
+    p.timeout_s = 2.0 * airtime + 2.0 * delay_s(c, c.range_m) + 0.5;
   }
   return p;
 }

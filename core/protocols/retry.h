@@ -1,5 +1,5 @@
 #pragma once
-/// What the agents share beyond the plan: the seeded retry back-off and the wire conversions.
+/// What the agents share beyond the plan: the seeded retry back-off, sequence order, range.
 /// Internal to core/protocols.
 
 #include <algorithm>
@@ -30,12 +30,9 @@ inline std::uint64_t backoff_seed(std::uint64_t seed, NodeId id) { return seed *
 /// q is newer than p in 16-bit sequence space (RFC 1982).
 inline bool newer(std::uint16_t q, std::uint16_t p) { return static_cast<std::int16_t>(q - p) > 0; }
 
-inline WirePoint to_wire(const Point& p) { return {x_to_wire(p.x_m), depth_to_wire(p.z_m)}; }
-inline Point from_wire(const WirePoint& w) { return {x_from_wire(w.x_dm), depth_from_wire(w.z_cm)}; }
-
-/// b hears a frame from a (the channel's range; everything on an ideal channel).
+/// b hears a frame from a (the channel's range rule).
 inline bool in_range(const ChannelConfig& c, const Point& a, const Point& b) {
-  return c.ideal || distance_m(a, b) <= c.range_m;
+  return core::in_range(c, distance_m(a, b));
 }
 
 }  // namespace aquapath::core::detail

@@ -75,7 +75,7 @@ void RobotAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
 void RobotAgent::send_query(std::uint8_t want, AgentContext& ctx) {
   RobotQuery q;
   q.want = want;
-  q.position = detail::to_wire(from_);
+  q.position = to_wire(from_);
   ctx.send(Frame{kRobotId, plan_.sensor_id(*ask_), seq_++, q}, Phase::kTraversal);
   waiting_reply_ = true;
 }

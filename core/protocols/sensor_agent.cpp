@@ -19,7 +19,6 @@ bool is_stop(TokenPhase p) { return p == TokenPhase::kConverged || p == TokenPha
 
 using detail::backoff;
 using detail::newer;
-using detail::to_wire;
 
 SensorAgent::SensorAgent(const NetworkPlan& plan, size_t index)
     : plan_(plan),

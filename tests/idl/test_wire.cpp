@@ -83,7 +83,7 @@ Frame frame(core::NodeId src, core::NodeId dst, std::uint16_t seq, core::Payload
   return f;
 }
 
-WirePoint at(double x_m, double z_m) { return {core::x_to_wire(x_m), core::depth_to_wire(z_m)}; }
+WirePoint at(double x_m, double z_m) { return core::to_wire({x_m, z_m}); }
 
 // The typical case: 10 sensors 15 m apart, 30 m deep, V = 3 waypoints between neighbours.
 Limits scenario_limits() {
