@@ -8,21 +8,6 @@
 
 namespace aquapath::core {
 
-namespace {
-Protocol protocol_of(Algorithm a) {
-  switch (a) {
-    case Algorithm::kDepth:
-      return Protocol::kDepth;
-    case Algorithm::kVoronoi:
-      return Protocol::kVoronoi;
-    case Algorithm::kTanBug:
-      return Protocol::kTanBug;
-    default:
-      return Protocol::kAdaptive;
-  }
-}
-}  // namespace
-
 ProtocolConfig protocol_config(const Scenario& scenario) {
   ProtocolConfig c;
   c.seed = scenario.seed;
@@ -81,8 +66,8 @@ NetworkPlan make_run_plan(const Scenario& scenario, const SensingObjective& obje
 NetworkNodes make_nodes(const NetworkPlan& plan) {
   NetworkNodes nodes;
   for (size_t s = 0; s < plan.sensor_count(); ++s) nodes.sensors.push_back(std::make_unique<SensorAgent>(plan, s));
-  if (plan.protocol == Protocol::kVoronoi) nodes.planner = std::make_unique<PlannerAgent>(plan);
-  nodes.robot = make_robot(plan);  // none for the depth controller alone
+  if (needs(plan.protocol, Role::kPlanner)) nodes.planner = std::make_unique<PlannerAgent>(plan);
+  if (needs(plan.protocol, Role::kRobot)) nodes.robot = make_robot(plan);
   return nodes;
 }
 

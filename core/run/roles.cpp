@@ -7,24 +7,37 @@
 
 namespace aquapath::core {
 
-namespace {
-bool needs(Algorithm algorithm, Role role) {
+Protocol protocol_of(Algorithm algorithm) {
+  switch (algorithm) {
+    case Algorithm::kDepth:
+      return Protocol::kDepth;
+    case Algorithm::kVoronoi:
+      return Protocol::kVoronoi;
+    case Algorithm::kTanBug:
+      return Protocol::kTanBug;
+    default:
+      return Protocol::kAdaptive;
+  }
+}
+
+bool needs(Protocol protocol, Role role) {
   switch (role) {
     case Role::kSensor:
       return true;
     case Role::kPlanner:
-      return algorithm == Algorithm::kVoronoi;  // VORONOI_PATH plans at the shore
+      return protocol == Protocol::kVoronoi;  // VORONOI_PATH plans at the shore
     case Role::kRobot:
-      return algorithm != Algorithm::kDepth;  // Alg. 1 moves the sensors only
+      return protocol != Protocol::kDepth;  // Alg. 1 moves the sensors only
   }
   return false;
 }
 
+namespace {
 bool needs_any(Algorithm algorithm, Role role) {
-  if (algorithm != Algorithm::kAll) return needs(algorithm, role);
+  if (algorithm != Algorithm::kAll) return needs(protocol_of(algorithm), role);
   // §5.10: Algorithm 1 first, then each of the comparison's planners.
-  return needs(Algorithm::kDepth, role) || std::any_of(std::begin(kComparisonPlanners), std::end(kComparisonPlanners),
-                                                       [&](Algorithm a) { return needs(a, role); });
+  auto by = [&](Algorithm a) { return needs(protocol_of(a), role); };
+  return by(Algorithm::kDepth) || std::any_of(std::begin(kComparisonPlanners), std::end(kComparisonPlanners), by);
 }
 }  // namespace
 

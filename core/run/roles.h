@@ -6,6 +6,7 @@
 
 #include "core/io/scenario.h"
 #include "core/net/messages.h"
+#include "core/protocols/network_plan.h"
 
 namespace aquapath::core {
 
@@ -17,6 +18,13 @@ const char* to_string(Role role);
 
 /// The role of the node with id `id` (the robot's, the planner's or a sensor's).
 Role role_of(NodeId id);
+
+/// The protocol that runs `algorithm` over the network (kAll: its sub-runs each have their own).
+Protocol protocol_of(Algorithm algorithm);
+
+/// Whether a run of `protocol` needs a node of `role`: the one rule behind roles_of, node_ids and
+/// the agents a run creates.
+bool needs(Protocol protocol, Role role);
 
 /// The roles a run of `algorithm` needs, sensors first, then the planner, then the robot;
 /// kAll: the union over its §5.10 sub-runs (depth, then voronoi, tanbug and adaptive per V).
