@@ -16,7 +16,7 @@ target_include_directories(aquapath_geometry INTERFACE ${PROJECT_SOURCE_DIR})
 # The sensing model: water column, covariance, posterior error, objectives, layouts, Alg. 1/4.
 add_library(aquapath_model STATIC
   model/adaptive.cpp model/covariance.cpp model/layout.cpp model/objective.cpp
-  model/path_sampling.cpp model/posterior.cpp model/water_column.cpp)
+  model/parallel.cpp model/path_sampling.cpp model/posterior.cpp model/water_column.cpp)
 target_link_libraries(aquapath_model PUBLIC aquapath_geometry Eigen3::Eigen)
 
 # The robot path planners. CGAL is heavy (~12 s, ~700 MB a translation unit): only
@@ -25,13 +25,13 @@ add_library(aquapath_planners STATIC planners/voronoi_path.cpp planners/tanbug_p
 target_link_libraries(aquapath_planners PUBLIC aquapath_model PRIVATE CGAL::CGAL)
 
 # The acoustic network: frames, the agent interface, channel model, ledger, simulator, remote proxy.
-add_library(aquapath_net STATIC net/channel.cpp net/ledger.cpp net/netsim.cpp net/remote.cpp)
+add_library(aquapath_net STATIC net/channel.cpp net/codec.cpp net/ledger.cpp net/netsim.cpp net/remote.cpp)
 target_link_libraries(aquapath_net PUBLIC aquapath_geometry)
 
 # The three algorithms as protocols: the sensor, robot and planner agents.
 add_library(aquapath_protocols STATIC
   protocols/network_plan.cpp protocols/sensor_agent.cpp protocols/robot_agent.cpp protocols/voronoi_robot.cpp
-  protocols/tanbug_robot.cpp protocols/adaptive_robot.cpp protocols/planner_agent.cpp)
+  protocols/tanbug_robot.cpp protocols/adaptive_robot.cpp protocols/planner_agent.cpp protocols/parallel_sensor_agent.cpp)
 target_link_libraries(aquapath_protocols PUBLIC aquapath_model aquapath_planners aquapath_net)
 
 # File formats: scenarios in, reports, outputs and figures out.

@@ -130,7 +130,7 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
           } else if (id == core::kPlannerId) {
             link.report(current, core::report_of(*sub->nodes.planner));
           } else {
-            core::SensorReport r = core::report_of(static_cast<const core::SensorAgent&>(host->agent()), *sub->plan);
+            core::SensorReport r = core::report_of(host->agent(), *sub->plan);
             r.rejected += link.rejected(id);  // malformed samples on its modem/rx partition too
             link.report(current, r);
           }

@@ -239,7 +239,7 @@ Error check_parallel(const char* what, std::size_t a, std::size_t b) {
 }
 
 Error check(const core::DepthUpdate& p, const Limits& l) {
-  if (p.phase > 4) return "DepthUpdate.phase = " + std::to_string(p.phase) + " is not in 0..4";
+  if (p.phase > 7) return "DepthUpdate.phase = " + std::to_string(p.phase) + " is not in 0..7";
   if (p.token_to != 0 && !is_sensor(p.token_to, l)) {
     return bad_id("DepthUpdate.token_to", p.token_to, "0 or " + sensor_range(l));
   }

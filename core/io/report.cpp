@@ -72,6 +72,11 @@ json run_json(const RunRecord& r) {
       {"history", history},
   };
   if (!r.message.empty()) j["message"] = r.message;
+  if (!r.schedule.empty()) {
+    j["schedule"] = r.schedule;
+    j["rounds_to_quiet"] = r.rounds_to_quiet;
+    j["sensor_rounds_to_quiet"] = r.sensor_rounds_to_quiet;
+  }
   if (r.mode == "network") {
     j["ledger_breakdown"] = r.ledger_breakdown;
     j["sim_time_converged_s"] = finite(r.sim_time_converged_s, "converge time");

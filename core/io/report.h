@@ -43,6 +43,10 @@ struct RunRecord {
   double sim_time_dive_s = 0.0;       ///< when the robot set off
   double sim_time_end_s = 0.0;        ///< when the last node fell silent (retries included)
   long long frames_rejected = 0;      ///< malformed or foreign frames the agents refused
+  // the parallel schedule only (not in the JSON otherwise)
+  std::string schedule;                     ///< "parallel", or empty for the token schedules
+  int rounds_to_quiet = 0;                  ///< rounds until every sensor was Final
+  std::vector<int> sensor_rounds_to_quiet;  ///< per sensor, the round it became Final (0: never)
 };
 
 /// A whole run of a scenario.

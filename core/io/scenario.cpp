@@ -289,11 +289,25 @@ const std::vector<Entry>& entries() {
           .to(into(&S::adaptive, &AdaptiveParams::max_iterations))
           .doc("stop unconverged after this many (the wire carries a 16-bit iteration)"),
       key("adaptive.schedule", K::kChoice)
-          .choices({"sequential", "synchronous"})
+          .choices({"sequential", "synchronous", "parallel"})
           .fallback(0)
           .to(into(&S::adaptive, &AdaptiveParams::schedule))
           .doc("one node after another as a token visits them (sensors in ascending x, then waypoints in descending "
-               "x; see algorithms.md), or every node from the iteration's previous state"),
+               "x; see algorithms.md), every node from the iteration's previous state, or rounds of two colours "
+               "on a spatial-reuse TDMA schedule with local termination (see network.md)"),
+      key("adaptive.slot_guard_s", K::kNumber)
+          .range(ad::kSlotGuard_s)
+          .unit("s")
+          .fallback(0.05)
+          .to(into(&S::adaptive, &AdaptiveParams::slot_guard_s))
+          .doc("parallel: guard time of a TDMA slot, beyond the longest frame's air time and the longest "
+               "propagation delay in range"),
+      key("adaptive.heartbeat_rounds", K::kInteger)
+          .range(ad::kHeartbeatRounds)
+          .fallback(5)
+          .to(into(&S::adaptive, &AdaptiveParams::heartbeat_rounds))
+          .doc("parallel: a sensor with no news still transmits at least every this many of its turns, so its "
+               "neighbours know it is alive"),
       key("tanbug.r_s_m", K::kNumber)
           .range(I::closed(0.01, lim::kMaxX_m))
           .unit("m")
@@ -408,6 +422,12 @@ const std::vector<Entry>& entries() {
           .fallback(10)
           .to(into(&S::channel, &ChannelConfig::snr_threshold_db))
           .doc("`snr`: SNR at which half the frames are lost"),
+      key("channel.codec", K::kChoice)
+          .choices({"cdr", "packed"})
+          .fallback(0)
+          .to(into(&S::channel, &ChannelConfig::codec))
+          .doc("on-air encoding: air time of the CDR sample, or bit-packed fields (core/net/codec.h) that the "
+               "receivers decode; see network.md"),
       key("comparison.per_gap", K::kIntegerList)
           .range(I::closed(1, 1000))
           .shown_default("none")

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/geometry/quanta.h"
+#include "core/model/parallel.h"
 #include "core/model/posterior.h"
 
 namespace aquapath::core {
@@ -119,7 +120,9 @@ std::optional<FieldError> validate(const AdaptiveParams& p) {
         check_field("hops", p.hops, lim::kHops), check_field("max_step_m", p.max_step_m, lim::kMaxStep_m),
         check_field("min_iterations", p.min_iterations, lim::kMinIterations),
         check_field("patience", p.patience, lim::kPatience), check_field("tolerance", p.tolerance, lim::kTolerance),
-        check_field("max_iterations", p.max_iterations, lim::kMaxIterations)}) {
+        check_field("max_iterations", p.max_iterations, lim::kMaxIterations),
+        check_field("heartbeat_rounds", p.heartbeat_rounds, lim::kHeartbeatRounds),
+        check_field("slot_guard_s", p.slot_guard_s, lim::kSlotGuard_s)}) {
     if (error) return error;
   }
   return std::nullopt;
@@ -194,6 +197,8 @@ AdaptiveController::Step AdaptiveController::iterate() {
 AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& initial, const AdaptiveParams& params,
                             const Normalization& norm, const std::function<void(const IterationRecord&)>& progress,
                             bool record_posterior) {
+  if (params.schedule == Schedule::kParallel)
+    return run_parallel(objective, initial, params, norm, progress, record_posterior);
   std::optional<PosteriorError> posterior;
   if (record_posterior) posterior.emplace(objective.column(), objective.covariance());
   AdaptiveController controller(objective, initial, params, norm);

@@ -17,6 +17,7 @@ namespace aquapath::core {
 enum class Schedule {
   kSequential,   ///< one after another, each seeing the moves before it (Alg. 4 line 37)
   kSynchronous,  ///< all from the same previous state, as a network in rounds does
+  kParallel,     ///< rounds of two colours, local termination (core/model/parallel.h)
 };
 
 /// Parameters of Alg. 1 / Alg. 4 (SCENARIO.md `adaptive`).
@@ -30,19 +31,24 @@ struct AdaptiveParams {
   double tolerance = 1e-5;  ///< quiet when H^R improves its best by at most this (normalized)
   int max_iterations = 300;
   Schedule schedule = Schedule::kSequential;
+  int heartbeat_rounds = 5;
+  double slot_guard_s = 0.05;  ///< parallel: TDMA slot guard beyond air time and propagation  ///< parallel: a silent
+                               ///< sensor still transmits at least every this many turns
 };
 
 /// What validate(AdaptiveParams) accepts, field by field; the scenario key table documents these.
 /// The iteration counts fit the wire's 16-bit iteration field.
 namespace adaptive_limits {
-inline constexpr Interval kAlpha = Interval::closed(0.0, 1.0);              ///< alpha
-inline constexpr Interval kK = Interval::above(0.0);                        ///< k
-inline constexpr Interval kHops = Interval::closed(1.0, 100000.0);          ///< hops
-inline constexpr Interval kMaxStep_m = Interval::above(0.0);                ///< max_step_m
-inline constexpr Interval kMinIterations = Interval::closed(0.0, 65535.0);  ///< min_iterations
-inline constexpr Interval kPatience = Interval::closed(1.0, 1000000.0);     ///< patience
-inline constexpr Interval kTolerance = Interval::at_least(0.0);             ///< tolerance
-inline constexpr Interval kMaxIterations = Interval::closed(1.0, 65535.0);  ///< max_iterations
+inline constexpr Interval kAlpha = Interval::closed(0.0, 1.0);                ///< alpha
+inline constexpr Interval kK = Interval::above(0.0);                          ///< k
+inline constexpr Interval kHops = Interval::closed(1.0, 100000.0);            ///< hops
+inline constexpr Interval kMaxStep_m = Interval::above(0.0);                  ///< max_step_m
+inline constexpr Interval kMinIterations = Interval::closed(0.0, 65535.0);    ///< min_iterations
+inline constexpr Interval kPatience = Interval::closed(1.0, 1000000.0);       ///< patience
+inline constexpr Interval kTolerance = Interval::at_least(0.0);               ///< tolerance
+inline constexpr Interval kMaxIterations = Interval::closed(1.0, 65535.0);    ///< max_iterations
+inline constexpr Interval kHeartbeatRounds = Interval::closed(1.0, 65535.0);  ///< heartbeat_rounds
+inline constexpr Interval kSlotGuard_s = Interval::closed(1e-3, 3600.0);      ///< slot_guard_s
 }  // namespace adaptive_limits
 
 /// The first field of `params` that cannot be used (name, value, what is accepted), or nullopt.
@@ -155,7 +161,8 @@ class AdaptiveController {
   double share_term(size_t s);
 };
 
-/// Runs Alg. 4 (with no waypoints and α = 0 it is Alg. 1) to convergence in-process.
+/// Runs Alg. 4 (with no waypoints and α = 0 it is Alg. 1) to convergence in-process (the
+/// parallel schedule: run_parallel, core/model/parallel.h).
 /// `progress` (may be empty) is called after every iteration.
 AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& initial, const AdaptiveParams& params,
                             const Normalization& norm, const std::function<void(const IterationRecord&)>& progress = {},

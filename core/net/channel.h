@@ -15,6 +15,9 @@ namespace aquapath::core {
 /// Frame-loss model of the acoustic channel.
 enum class LossModel { kNone, kFixed, kSnr };
 
+/// How frames are encoded on air (core/net/codec.h).
+enum class Codec { kCdr, kPacked };
+
 /// The acoustic channel (SCENARIO.md `channel`); used by the network mode.
 struct ChannelConfig {
   bool ideal = false;  ///< infinite rate, zero delay, unlimited range, no loss
@@ -28,6 +31,7 @@ struct ChannelConfig {
   double source_level_db = 170.0;  ///< for `snr`: dB re 1 µPa at 1 m
   double noise_level_db = 70.0;    ///< for `snr`: dB re 1 µPa in the band
   double snr_threshold_db = 10.0;  ///< for `snr`: SNR at which half the frames are lost
+  Codec codec = Codec::kCdr;       ///< cdr: air time of the CDR sample; packed: the bit-packed frame
 };
 
 /// What validate(ChannelConfig) accepts, field by field; the scenario key table documents these.

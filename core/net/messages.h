@@ -42,14 +42,18 @@ enum class TokenPhase : std::uint8_t {
   kWaypointsMove = 1,  ///< back: each sensor moves its waypoints and adds its objective term
   kConverged = 3,      ///< outwards: the first sensor decided the network converged
   kStopped = 4,        ///< outwards: max_iterations reached without converging
+  // The parallel schedule has no token: the phase is the sender's state (core/model/parallel.h).
+  kActive = 5,  ///< parallel: still moving
+  kQuiet = 6,   ///< parallel: its term stopped improving
+  kFinal = 7,   ///< parallel: settled for good
 };
 
 /// Depth controller state (Alg. 1 and Alg. 4): the sender's depth, its waypoints' depths and the
 /// depths it relays for nodes up to hops-1 away; the sweep token and its partial objective.
 struct DepthUpdate {
   std::uint16_t iteration = 0;
-  std::uint8_t phase = 0;          ///< a TokenPhase: 0 sensors move, 1 waypoints move, 3 converged, 4 stopped
-  std::uint16_t token_to = 0;      ///< the sensor whose turn is next (0: none)
+  std::uint8_t phase = 0;      ///< a TokenPhase: 0 sensors move, 1 waypoints move, 3 converged, 4 stopped; 5-7 parallel
+  std::uint16_t token_to = 0;  ///< the sensor whose turn is next (0: none)
   float objective_partial = 0.0f;  ///< running sum of the sweep's local objectives
   std::vector<DepthEntry> entries;
 };

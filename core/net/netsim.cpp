@@ -149,7 +149,7 @@ struct NetworkSimulator::Impl {
       if (overlap(rx.start_s, rx.end_s, n.tx_start_s, n.tx_end_s)) rx.collided = true;
     }
 
-    const auto frame = std::make_shared<const Frame>(std::move(q.frame));
+    const auto frame = std::make_shared<const Frame>(options.on_air ? options.on_air(q.frame) : std::move(q.frame));
     const Point from = n.agent->position(now_s);
     for (std::size_t j = 0; j < nodes.size(); ++j) {
       if (j == node) continue;

@@ -57,6 +57,9 @@ struct SimOptions {
   /// Called with an event's time before it is handled (the emulator's real-time pacing); the
   /// agents never see it.
   std::function<void(SimTime)> before_event;
+  /// What the receivers of a frame get (the on-air codec's decode(encode(frame)), core/net/codec.h);
+  /// empty: the frame as sent.
+  std::function<Frame(const Frame&)> on_air;
 };
 
 /// Why a run ended (SimResult::reason).

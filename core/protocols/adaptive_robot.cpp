@@ -57,8 +57,8 @@ void AdaptiveRobot::on_protocol_timer(std::uint32_t timer, AgentContext& ctx) {
   if (timer == kPollTimer && !handed_[0] && !failed()) {
     // Waiting at the start for the first sensor's hand-off: ask now and then (it answers once the
     // network has converged), in case the unsolicited one was lost.
-    ctx.send(Frame{kRobotId, plan_.sensor_id(0), seq_++, RobotQuery{kWantWaypoints, to_wire(from_)}},
-             Phase::kTraversal);
+    transmit(Frame{kRobotId, plan_.sensor_id(0), seq_++, RobotQuery{kWantWaypoints, to_wire(from_)}}, Phase::kTraversal,
+             ctx);
     ctx.set_timer(kPollTimer, 10.0 * plan_.timeout_s);
   } else if (timer == kQueryTimer && waiting_reply_) {
     retry_query(kWantWaypoints, ctx);

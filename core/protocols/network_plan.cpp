@@ -1,34 +1,124 @@
 #include "core/protocols/network_plan.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace aquapath::core {
 
 namespace {
-/// The largest frame of each type a run sends, for its retry timeout: every sensor's DepthUpdate
-/// (its own, its waypoints' and the relayed entries), the largest WaypointHandoff, and the
+/// The frames a run sends that size its timing: every sensor's DepthUpdate (its own, its
+/// waypoints' and the relayed entries, in the order it sends them) and WaypointHandoff, and the
 /// PositionReport that reaches the planner with every sensor in it.
-std::vector<Frame> largest_frames(const NetworkPlan& p) {
+struct SizingFrames {
+  std::vector<Frame> updates, handoffs;
+  Frame report;
+};
+
+SizingFrames sizing_frames(const NetworkPlan& p) {
   const size_t n = p.initial.sensors.size();
   const auto relay = static_cast<size_t>(std::max(0, p.params.hops - 1));
-  size_t entries = 0, owned = 0;
+  SizingFrames out;
   for (size_t s = 0; s < n; ++s) {
-    size_t e = 0;
-    for (size_t t = s >= relay ? s - relay : 0; t <= std::min(n - 1, s + relay); ++t) e += 1 + p.shares[t].owned.size();
-    entries = std::max(entries, e);
-    owned = std::max(owned, p.shares[s].owned.size());
+    DepthUpdate update;
+    auto add = [&](size_t t) {
+      update.entries.push_back({p.sensor_id(t), 0});
+      for (size_t w : p.shares[t].owned) update.entries.push_back({static_cast<std::uint16_t>(kWaypointFlag | w), 0});
+    };
+    add(s);
+    for (size_t t = s >= relay ? s - relay : 0; t <= std::min(n - 1, s + relay); ++t) {
+      if (t != s) add(t);
+    }
+    // The token's running sum (the packed codec carries it only when non-zero; the parallel
+    // schedule has none) and a token.
+    if (!p.parallel()) {
+      update.objective_partial = 1.0f;
+      update.iteration = 1;
+      update.token_to = p.sensor_id(s);
+    }
+    out.updates.push_back(Frame{p.sensor_id(s), kBroadcast, 0, update});
+    WaypointHandoff handoff;
+    for (size_t w : p.shares[s].owned) {
+      handoff.indices.push_back(static_cast<std::uint16_t>(w));
+      handoff.waypoints.push_back({});
+    }
+    out.handoffs.push_back(Frame{p.sensor_id(s), kRobotId, 0, handoff});
   }
-  DepthUpdate update;
-  update.entries.resize(entries);
-  WaypointHandoff handoff;
-  handoff.indices.resize(owned);
-  handoff.waypoints.resize(owned);
   PositionReport report;
   report.ids.resize(n);
   report.positions.resize(n);
-  return {Frame{0, kBroadcast, 0, update}, Frame{0, kRobotId, 0, handoff}, Frame{0, kPlannerId, 0, report}};
+  out.report = Frame{0, kPlannerId, 0, report};
+  return out;
 }
+
+size_t largest(const std::vector<Frame>& frames, const FrameSizer& bytes) {
+  size_t most = 0;
+  for (const Frame& f : frames) most = std::max(most, bytes(f));
+  return most;
+}
+
+CodecBounds codec_bounds(const NetworkPlan& p, const SensingObjective& objective) {
+  CodecBounds b;
+  for (int id : p.initial.sensor_ids) b.max_sensor_id = std::max<NodeId>(b.max_sensor_id, static_cast<NodeId>(id));
+  b.waypoints = p.initial.waypoints.size();
+  b.owned.resize(std::size_t{b.max_sensor_id} + 1);
+  for (size_t s = 0; s < p.initial.sensors.size(); ++s) {
+    for (size_t w : p.shares[s].owned) b.owned[p.sensor_id(s)].push_back(static_cast<std::uint16_t>(w));
+  }
+  for (const Point& w : p.initial.waypoints) b.waypoint_x_dm.push_back(x_to_wire(w.x_m));
+  b.max_entries = std::max<std::size_t>(1, p.initial.node_count());
+  b.max_depth_cm = depth_to_wire(objective.column().depth_m);
+  double x_max = objective.column().x_max_m;
+  for (const auto& end : {p.config.robot.start, p.config.robot.end}) {
+    if (end) x_max = std::max(x_max, end->x_m);
+  }
+  b.max_x_dm = x_to_wire(x_max);
+  // The parallel schedule's frames carry the sender's turns, at most max_iterations + the Final wave.
+  const long long turns =
+      static_cast<long long>(p.params.max_iterations) +
+      (p.params.schedule == Schedule::kParallel ? static_cast<long long>(p.initial.sensors.size()) + 1 : 0);
+  b.max_iteration = static_cast<std::uint16_t>(std::min<long long>(turns, 65535));
+  return b;
+}
+
+TdmaSchedule make_tdma(const NetworkPlan& p, std::size_t largest_bytes, std::size_t robot_bytes) {
+  // Greedy in ascending x, per colour: the lowest slot no sensor of the colour within 2·range has.
+  const ChannelConfig& c = p.config.channel;
+  const size_t n = p.initial.sensors.size();
+  TdmaSchedule t;
+  t.slot.assign(n, 0);
+  for (size_t s = 0; s < n; ++s) {
+    std::vector<bool> taken;
+    for (size_t o = s % 2; o < s; o += 2) {
+      const double dx = std::abs(p.initial.sensors[s].x_m - p.initial.sensors[o].x_m);
+      if (c.ideal || dx <= 2.0 * c.range_m) {
+        if (taken.size() <= t.slot[o]) taken.resize(t.slot[o] + 1, false);
+        taken[t.slot[o]] = true;
+      }
+    }
+    while (t.slot[s] < taken.size() && taken[t.slot[s]]) ++t.slot[s];
+    t.slots = std::max(t.slots, t.slot[s] + 1);
+  }
+  const double airtime = airtime_s(c, largest_bytes + static_cast<size_t>(c.frame_overhead_bytes));
+  t.slot_s = airtime + delay_s(c, c.range_m) + p.params.slot_guard_s;
+  if (p.protocol == Protocol::kAdaptive) {
+    t.robot_slot_s = airtime_s(c, robot_bytes + static_cast<size_t>(c.frame_overhead_bytes)) + delay_s(c, c.range_m) +
+                     p.params.slot_guard_s;
+  }
+  return t;
+}
+
 }  // namespace
+
+double TdmaSchedule::next_robot_slot(double t) const {
+  int c = std::max(0, static_cast<int>(std::floor(t / cycle_s())) - 1);
+  while (robot_slot_start(c) < t) ++c;
+  return robot_slot_start(c);
+}
+
+FrameSizer NetworkPlan::sizer(const FrameSizer& cdr_bytes) const {
+  if (!codec) return cdr_bytes;
+  return [c = codec](const Frame& f) { return c->size_bytes(f); };
+}
 
 NetworkPlan NetworkPlan::make(const ProtocolConfig& config, const SensingObjective& objective, Protocol protocol,
                               const Layout& initial, bool run_controller, const FrameSizer& payload_bytes) {
@@ -51,14 +141,25 @@ NetworkPlan NetworkPlan::make(const ProtocolConfig& config, const SensingObjecti
   p.shares = make_shares(p.initial, objective.column().x_min_m, objective.column().x_max_m);
   p.owners = waypoint_owners(p.initial);
   p.planner_position = {objective.column().x_min_m, 0.0};
+  if (p.config.channel.codec == Codec::kPacked)
+    p.codec = std::make_shared<const PackedCodec>(codec_bounds(p, objective));
+  const FrameSizer bytes = p.sizer(payload_bytes);
+  const SizingFrames frames = sizing_frames(p);
+  const size_t in_slot = std::max(largest(frames.updates, bytes), largest(frames.handoffs, bytes));
+  const size_t largest = std::max(in_slot, bytes(frames.report));
+  // A slot carries one DepthUpdate or one hand-off (no position report runs with the controller).
+  if (p.parallel()) {
+    const Frame query{kRobotId, p.initial.sensor_ids.empty() ? NodeId{0} : p.sensor_id(0), 0, RobotQuery{1, {}}};
+    p.tdma = make_tdma(p, in_slot, bytes(query));
+  }
   if (!p.config.channel.ideal) {
     // Long enough for the largest frame there and its answer back, over the range, plus a guard.
-    size_t largest = 0;
-    for (const Frame& f : largest_frames(p)) largest = std::max(largest, payload_bytes(f));
     const ChannelConfig& c = p.config.channel;
     const double airtime = airtime_s(c, largest + static_cast<size_t>(c.frame_overhead_bytes));
     p.timeout_s = 2.0 * airtime + 2.0 * delay_s(c, c.range_m) + 0.5;
   }
+  // On the parallel schedule an answer waits for the answerer's round: a cycle at most.
+  if (p.parallel()) p.timeout_s = std::max(p.timeout_s, p.tdma.cycle_s() + p.tdma.slot_s);
   return p;
 }
 

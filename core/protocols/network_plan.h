@@ -2,12 +2,14 @@
 /// What every node of a network run is configured with before the deployment: the protocol, the
 /// initial layout, the controller set-up and the retry timing. Shared read-only by the agents.
 
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "core/model/adaptive.h"
 #include "core/model/robot.h"
 #include "core/net/channel.h"
+#include "core/net/codec.h"
 #include "core/net/messages.h"
 #include "core/net/netsim.h"
 #include "core/planners/tanbug_path.h"
@@ -26,6 +28,32 @@ struct ProtocolConfig {
   VoronoiOptions voronoi;   ///< start and end: the robot's
   RobotConfig robot;
   ChannelConfig channel;  ///< the scenario's, or SCENARIO.md's defaults when it has none
+};
+
+/// The parallel schedule's spatial-reuse TDMA (docs/network.md): rounds of `slots` slots of
+/// `slot_s`; in round r the sensors of colour r mod 2 transmit, each in its own slot. Two sensors
+/// of a colour share a slot only when their anchored x are more than twice the range apart, so
+/// no node can hear both; a slot holds the longest frame's air time, the longest propagation
+/// delay in range and the guard, so a frame has reached every receiver before the next slot.
+/// A cycle is two rounds (one of each colour); with a robot (ADAPTIVE) each cycle ends with the
+/// robot's slot, which no sensor uses.
+struct TdmaSchedule {
+  double slot_s = 0.0;
+  std::size_t slots = 1;          ///< sensor slots per round (the larger colour's count)
+  std::vector<std::size_t> slot;  ///< per sensor
+  double robot_slot_s = 0.0;      ///< 0: no robot slot
+  /// One round's sensor slots.
+  double round_s() const { return slot_s * static_cast<double>(slots); }
+  /// Two rounds and the robot's slot.
+  double cycle_s() const { return 2.0 * round_s() + robot_slot_s; }
+  /// When round r begins (computed the same way everywhere).
+  double round_start(int r) const { return static_cast<double>(r / 2) * cycle_s() + (r % 2 ? round_s() : 0.0); }
+  /// Sensor s's slot in round r.
+  double slot_start(int r, std::size_t s) const { return round_start(r) + static_cast<double>(slot[s]) * slot_s; }
+  /// The robot's slot in cycle c.
+  double robot_slot_start(int c) const { return static_cast<double>(c) * cycle_s() + 2.0 * round_s(); }
+  /// The first robot slot that starts at `t` or later.
+  double next_robot_slot(double t) const;
 };
 
 /// The deployment every node is configured with before the run: its configuration, the initial
@@ -47,11 +75,18 @@ struct NetworkPlan {
   double sensor_speed_mps = 0.5;   ///< §3.2
   double timeout_s = 1.0;          ///< first retry after 1-2 timeouts, then exponential back-off (x16 at most)
   int max_retries = 30;
+  std::shared_ptr<const PackedCodec> codec;  ///< `channel.codec: packed` (else null: CDR sizes)
+  TdmaSchedule tdma;                         ///< the parallel schedule's (empty otherwise)
 
   /// Builds the plan for `protocol` on `initial` (sensors at their current depths); `payload_bytes`
   /// sizes the largest frames for the retry timeout (idl/wire.h's cdr_size in the tools).
+  /// With `channel.codec: packed` the plan sizes frames with its own codec instead.
   static NetworkPlan make(const ProtocolConfig& config, const SensingObjective& objective, Protocol protocol,
                           const Layout& initial, bool run_controller, const FrameSizer& payload_bytes);
+  /// The payload bytes of a frame on air: the codec's when packed, else `cdr_bytes`.
+  FrameSizer sizer(const FrameSizer& cdr_bytes) const;
+  /// The parallel schedule's sensor agents run (the controller with `schedule: parallel`).
+  bool parallel() const { return run_controller && params.schedule == Schedule::kParallel; }
   size_t sensor_count() const { return initial.sensors.size(); }
   NodeId sensor_id(size_t s) const { return static_cast<NodeId>(initial.sensor_ids[s]); }
   /// Index of a sensor id, or nullopt.

@@ -9,6 +9,7 @@ namespace aquapath::core {
 
 namespace {
 constexpr std::uint32_t kArriveTimer = 10;
+constexpr std::uint32_t kRobotSlotTimer = 13;
 }  // namespace
 
 RobotAgent::RobotAgent(const NetworkPlan& plan) : plan_(plan), rng_(detail::backoff_seed(plan.config.seed, kRobotId)) {
@@ -61,7 +62,27 @@ void RobotAgent::on_frame(const Frame& frame, AgentContext& ctx) {
   if (const auto* next = std::get_if<NextSensor>(&frame.payload)) on_next_sensor(frame, *next, ctx);
 }
 
+void RobotAgent::transmit(const Frame& frame, Phase phase, AgentContext& ctx) {
+  if (!plan_.parallel()) return ctx.send(frame, phase);
+  outbox_.emplace_back(frame, phase);
+  if (outbox_.size() == 1) arm_slot(ctx);
+}
+
+void RobotAgent::arm_slot(AgentContext& ctx) {
+  ctx.set_timer(kRobotSlotTimer, plan_.tdma.next_robot_slot(ctx.now()) - ctx.now());
+}
+
 void RobotAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
+  if (timer == kRobotSlotTimer) {
+    if (outbox_.empty()) return;
+    ctx.send(outbox_.front().first, outbox_.front().second);
+    outbox_.erase(outbox_.begin());
+    if (!outbox_.empty()) {
+      // The next slot: this one has begun.
+      ctx.set_timer(kRobotSlotTimer, plan_.tdma.next_robot_slot(ctx.now() + plan_.tdma.robot_slot_s) - ctx.now());
+    }
+    return;
+  }
   if (timer != kArriveTimer) return on_protocol_timer(timer, ctx);
   if (state_ != State::kMoving) return;
   from_ = queue_.front();
@@ -76,7 +97,7 @@ void RobotAgent::send_query(std::uint8_t want, AgentContext& ctx) {
   RobotQuery q;
   q.want = want;
   q.position = to_wire(from_);
-  ctx.send(Frame{kRobotId, plan_.sensor_id(*ask_), seq_++, q}, Phase::kTraversal);
+  transmit(Frame{kRobotId, plan_.sensor_id(*ask_), seq_++, q}, Phase::kTraversal, ctx);
   waiting_reply_ = true;
 }
 

@@ -89,6 +89,8 @@ class RobotAgent : public Agent {
   void query(std::uint8_t want, AgentContext& ctx);
   /// The query timer fired with a query outstanding: resend it, or fail after max_retries.
   void retry_query(std::uint8_t want, AgentContext& ctx);
+  /// Sends the frame now, or on the parallel schedule in the robot's next slot (one per slot).
+  void transmit(const Frame& frame, Phase phase, AgentContext& ctx);
 
   const NetworkPlan& plan_;
   State state_ = State::kNotStarted;
@@ -109,6 +111,8 @@ class RobotAgent : public Agent {
 
  private:
   void send_query(std::uint8_t want, AgentContext& ctx);
+  void arm_slot(AgentContext& ctx);
+  std::vector<std::pair<Frame, Phase>> outbox_;  // waiting for the robot's slot (parallel)
   void arm_query_timer(int retry, AgentContext& ctx);
 };
 

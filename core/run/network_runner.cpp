@@ -37,6 +37,24 @@ SensorReport report_of(const SensorAgent& agent, const NetworkPlan& plan) {
   return r;
 }
 
+SensorReport report_of(const ParallelSensorAgent& agent, const NetworkPlan& plan) {
+  SensorReport r;
+  r.id = agent.id();
+  for (size_t k : agent.logic().own_nodes())
+    r.depths.emplace_back(static_cast<std::uint32_t>(k), agent.logic().depth(k));
+  r.iterations = agent.final_round();
+  r.converged = agent.logic().converged();
+  r.converged_at_s = agent.final_at();
+  r.rejected = agent.rejected();
+  (void)plan;
+  return r;
+}
+
+SensorReport report_of(const Agent& sensor, const NetworkPlan& plan) {
+  if (const auto* p = dynamic_cast<const ParallelSensorAgent*>(&sensor)) return report_of(*p, plan);
+  return report_of(dynamic_cast<const SensorAgent&>(sensor), plan);
+}
+
 RobotReport report_of(const RobotAgent& agent) {
   RobotReport r;
   r.travelled = agent.travelled();
@@ -65,7 +83,13 @@ NetworkPlan make_run_plan(const Scenario& scenario, const SensingObjective& obje
 
 NetworkNodes make_nodes(const NetworkPlan& plan) {
   NetworkNodes nodes;
-  for (size_t s = 0; s < plan.sensor_count(); ++s) nodes.sensors.push_back(std::make_unique<SensorAgent>(plan, s));
+  for (size_t s = 0; s < plan.sensor_count(); ++s) {
+    if (plan.parallel()) {
+      nodes.sensors.push_back(std::make_unique<ParallelSensorAgent>(plan, s));
+    } else {
+      nodes.sensors.push_back(std::make_unique<SensorAgent>(plan, s));
+    }
+  }
   if (needs(plan.protocol, Role::kPlanner)) nodes.planner = std::make_unique<PlannerAgent>(plan);
   if (needs(plan.protocol, Role::kRobot)) nodes.robot = make_robot(plan);
   return nodes;
@@ -77,7 +101,8 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   const NetworkPlan plan = make_run_plan(scenario, objective, algorithm, sense_at_x, payload_bytes);
   SimOptions options;
   if (remote) options.before_event = remote->pace;
-  NetworkSimulator sim(AcousticChannel(plan.config.channel, scenario.seed), payload_bytes, options);
+  if (plan.codec) options.on_air = [c = plan.codec](const Frame& f) { return c->carry(f); };
+  NetworkSimulator sim(AcousticChannel(plan.config.channel, scenario.seed), plan.sizer(payload_bytes), options);
   std::vector<SensorReport> sensor_reports;
   std::optional<RobotReport> robot_report;
   std::optional<PlannerReport> planner_report;
@@ -210,6 +235,23 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
   rec.iterations = controller && decider ? decider->iterations : 0;
   rec.converged = controller ? decider && decider->converged : true;
   rec.sim_time_converged_s = controller && decider ? decider->converged_at_s : 0.0;
+  if (plan.parallel()) {
+    // No decider: the network is quiet when its last sensor is Final.
+    rec.schedule = "parallel";
+    rec.iterations = 0;
+    rec.converged = sensors.size() == plan.sensor_count();
+    rec.sim_time_converged_s = 0.0;
+    rec.sensor_rounds_to_quiet.assign(plan.sensor_count(), 0);
+    for (const SensorReport& r : sensors) {
+      const auto s = plan.sensor_index(r.id);
+      if (!s) continue;
+      rec.sensor_rounds_to_quiet[*s] = r.iterations;
+      rec.iterations = std::max(rec.iterations, r.iterations);
+      rec.converged = rec.converged && r.converged && r.iterations > 0;
+      rec.sim_time_converged_s = std::max(rec.sim_time_converged_s, r.converged_at_s);
+    }
+    rec.rounds_to_quiet = rec.iterations;
+  }
   // Finished when the robot is at the end (or, without one, when the network fell silent).
   rec.sim_time_s = res.end_time_s;
   rec.sim_time_end_s = res.end_time_s;
@@ -217,7 +259,7 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
   rec.ledger_breakdown = ledger_breakdown(ledger);
   for (const SensorReport& r : sensors) rec.frames_rejected += r.rejected;
   if (robot) rec.frames_rejected += robot->rejected;
-  if (decider) {
+  if (decider && !plan.parallel()) {
     for (size_t i = 0; i < decider->objectives.size(); ++i) {
       IterationRecord h;
       h.iteration = static_cast<int>(i + 1);

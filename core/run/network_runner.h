@@ -48,6 +48,10 @@ struct PlannerReport {
 };
 
 SensorReport report_of(const SensorAgent& agent, const NetworkPlan& plan);
+/// A parallel sensor's report: iterations = the round in which it became Final.
+SensorReport report_of(const ParallelSensorAgent& agent, const NetworkPlan& plan);
+/// Either kind of sensor's report (make_nodes' sensors).
+SensorReport report_of(const Agent& sensor, const NetworkPlan& plan);
 RobotReport report_of(const RobotAgent& agent);
 PlannerReport report_of(const PlannerAgent& agent);
 
@@ -61,9 +65,9 @@ NetworkPlan make_run_plan(const Scenario& scenario, const SensingObjective& obje
 
 /// The agents of a run, created from its plan (node processes create the one they host).
 struct NetworkNodes {
-  std::vector<std::unique_ptr<SensorAgent>> sensors;
-  std::unique_ptr<PlannerAgent> planner;  ///< VORONOI only
-  std::unique_ptr<RobotAgent> robot;      ///< all but depth
+  std::vector<std::unique_ptr<Agent>> sensors;  ///< SensorAgent, or ParallelSensorAgent (plan.parallel())
+  std::unique_ptr<PlannerAgent> planner;        ///< VORONOI only
+  std::unique_ptr<RobotAgent> robot;            ///< all but depth
 };
 NetworkNodes make_nodes(const NetworkPlan& plan);
 

@@ -1,5 +1,6 @@
 #include "core/run/runner.h"
 
+#include "core/model/parallel.h"
 #include "core/model/path_sampling.h"
 #include "core/model/posterior.h"
 #include "core/planners/tanbug_path.h"
@@ -26,7 +27,10 @@ RunRecord controller_run(const Scenario& scenario, const Layout& initial, Adapti
   auto on_iteration = [&](const IterationRecord& r) {
     if (progress) progress(name, r);
   };
-  const AdaptiveResult res = run_adaptive(objective, initial, params, norm, on_iteration, true);
+  ParallelRounds rounds;
+  const AdaptiveResult res = params.schedule == Schedule::kParallel
+                                 ? run_parallel(objective, initial, params, norm, on_iteration, true, &rounds)
+                                 : run_adaptive(objective, initial, params, norm, on_iteration, true);
 
   RunRecord rec;
   rec.algorithm = name;
@@ -42,6 +46,12 @@ RunRecord controller_run(const Scenario& scenario, const Layout& initial, Adapti
   rec.objective_initial = res.history.front().objective;
   rec.objective_final = res.history.back().objective;
   rec.history = res.history;
+  if (params.schedule == Schedule::kParallel) {
+    rec.schedule = "parallel";
+    rec.rounds_to_quiet = rounds.rounds;
+    rec.sensor_rounds_to_quiet = rounds.sensor_rounds;
+    rec.iterations = rounds.rounds;
+  }
   rec.waypoints_per_gap = initial.waypoints.empty() ? 0 : scenario.waypoints_per_gap;
   if (!res.final.waypoints.empty()) {
     rec.sensing_points = res.final.waypoints;

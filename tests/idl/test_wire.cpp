@@ -401,7 +401,7 @@ TEST(WireValidate, RejectsOtherMalformedValues) {
   inf.objective_partial = std::numeric_limits<float>::infinity();
   expect_rejected(frame(3, core::kBroadcast, 1, inf), "objective_partial");
   auto phase = depth_update(1);
-  phase.phase = 5;  // 0..4 are the protocol's phases
+  phase.phase = 8;  // 0..4 are the token phases, 5..7 the parallel states
   expect_rejected(frame(3, core::kBroadcast, 1, phase), "phase");
   expect_rejected(frame(core::kRobotId, 3, 1, core::RobotQuery{2, at(45.0, 1.0)}), "want");
   auto unsorted = handoff(3);

@@ -1,0 +1,85 @@
+#pragma once
+/// One anchored sensor under `adaptive.schedule: parallel`: its ParallelSensor (core/model/parallel.h)
+/// on the spatial-reuse TDMA schedule of the plan (TdmaSchedule), with no token and no global
+/// objective. It takes its turn when a round of its colour begins, from what it has heard, and
+/// transmits in its own slot of that round:
+///
+///   event                        | action
+///   -----------------------------|------------------------------------------------------------
+///   round of its colour begins   | take_turn(); pick this round's frame (below); arm the slot
+///                                | timer (or send now in slot 0); arm the next round
+///   slot timer                   | send the frame picked for this round
+///   DepthUpdate of a neighbour   | learn its nodes' depths (first-hand news wins over relayed)
+///                                | and its state; its successor Final: stop heartbeats; its
+///                                | predecessor still heartbeating Final while it is Final:
+///                                | repeat its own Final once
+///   RobotQuery (want waypoints)  | Final: hand its waypoints over in its next slot
+///   winch timer                  | the sensor reached its commanded depth
+///
+/// The frame of a round, at most one: its DepthUpdate (phase = its state) when its depths, the
+/// depths it relays or its state changed since its last one (event-triggered: an unchanged
+/// sensor keeps its slot silent), else the robot's hand-off when one is due, else a heartbeat
+/// (the same DepthUpdate) when it has been silent for heartbeat_rounds turns, else nothing. A
+/// Final sensor whose successor is known to be Final (or that has none) sends no heartbeats.
+/// ADAPTIVE: the first sensor hands the robot its waypoints unasked when it becomes Final.
+/// Done: Final, the successor known Final, nothing left to send, the winch at rest.
+
+#include <optional>
+#include <vector>
+
+#include "core/model/parallel.h"
+#include "core/net/agent.h"
+#include "core/protocols/network_plan.h"
+
+namespace aquapath::core {
+
+/// A sensor on the parallel schedule (see above).
+class ParallelSensorAgent : public Agent {
+ public:
+  ParallelSensorAgent(const NetworkPlan& plan, size_t index);
+  NodeId id() const override { return plan_.sensor_id(index_); }
+  Point position(SimTime t) const override { return motion().at(t); }
+  Motion motion() const override;
+  void on_start(AgentContext& ctx) override;
+  void on_frame(const Frame& frame, AgentContext& ctx) override;
+  void on_timer(std::uint32_t id, AgentContext& ctx) override;
+  bool done() const override;
+
+  const ParallelSensor& logic() const { return logic_; }
+  /// The round in which it became Final (0: not yet).
+  int final_round() const { return final_round_; }
+  SimTime final_at() const { return final_at_; }
+  int rejected() const { return rejected_; }
+
+ private:
+  bool valid(const Frame& frame) const;
+  void on_depth_update(const Frame& frame, const DepthUpdate& update);
+  void take_round(AgentContext& ctx);
+  std::vector<DepthEntry> entries() const;
+  Frame state_frame();
+  Frame handoff_frame();
+
+  const NetworkPlan& plan_;
+  size_t index_;
+  ParallelSensor logic_;
+  std::vector<bool> direct_;  // per node: heard first-hand from its owner
+  int round_ = -1;            // the current round of its colour
+  int final_round_ = 0;
+  SimTime final_at_ = 0.0;
+  std::vector<DepthEntry> last_sent_;
+  QuietState last_state_sent_ = QuietState::kActive;
+  int silent_turns_ = 0;  // own rounds since its last DepthUpdate
+  bool successor_final_ = false;
+  bool repeat_final_ = false;
+  bool handoff_due_ = false;
+  std::optional<Frame> slot_frame_;  // to send at its slot
+  Phase slot_phase_ = Phase::kSetup;
+  std::uint16_t seq_ = 0;
+  // the winch
+  double z_from_ = 0.0, z_to_ = 0.0;
+  SimTime t_cmd_ = 0.0;
+  bool moving_ = false;
+  int rejected_ = 0;
+};
+
+}  // namespace aquapath::core
