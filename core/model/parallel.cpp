@@ -95,9 +95,9 @@ ParallelSensor::Turn ParallelSensor::take_turn() {
       rule_ = ConvergenceRule(params_);
     } else {
       const bool first = index_ == 0, last = index_ + 1 == states_.size();
-      const bool prev_final = first || states_[index_ - 1] == QuietState::kFinal;
+      const bool prev_quiet = first || states_[index_ - 1] != QuietState::kActive;
       const bool next_quiet = last || states_[index_ + 1] != QuietState::kActive;
-      if (prev_final && next_quiet) {
+      if (prev_quiet && next_quiet) {
         state_ = QuietState::kFinal;
         final_turn_ = turns_;
       }
@@ -152,7 +152,7 @@ AdaptiveResult run_parallel(const SensingObjective& objective, const Layout& ini
   record(0, 0.0);
   ParallelRounds out;
   out.sensor_rounds.assign(n, 0);
-  const int cap = 2 * params.max_iterations + 2 * (static_cast<int>(n) + 1);
+  const int cap = 2 * params.max_iterations + 4;
   const auto reach = static_cast<size_t>(std::max(1, params.hops));  // who uses a sensor's news
   int round = 0;
   while (n > 0 && round < cap) {

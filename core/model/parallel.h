@@ -14,14 +14,14 @@
 ///   Quiet  | its term, with the latest news, differs from the one it  | Active (moves in this turn)
 ///          | went quiet with by more than `tolerance` (not after      |
 ///          | max_iterations turns)                                    |
-///   Quiet  | the previous sensor is Final (or there is none) and the  | Final
-///          | next one is Quiet or Final (or there is none)            |
+///   Quiet  | neither chain neighbour is Active, as far as it knows    | Final
 ///   Final  | nothing: its depths are settled (the robot may take its  | Final
 ///          | waypoints)                                               |
 ///
-/// Final runs out from the shore as a wave, so the sensor that hands the robot its first
-/// waypoints is settled first and the robot can start while the far end still converges. The
-/// network has finished when every sensor is Final.
+/// Final needs only the neighbours' news, so the network settles a constant number of rounds
+/// after its last sensor went quiet, whatever its size; a neighbour may still wake later (its
+/// own neighbour's news), and the Final sensor then stays where it is. The network has finished
+/// when every sensor is Final.
 ///
 /// ParallelSensor is one sensor's share, with no notion of a channel: the in-process reference
 /// (run_parallel) tells every sensor every other's news at the end of each round, as an ideal
@@ -115,8 +115,8 @@ struct ParallelRounds {
 /// round at the round's end. history has one record per round (iteration = round); `iterations`
 /// is the rounds until every sensor was Final; `converged` that every sensor went quiet by its
 /// rule (not by reaching max_iterations turns).
-/// Stops at 2·max_iterations + 2·(sensors + 1) rounds at the latest (every sensor is Quiet after
-/// max_iterations turns; the Final wave then needs at most two rounds per sensor).
+/// Stops at 2·max_iterations + 4 rounds at the latest (every sensor is Quiet after
+/// max_iterations turns and Final at its next turn).
 AdaptiveResult run_parallel(const SensingObjective& objective, const Layout& initial, const AdaptiveParams& params,
                             const Normalization& norm, const std::function<void(const IterationRecord&)>& progress,
                             bool record_posterior, ParallelRounds* rounds = nullptr);

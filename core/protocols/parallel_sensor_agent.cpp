@@ -56,8 +56,9 @@ std::vector<DepthEntry> ParallelSensorAgent::entries() const {
 
 Frame ParallelSensorAgent::state_frame() {
   DepthUpdate u;
-  // No token: iteration and token_to stay 0 (the receivers need neither; the packed codec spends
-  // one bit on each).
+  // No token: iteration stays 0 (the packed codec spends one bit on it). A Final sensor names in
+  // token_to a chain neighbour whose Final it has not heard, which then repeats its own.
+  if (logic_.state() == QuietState::kFinal) u.token_to = waiting_for();
   u.phase = phase_of(logic_.state());
   u.entries = entries();
   last_sent_ = u.entries;
@@ -106,15 +107,13 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
   const bool changed = logic_.state() != last_state_sent_ || repeat_final_ || now_entries.size() != last_sent_.size() ||
                        !std::equal(now_entries.begin(), now_entries.end(), last_sent_.begin(),
                                    [](const DepthEntry& a, const DepthEntry& b) { return !differs(a, b); });
-  const bool last = index_ + 1 == plan_.sensor_count();
-  const bool settled = logic_.state() == QuietState::kFinal && (last || successor_final_);
   std::optional<std::pair<Frame, Phase>> out;
   if (changed) {
     out.emplace(state_frame(), Phase::kSetup);
   } else if (handoff_due_) {
     out.emplace(handoff_frame(), Phase::kTraversal);
     ++silent_turns_;
-  } else if (!settled && ++silent_turns_ >= plan_.params.heartbeat_rounds) {
+  } else if (!settled() && ++silent_turns_ >= plan_.params.heartbeat_rounds) {
     out.emplace(state_frame(), Phase::kSetup);
   }
   if (out) {
@@ -171,11 +170,8 @@ void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate&
   }
   const auto state = static_cast<QuietState>(u.phase - static_cast<std::uint8_t>(TokenPhase::kActive));
   logic_.learn_state(sender, state);
-  if (sender == index_ + 1 && state == QuietState::kFinal) successor_final_ = true;
-  // The predecessor is still heartbeating its Final: it has not heard ours.
-  if (sender + 1 == index_ && state == QuietState::kFinal && logic_.state() == QuietState::kFinal) {
-    repeat_final_ = true;
-  }
+  // A Final neighbour that has not heard our Final names us: say it again.
+  if (u.token_to == id() && logic_.state() == QuietState::kFinal) repeat_final_ = true;
 }
 
 void ParallelSensorAgent::on_frame(const Frame& frame, AgentContext&) {
@@ -192,10 +188,24 @@ void ParallelSensorAgent::on_frame(const Frame& frame, AgentContext&) {
   }
 }
 
+NodeId ParallelSensorAgent::waiting_for() const {
+  if (index_ > 0 && logic_.known_state(index_ - 1) != QuietState::kFinal) return plan_.sensor_id(index_ - 1);
+  if (index_ + 1 < plan_.sensor_count() && logic_.known_state(index_ + 1) != QuietState::kFinal) {
+    return plan_.sensor_id(index_ + 1);
+  }
+  return 0;
+}
+
+bool ParallelSensorAgent::settled() const {
+  // Final, and so are its chain neighbours as far as it knows.
+  const size_t n = plan_.sensor_count();
+  const bool prev = index_ == 0 || logic_.known_state(index_ - 1) == QuietState::kFinal;
+  const bool next = index_ + 1 == n || logic_.known_state(index_ + 1) == QuietState::kFinal;
+  return logic_.state() == QuietState::kFinal && prev && next;
+}
+
 bool ParallelSensorAgent::done() const {
-  const bool last = index_ + 1 == plan_.sensor_count();
-  return logic_.state() == QuietState::kFinal && (last || successor_final_) && !slot_frame_ && !handoff_due_ &&
-         !repeat_final_ && !moving_;
+  return settled() && !slot_frame_ && !handoff_due_ && !repeat_final_ && !moving_;
 }
 
 }  // namespace aquapath::core

@@ -10,9 +10,8 @@
 ///                                | timer (or send now in slot 0); arm the next round
 ///   slot timer                   | send the frame picked for this round
 ///   DepthUpdate of a neighbour   | learn its nodes' depths (first-hand news wins over relayed)
-///                                | and its state; its successor Final: stop heartbeats; its
-///                                | predecessor still heartbeating Final while it is Final:
-///                                | repeat its own Final once
+///                                | and its state; named in its token_to while Final: repeat
+///                                | its own Final once
 ///   RobotQuery (want waypoints)  | Final: hand its waypoints over in its next slot
 ///   winch timer                  | the sensor reached its commanded depth
 ///
@@ -20,9 +19,10 @@
 /// depths it relays or its state changed since its last one (event-triggered: an unchanged
 /// sensor keeps its slot silent), else the robot's hand-off when one is due, else a heartbeat
 /// (the same DepthUpdate) when it has been silent for heartbeat_rounds turns, else nothing. A
-/// Final sensor whose successor is known to be Final (or that has none) sends no heartbeats.
-/// ADAPTIVE: the first sensor hands the robot its waypoints unasked when it becomes Final.
-/// Done: Final, the successor known Final, nothing left to send, the winch at rest.
+/// Final sensor whose chain neighbours are known to be Final sends no heartbeats: nobody waits
+/// for its news any more; until then its frames name in token_to a neighbour whose Final it has
+/// not heard (the parallel schedule has no token). ADAPTIVE: the first sensor hands the robot its waypoints unasked
+/// when it becomes Final. Done: Final, its neighbours known Final, nothing left to send, the winch at rest.
 
 #include <optional>
 #include <vector>
@@ -69,7 +69,8 @@ class ParallelSensorAgent : public Agent {
   std::vector<DepthEntry> last_sent_;
   QuietState last_state_sent_ = QuietState::kActive;
   int silent_turns_ = 0;  // own rounds since its last DepthUpdate
-  bool successor_final_ = false;
+  bool settled() const;
+  NodeId waiting_for() const;
   bool repeat_final_ = false;
   bool handoff_due_ = false;
   std::optional<Frame> slot_frame_;  // to send at its slot

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "core/model/parallel.h"
 #include "core/model/posterior.h"
 #include "test_support.h"
@@ -34,7 +36,7 @@ Outcome run(const Layout& initial, const AdaptiveParams& params, int n) {
   return r;
 }
 
-TEST(Parallel, EverySensorBecomesFinalAndTheWaveRunsFromTheShore) {
+TEST(Parallel, EverySensorBecomesFinalInARoundOfItsColour) {
   const Layout initial = straight_layout(10, 3);
   const Outcome r = run(initial, parallel_params(0.1), 10);
   ASSERT_EQ(r.rounds.sensor_rounds.size(), 10u);
@@ -43,12 +45,10 @@ TEST(Parallel, EverySensorBecomesFinalAndTheWaveRunsFromTheShore) {
   EXPECT_EQ(static_cast<int>(r.result.history.size()), r.rounds.rounds + 1);
   for (size_t s = 0; s < 10; ++s) {
     EXPECT_GT(r.rounds.sensor_rounds[s], 0) << s;
-    // A sensor turns Final only after hearing its predecessor's Final, in a later round.
-    if (s > 0) EXPECT_GT(r.rounds.sensor_rounds[s], r.rounds.sensor_rounds[s - 1]) << s;
-    // ... and in a round of its own colour (rounds count from 1: round r has colour (r - 1) mod 2).
+    // In a round of its own colour (rounds count from 1: round r has colour (r - 1) mod 2).
     EXPECT_EQ((r.rounds.sensor_rounds[s] - 1) % 2, static_cast<int>(s % 2)) << s;
   }
-  EXPECT_EQ(r.rounds.rounds, r.rounds.sensor_rounds.back());
+  EXPECT_EQ(r.rounds.rounds, *std::max_element(r.rounds.sensor_rounds.begin(), r.rounds.sensor_rounds.end()));
 }
 
 TEST(Parallel, NeighboursNeverMoveInTheSameRound) {
@@ -149,7 +149,7 @@ TEST(Parallel, MaxIterationsStopsAnUnconvergedNetwork) {
   const Outcome r = run(straight_layout(6, 3), params, 6);
   EXPECT_FALSE(r.result.converged);
   for (int round : r.rounds.sensor_rounds) EXPECT_GT(round, 0);
-  EXPECT_LE(r.rounds.rounds, 2 * params.max_iterations + 2 * (6 + 1));
+  EXPECT_LE(r.rounds.rounds, 2 * params.max_iterations + 4);
 }
 
 }  // namespace
