@@ -1,11 +1,14 @@
 #include "core/net/netsim.h"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <map>
+#include <optional>
 #include <queue>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -39,11 +42,17 @@ struct Queued {
   Phase phase;
 };
 
+/// What every reception of one transmission shares (one allocation per frame, released with the
+/// last reception: nothing outlives the frame but the ledger's counts).
+struct Transmission {
+  Frame frame;
+  std::string type;  ///< the ledger's message type
+  Phase phase = Phase::kSetup;
+};
+
 struct Reception {
   std::size_t receiver = 0;
-  std::shared_ptr<const Frame> frame;
-  std::string type;
-  Phase phase = Phase::kSetup;
+  std::shared_ptr<const Transmission> tx;
   SimTime start_s = 0.0;
   SimTime end_s = 0.0;
   bool intended = false;
@@ -52,6 +61,93 @@ struct Reception {
 };
 
 bool overlap(SimTime a0, SimTime a1, SimTime b0, SimTime b1) { return a0 < b1 && b0 < a1; }
+
+/// Nodes bucketed by x at the scale of the range, so that a transmission visits only the nodes
+/// that can hear it instead of every node (the linear simulator of issue 10).
+///
+/// A node sits in every bucket its motion's x extent [min(p0.x, p1.x), max(p0.x, p1.x)] touches,
+/// so wherever it is along that motion it is found; agents change motion() only inside their own
+/// callbacks, after which the simulator re-buckets them (a sensor moving in z never changes
+/// bucket; the robot's leg spans the buckets it crosses). A receiver within range_m of the sender
+/// has |dx| ≤ range_m, so it lies in the buckets of [x − range_m, x + range_m]; the lookup pads
+/// that interval by 0.1 % so that rounding can never leave a receiver out. The candidates are
+/// then checked with the exact distance, as before, and visited in node order: the index changes
+/// which nodes are looked at, never which receive nor in which order.
+class RangeIndex {
+ public:
+  /// range_m > 0 and finite; an ideal channel (unlimited range) has no index.
+  explicit RangeIndex(double range_m) : width_m_(range_m) {}
+
+  /// Puts node `node` where `motion` can take it (moving it if it was elsewhere).
+  void place(std::size_t node, const Motion& motion) {
+    if (node >= spans_.size()) spans_.resize(node + 1);
+    const double lo_x = std::min(motion.p0.x_m, motion.p1.x_m);
+    const double hi_x = std::max(motion.p0.x_m, motion.p1.x_m);
+    Span span;
+    if (std::isfinite(lo_x) && std::isfinite(hi_x) && std::abs(lo_x) < kMaxAbs_m && std::abs(hi_x) < kMaxAbs_m) {
+      span = {bucket(lo_x), bucket(hi_x), true};
+      if (span.hi - span.lo > kMaxSpan) span = Span{};  // a long move: cheaper checked by all
+    }
+    Span& old = spans_[node];
+    if (old.placed && old.lo == span.lo && old.hi == span.hi && old.indexed == span.indexed) return;
+    if (old.placed) remove(node, old);
+    span.placed = true;
+    if (span.indexed) {
+      for (std::int64_t b = span.lo; b <= span.hi; ++b) buckets_[b].push_back(node);
+    } else {
+      everywhere_.push_back(node);
+    }
+    old = span;
+  }
+
+  /// The nodes that may be within range of x (a superset of those that are), ascending, unique.
+  void near(double x_m, std::vector<std::size_t>& out) const {
+    out = everywhere_;
+    if (std::isfinite(x_m) && std::abs(x_m) < kMaxAbs_m) {
+      const double reach_m = width_m_ * 1.001;
+      const std::int64_t lo = bucket(x_m - reach_m);
+      const std::int64_t hi = bucket(x_m + reach_m);
+      for (std::int64_t b = lo; b <= hi; ++b) {
+        const auto it = buckets_.find(b);
+        if (it != buckets_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
+      }
+    } else {
+      for (const auto& [b, members] : buckets_) out.insert(out.end(), members.begin(), members.end());
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+  }
+
+ private:
+  /// Beyond this |x| (or not finite) a node is not bucketed but checked by every transmission.
+  static constexpr double kMaxAbs_m = 1e15;
+  /// A node whose motion crosses more buckets than this is checked by every transmission.
+  static constexpr std::int64_t kMaxSpan = 1024;
+  struct Span {
+    std::int64_t lo = 0;
+    std::int64_t hi = -1;
+    bool indexed = false;
+    bool placed = false;
+  };
+  std::int64_t bucket(double x_m) const { return static_cast<std::int64_t>(std::floor(x_m / width_m_)); }
+  static void erase_from(std::vector<std::size_t>& v, std::size_t node) {
+    const auto it = std::find(v.begin(), v.end(), node);
+    if (it != v.end()) v.erase(it);
+  }
+  void remove(std::size_t node, const Span& span) {
+    if (!span.indexed) return erase_from(everywhere_, node);
+    for (std::int64_t b = span.lo; b <= span.hi; ++b) {
+      const auto it = buckets_.find(b);
+      erase_from(it->second, node);
+      if (it->second.empty()) buckets_.erase(it);
+    }
+  }
+
+  double width_m_;
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> buckets_;
+  std::vector<std::size_t> everywhere_;
+  std::vector<Span> spans_;
+};
 
 }  // namespace
 
@@ -75,6 +171,7 @@ struct NetworkSimulator::Impl {
     std::unique_ptr<Agent> owned;
     std::unique_ptr<Context> context;
     bool transmitting = false;
+    bool done = false;  ///< agent->done() after its last callback (see note_callback)
     SimTime tx_start_s = 0.0;
     SimTime tx_end_s = 0.0;
     std::deque<Queued> queue;
@@ -83,7 +180,9 @@ struct NetworkSimulator::Impl {
   };
 
   Impl(AcousticChannel ch, FrameSizer sizer, SimOptions opts)
-      : channel(std::move(ch)), payload_bytes(std::move(sizer)), options(opts) {}
+      : channel(std::move(ch)), payload_bytes(std::move(sizer)), options(opts) {
+    if (!channel.config().ideal) index.emplace(channel.config().range_m);
+  }
 
   AcousticChannel channel;
   FrameSizer payload_bytes;
@@ -97,7 +196,15 @@ struct NetworkSimulator::Impl {
   std::uint64_t next_seq = 0;
   std::map<std::uint64_t, Reception> receptions;
   std::uint64_t next_reception = 0;
-  std::size_t surface_pending = 0;
+  // The end condition as counters, kept up to date where the state changes, so that no event
+  // scans every node (agents_done() and frames_in_flight() are O(1)).
+  std::size_t surface_pending = 0;  ///< surface events not yet handled
+  std::size_t done_count = 0;       ///< nodes whose Node::done is true
+  std::size_t transmitting = 0;     ///< nodes whose modem is on air
+  std::size_t queued = 0;           ///< frames waiting for a busy modem, all nodes
+  /// Where the nodes are (none for the ideal channel, where every node hears every frame).
+  std::optional<RangeIndex> index;
+  std::vector<std::size_t> candidates;  ///< scratch of start_transmission, reused
 
   Agent& add(Agent* agent, std::unique_ptr<Agent> owned) {
     if (agent == nullptr) throw std::invalid_argument("NetworkSimulator::add_agent: null agent");
@@ -115,6 +222,22 @@ struct NetworkSimulator::Impl {
     return *agent;
   }
 
+  /// After any callback of node i (the only place an agent changes its motion and done state):
+  /// re-bucket it and update the done counter.
+  void note_callback(std::size_t i) {
+    Node& n = nodes[i];
+    if (index) index->place(i, n.agent->motion());
+    const bool done = n.agent->done();
+    if (done != n.done) {
+      n.done = done;
+      if (done) {
+        ++done_count;
+      } else {
+        --done_count;
+      }
+    }
+  }
+
   std::uint64_t push(SimTime time_s, EventKind kind, std::size_t node, std::uint64_t key,
                      std::shared_ptr<const Frame> frame = nullptr) {
     const std::uint64_t seq = next_seq++;
@@ -130,18 +253,36 @@ struct NetworkSimulator::Impl {
       start_transmission(node, std::move(q));
     } else {
       n.queue.push_back(std::move(q));
+      ++queued;
     }
+  }
+
+  /// The nodes that may hear a frame sent from `from` by node `sender`, ascending (the order the
+  /// receptions are created in, hence of their events); the sender is not among them.
+  const std::vector<std::size_t>& receivers_near(std::size_t sender, const Point& from) {
+    if (index) {
+      index->near(from.x_m, candidates);
+    } else {
+      candidates.resize(nodes.size());
+      for (std::size_t j = 0; j < nodes.size(); ++j) candidates[j] = j;
+    }
+    const auto self = std::lower_bound(candidates.begin(), candidates.end(), sender);
+    if (self != candidates.end() && *self == sender) candidates.erase(self);
+    return candidates;
   }
 
   void start_transmission(std::size_t node, Queued q) {
     Node& n = nodes[node];
-    const std::string type = payload_name(q.frame.payload);
+    auto tx = std::make_shared<Transmission>();
+    tx->type = payload_name(q.frame.payload);
+    tx->phase = q.phase;
     const std::size_t bytes = payload_bytes(q.frame) + static_cast<std::size_t>(channel.config().frame_overhead_bytes);
     const SimTime airtime_s = channel.airtime_s(bytes);
     n.transmitting = true;
+    ++transmitting;
     n.tx_start_s = now_s;
     n.tx_end_s = now_s + airtime_s;
-    ledger.record_sent(n.agent->id(), type, q.phase, bytes);
+    ledger.record_sent(n.agent->id(), tx->type, q.phase, bytes);
 
     // Half duplex: what this node is already receiving is lost under its own transmission.
     for (std::uint64_t id : n.receiving) {
@@ -149,28 +290,31 @@ struct NetworkSimulator::Impl {
       if (overlap(rx.start_s, rx.end_s, n.tx_start_s, n.tx_end_s)) rx.collided = true;
     }
 
-    const auto frame = std::make_shared<const Frame>(std::move(q.frame));
+    tx->frame = std::move(q.frame);
+    const std::shared_ptr<const Transmission> shared = tx;
+    const Frame& frame = shared->frame;
     const Point from = n.agent->position(now_s);
-    for (std::size_t j = 0; j < nodes.size(); ++j) {
-      if (j == node) continue;
+    // An addressee the index leaves out is out of range: its loss is counted after the loop (the
+    // ledger only sums, so the order of its counts does not matter).
+    bool dst_visited = frame.dst == kBroadcast;
+    for (const std::size_t j : receivers_near(node, from)) {
       Node& r = nodes[j];
       const NodeId rid = r.agent->id();
+      if (frame.dst == rid) dst_visited = true;
       const double d_m = distance_m(from, r.agent->position(now_s));
       if (!channel.in_range(d_m)) {
-        if (frame->dst == rid) ledger.record_reception(rid, type, q.phase, RxOutcome::kLost);
+        if (frame.dst == rid) ledger.record_reception(rid, shared->type, q.phase, RxOutcome::kLost);
         continue;
       }
       Reception rx;
       rx.receiver = j;
-      rx.frame = frame;
-      rx.type = type;
-      rx.phase = q.phase;
+      rx.tx = shared;
       // The transmission interval shifted by the delay, so that back-to-back frames of one
       // sender stay exactly end to end at every receiver (no rounding overlap).
       const double delay_s = channel.delay_s(d_m);
       rx.start_s = n.tx_start_s + delay_s;
       rx.end_s = n.tx_end_s + delay_s;
-      rx.intended = frame->dst == kBroadcast || frame->dst == rid;
+      rx.intended = frame.dst == kBroadcast || frame.dst == rid;
       rx.loss_probability = channel.loss_probability(d_m);
       for (std::uint64_t other : r.receiving) {
         Reception& o = receptions.at(other);
@@ -182,6 +326,12 @@ struct NetworkSimulator::Impl {
       receptions.emplace(id, std::move(rx));
       r.receiving.push_back(id);
       push(end_s, EventKind::kRxEnd, j, id);
+    }
+    if (!dst_visited) {
+      const auto it = index_of.find(frame.dst);
+      if (it != index_of.end() && it->second != node) {
+        ledger.record_reception(frame.dst, shared->type, q.phase, RxOutcome::kLost);
+      }
     }
     push(n.tx_end_s, EventKind::kTxEnd, node, 0);
   }
@@ -216,9 +366,11 @@ struct NetworkSimulator::Impl {
     switch (ev.kind) {
       case EventKind::kTxEnd:
         n.transmitting = false;
+        --transmitting;
         if (!n.queue.empty()) {
           Queued next = std::move(n.queue.front());
           n.queue.pop_front();
+          --queued;
           start_transmission(ev.node, std::move(next));
         }
         return true;
@@ -234,13 +386,15 @@ struct NetworkSimulator::Impl {
         }
         if (!rx.intended) return true;
         const NodeId rid = n.agent->id();
+        const Transmission& tx = *rx.tx;
         if (rx.collided) {
-          ledger.record_reception(rid, rx.type, rx.phase, RxOutcome::kCollided);
+          ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kCollided);
         } else if (channel.lose(rx.loss_probability)) {
-          ledger.record_reception(rid, rx.type, rx.phase, RxOutcome::kLost);
+          ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kLost);
         } else {
-          ledger.record_reception(rid, rx.type, rx.phase, RxOutcome::kDelivered);
-          n.agent->on_frame(*rx.frame, *n.context);
+          ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kDelivered);
+          n.agent->on_frame(tx.frame, *n.context);
+          note_callback(ev.node);
         }
         return true;
       }
@@ -249,36 +403,36 @@ struct NetworkSimulator::Impl {
         if (it == n.timers.end() || it->second != ev.seq) return false;
         n.timers.erase(it);
         n.agent->on_timer(static_cast<std::uint32_t>(ev.key), *n.context);
+        note_callback(ev.node);
         return true;
       }
       case EventKind::kSurface:
         --surface_pending;
         n.agent->on_frame(*ev.frame, *n.context);
+        note_callback(ev.node);
         return true;
     }
     return true;
   }
 
-  bool agents_done() const {
-    for (const Node& n : nodes) {
-      if (!n.agent->done()) return false;
-    }
-    return true;
-  }
+  bool agents_done() const { return done_count == nodes.size(); }
 
   bool frames_in_flight() const {
-    if (!receptions.empty() || surface_pending != 0) return true;
-    for (const Node& n : nodes) {
-      if (n.transmitting || !n.queue.empty()) return true;
-    }
-    return false;
+    return !receptions.empty() || surface_pending != 0 || transmitting != 0 || queued != 0;
   }
 
   SimResult run() {
     if (started) throw std::logic_error("NetworkSimulator::run: a simulator runs once");
     started = true;
     now_s = 0.0;
-    for (Node& n : nodes) n.agent->on_start(*n.context);
+    // Every node is placed before the first on_start, which may already transmit.
+    if (index) {
+      for (std::size_t i = 0; i < nodes.size(); ++i) index->place(i, nodes[i].agent->motion());
+    }
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      nodes[i].agent->on_start(*nodes[i].context);
+      note_callback(i);
+    }
     SimResult result;
     while (true) {
       if (agents_done() && !frames_in_flight()) {

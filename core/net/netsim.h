@@ -34,6 +34,15 @@
 ///   or on the surface link), when the queue is empty, or before the first event later than
 ///   max_sim_time_s (then end_time_s = max_sim_time_s). Pending timers do not keep a run alive
 ///   once every agent is done.
+///
+/// Agents' contract: position(t) == motion().at(t), and motion() and done() change only inside
+/// the agent's own callbacks (on_start, on_frame, on_timer); the simulator reads both after each
+/// callback, never per event for every node.
+///
+/// Cost (issue 10): a transmission visits only the nodes bucketed near the sender (x buckets
+/// range_m wide; every node for the ideal channel), the end condition is kept in counters, and
+/// nothing of a frame outlives its last reception but the ledger's counts. A run is linear in its
+/// events times the nodes in range of a sender.
 
 #include <cstddef>
 #include <cstdint>
