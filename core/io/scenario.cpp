@@ -756,7 +756,16 @@ void check_posterior_budget(const Values& v, const Scenario& sc) {
   auto check = [&](const std::string& key, double per_gap) {
     const double waypoints = per_gap * gaps;
     const double points = static_cast<double>(sc.layout.sensors.size()) + waypoints;
-    const double doubles = PosteriorError::doubles_needed(points, cells);
+    // What the evaluation PosteriorError picks would hold: dense, or local (banded) beyond.
+    double doubles = PosteriorError::doubles_needed(points, cells);
+    if (doubles > PosteriorError::kDenseAutoDoubles && waypoints <= scenario_limits::kMaxWaypoints) {
+      std::vector<double> xs;
+      for (const Point& s : sc.layout.sensors) xs.push_back(s.x_m);
+      for (const Point& w : evenly_spaced_waypoints(sc.deployment_x_m, static_cast<int>(per_gap), 0.0))
+        xs.push_back(w.x_m);
+      const PosteriorError posterior(sc.column, sc.covariance);
+      doubles = PosteriorError::doubles_needed_local(points, static_cast<double>(posterior.band_of(xs)), nz);
+    }
     if (waypoints > scenario_limits::kMaxWaypoints) {
       v.fail(key, show(per_gap) + " per gap gives " + show(waypoints) +
                       " waypoints: at most 32768 (the wire's waypoint indices)");

@@ -15,19 +15,42 @@ struct PosteriorMap {
   double mean = 0.0;
 };
 
-/// Evaluates eq. 5.1 with a Cholesky solve (Eigen LLT, no explicit inverse). Coincident or
-/// nearly coincident points make Σ_PP singular: a diagonal jitter, grown from 1e-10·A until the
-/// factorization succeeds, keeps the solve finite; variances are clamped to [0, A].
+/// How PosteriorError evaluates eq. 5.1 (both give the same values up to rounding order).
+enum class PosteriorMethod {
+  kAuto,   ///< dense while it needs at most kDenseAutoDoubles, local beyond
+  kDense,  ///< the dense points × cells form (the reference)
+  kLocal,  ///< banded, blockwise over the grid: memory and time linear in the grid's columns
+};
+
+/// Evaluates eq. 5.1 with a Cholesky solve (no explicit inverse). Coincident or nearly coincident
+/// points make Σ_PP singular: a diagonal jitter, grown from 1e-10·A until the factorization
+/// succeeds, keeps the solve finite; variances are clamped to [0, A].
+///
+/// The local form uses no approximation of the matrices: a Gaussian factor whose exponent is below
+/// −746 is exactly 0 in double precision, so with the points sorted by x, Σ_PP is exactly banded
+/// and Σ_Pq of a grid column is exactly zero outside the points within the cut-off x distance
+/// (√1492 · the largest σs, 38.6 σs). It factors the band, solves L y = Σ_Pq for each block of
+/// grid columns only over the points in reach (y is exactly 0 before them), and adds the energy
+/// of y's tail after them as ‖R u‖², u the last band's worth of y and R a band-sized factor
+/// carried from the last point backwards (the Cholesky rows beyond the block, folded by QR).
 class PosteriorError {
  public:
-  /// The most doubles one evaluation may hold: 2^29 (4 GiB) for Σ_PP, Σ_Pq and L⁻¹Σ_Pq, that is
-  /// points × (points + 2 × cells); the scenario checks the same budget first.
+  /// The most doubles one evaluation may hold: 2^29 (4 GiB); for the dense form that is Σ_PP,
+  /// Σ_Pq and L⁻¹Σ_Pq, points × (points + 2 × cells); the scenario checks the same budget first.
   static constexpr double kMaxDoubles = 536870912.0;
-  /// The doubles an evaluation of `points` points over `cells` grid cells holds.
+  /// kAuto evaluates in dense form up to 2^24 doubles (128 MiB; every thesis scenario), locally
+  /// beyond.
+  static constexpr double kDenseAutoDoubles = 16777216.0;
+  /// The doubles a dense evaluation of `points` points over `cells` grid cells holds.
   static double doubles_needed(double points, double cells) { return points * (points + 2.0 * cells); }
+  /// The doubles a local evaluation holds at most, with `band` the most points within the
+  /// cut-off of one point on one side and `nz` the grid's rows: the band of L, a block's window of
+  /// up to 2·band + points in a block's columns, and its right-hand sides.
+  static double doubles_needed_local(double points, double band, double nz);
 
   /// Throws std::invalid_argument for a column Grid refuses.
-  PosteriorError(const WaterColumn& column, const CovarianceModel& covariance);
+  PosteriorError(const WaterColumn& column, const CovarianceModel& covariance,
+                 PosteriorMethod method = PosteriorMethod::kAuto);
 
   /// Mean posterior variance over the grid.
   double mean(const std::vector<Point>& points) const { return map(points).mean; }
@@ -36,10 +59,19 @@ class PosteriorError {
   /// (never a NaN).
   PosteriorMap map(const std::vector<Point>& points) const;
   const Grid& grid() const { return grid_; }
+  /// The x distance beyond which every covariance of the model is exactly 0 in double precision.
+  double cutoff_m() const;
+  /// The local form's half bandwidth for points at these x (any order): the most points within
+  /// cutoff_m() before one of them.
+  size_t band_of(std::vector<double> xs) const;
 
  private:
+  PosteriorMap map_dense(const std::vector<Point>& points) const;
+  PosteriorMap map_local(const std::vector<Point>& points) const;
+
   CovarianceModel covariance_;
   Grid grid_;
+  PosteriorMethod method_;
 };
 
 }  // namespace aquapath::core

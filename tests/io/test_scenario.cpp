@@ -283,14 +283,23 @@ TEST(Scenario, RefusesGridsBeyondTheCellBudgetNamingTheKey) {
 }
 
 TEST(Scenario, RefusesLayoutsBeyondThePosteriorBudgetNamingTheKey) {
-  // 200 sensors over 6000 x 300 cells of 0.1 m... the posterior would need ~2e10 doubles.
+  // 200 sensors 30 m apart with 100 waypoints per gap: 20100 points. The local form holds a band
+  // of the points within 38.6 σs of one; with σs = 100 m that is ~13000 of them, and a window of
+  // all 20100 per block: ~7.5e8 doubles.
   std::string depths;
   for (int i = 0; i < 200; ++i) depths += (i ? ", " : "") + std::string("10");
-  const std::string sensors = "sensors: {spacing_m: 30, depths_m: [" + depths + "]}\n";
+  const std::string sensors =
+      "covariance: {sigma_s: 100, sigma_d: 4}\nsensors: {spacing_m: 30, depths_m: [" + depths + "]}\n";
   expect_refused("water_column: {depth_m: 30, grid_m: 0.25}\n" + sensors + "robot_waypoints: {per_gap: 100}\n",
                  "robot_waypoints.per_gap", "2^29");
   expect_refused(sensors + "robot_waypoints: {per_gap: 1}\ncomparison: {per_gap: [1, 100]}\n", "comparison.per_gap[1]",
                  "2^29");
+  // With the thesis' σs = 5 m the same layout is local and small (issue 10: it was refused when the
+  // posterior was dense, ~2e10 doubles).
+  const std::string thesis_sensors = "sensors: {spacing_m: 30, depths_m: [" + depths + "]}\n";
+  EXPECT_EQ(
+      refusal("water_column: {depth_m: 30, grid_m: 0.25}\n" + thesis_sensors + "robot_waypoints: {per_gap: 100}\n"),
+      "");
   // ... while every shipped scenario passes with a wide margin.
   for (const char* name : {"default", "scale-50", "scale-200", "thesis-5-10", "thesis-5-9-5-missing",
                            "thesis-5-9-6-roi", "thesis-5-7-zigzag"}) {

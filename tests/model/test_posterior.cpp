@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -106,6 +107,97 @@ TEST(Posterior, RefusesMorePointsThanItsBudget) {
   const std::vector<Point> many(30000, Point{15, 10});  // 30000² doubles for Σ_PP alone: 7 GB
   EXPECT_THROW(p.mean(many), std::length_error);
   EXPECT_GT(PosteriorError::doubles_needed(30000, 45 * 30), PosteriorError::kMaxDoubles);
+}
+
+// The local form (banded, blockwise) against the dense one. Both evaluate the same exact matrices
+// (the local form leaves out only covariances that are exactly 0 in double precision), so they
+// differ by rounding order alone: measured at most 1.4e-13 per cell (σs = 12, a band of 60
+// points) and 2.2e-16 on the mean; 1e-11 and 1e-12 leave a margin of about a hundred.
+constexpr double kCellTol = 1e-11;
+constexpr double kMeanTol = 1e-12;
+
+void expect_local_matches_dense(const WaterColumn& column, const CovarianceModel& cov, const std::vector<Point>& points,
+                                const char* what) {
+  const PosteriorError dense(column, cov, PosteriorMethod::kDense);
+  const PosteriorError local(column, cov, PosteriorMethod::kLocal);
+  const PosteriorMap d = dense.map(points);
+  const PosteriorMap l = local.map(points);
+  ASSERT_EQ(d.variance.size(), l.variance.size()) << what;
+  double worst = 0.0;
+  for (size_t c = 0; c < d.variance.size(); ++c) worst = std::max(worst, std::abs(d.variance[c] - l.variance[c]));
+  EXPECT_LE(worst, kCellTol) << what;
+  EXPECT_NEAR(l.mean, d.mean, kMeanTol) << what;
+}
+
+TEST(PosteriorLocal, MatchesDenseOnTheThesisLayouts) {
+  const CovarianceModel cov(Sigmas{5, 4}, {});
+  expect_local_matches_dense(thesis_column(10), cov,
+                             thesis_layout(10, 0, [](int i) { return i % 2 ? 0.0 : 30.0; }).sensors, "Table 5.1 edges");
+  expect_local_matches_dense(thesis_column(10), cov, test::straight_layout(10, 3).nodes(), "Table 5.7, 10 + 3/gap");
+  expect_local_matches_dense(thesis_column(10), cov, test::straight_layout(10, 3).sensors, "Table 5.7, sensors");
+  expect_local_matches_dense(thesis_column(5), cov, test::straight_layout(5, 3).nodes(), "Table 5.7, 5 + 3/gap");
+}
+
+TEST(PosteriorLocal, KeepsTheThesisValuesWithin1e6) {
+  // Tables 5.1 and 5.7 through the local form, against the dense form (the brief's 1e-6) and
+  // against the thesis' printed digits.
+  const CovarianceModel cov(Sigmas{5, 4}, {});
+  const PosteriorError local(thesis_column(10), cov, PosteriorMethod::kLocal);
+  const PosteriorError dense(thesis_column(10), cov, PosteriorMethod::kDense);
+  const auto zigzag = thesis_layout(10, 0, [](int i) { return i % 2 ? 5.0 : 25.0; }).sensors;
+  EXPECT_NEAR(local.mean(zigzag), 0.8780, kThesisTol);
+  EXPECT_NEAR(local.mean(zigzag), dense.mean(zigzag), 1e-6);
+  const auto straight = test::straight_layout(10, 3).nodes();
+  EXPECT_NEAR(local.mean(straight), 0.790, kThesisTol);
+  EXPECT_NEAR(local.mean(straight), dense.mean(straight), 1e-6);
+}
+
+TEST(PosteriorLocal, MatchesDenseWhereTheWindowIsShorterThanTheLine) {
+  // 60 sensors over 900 m: a block reaches ~390 m of points, so the solve starts inside the
+  // line and the tail factor carries the points after the window (both parts of the form).
+  const CovarianceModel cov(Sigmas{5, 4}, {});
+  expect_local_matches_dense(thesis_column(60), cov, test::straight_layout(60, 3).nodes(), "60 + 3/gap");
+  expect_local_matches_dense(thesis_column(60), cov, test::straight_layout(60, 0).sensors, "60 sensors");
+  // Wider scales: a band of many points.
+  expect_local_matches_dense(thesis_column(60), CovarianceModel(Sigmas{12, 6}, {}),
+                             test::straight_layout(60, 1).nodes(), "sigma_s 12");
+}
+
+TEST(PosteriorLocal, MatchesDenseOnRandomLayoutsWithRegions) {
+  // Points anywhere in the column (unsorted, some close together), with a region of its own
+  // scales (§5.9.6): the cut-off follows the largest σs.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> x(0.0, 600.0);
+  std::uniform_real_distribution<double> z(0.0, 30.0);
+  const CovarianceModel cov(Sigmas{5, 4}, {Region{200, 400, 0, 15, Sigmas{9, 2}}});
+  for (int trial = 0; trial < 3; ++trial) {
+    std::vector<Point> points;
+    for (int i = 0; i < 120; ++i) points.push_back({x(rng), z(rng)});
+    expect_local_matches_dense(thesis_column(40), cov, points, "random");
+  }
+}
+
+TEST(PosteriorLocal, CoincidentPointsTakeTheSameJitter) {
+  const CovarianceModel cov(Sigmas{5, 4}, {});
+  expect_local_matches_dense(thesis_column(2), cov, {{15, 10}, {15, 10}, {15, 10 + 1e-12}}, "coincident");
+}
+
+TEST(PosteriorLocal, AutoIsDenseForTheThesisAndLocalBeyond) {
+  // kAuto: bit-identical to the dense form below kDenseAutoDoubles (every thesis scenario) ...
+  const CovarianceModel cov(Sigmas{5, 4}, {});
+  const auto points = test::straight_layout(10, 3).nodes();
+  EXPECT_EQ(PosteriorError(thesis_column(10), cov).mean(points),
+            PosteriorError(thesis_column(10), cov, PosteriorMethod::kDense).mean(points));
+  // ... and the local form beyond: 300 sensors with V = 3 would hold 3.4e8 doubles dense.
+  const auto many = test::straight_layout(300, 3).nodes();
+  const PosteriorError big(thesis_column(300), cov);
+  EXPECT_GT(PosteriorError::doubles_needed(static_cast<double>(many.size()), static_cast<double>(big.grid().size())),
+            PosteriorError::kDenseAutoDoubles);
+  const double mean = big.mean(many);
+  EXPECT_EQ(mean, PosteriorError(thesis_column(300), cov, PosteriorMethod::kLocal).mean(many));
+  // Table 5.7's trend: a longer line has relatively less edge, so a lower mean (5: 0.811, 10: 0.790).
+  EXPECT_LT(mean, 0.790);
+  EXPECT_GT(mean, 0.5);
 }
 
 }  // namespace
