@@ -13,9 +13,9 @@ namespace aquapath::core {
 
 namespace {
 
-/// exp(x) rounds to exactly 0 in double precision for x < −745.2; every Gaussian factor with an
-/// exponent at most −746 is 0, and so is every covariance whose x distance alone gives it.
-constexpr double kZeroExponent = 746.0;
+/// Covariances whose x distance alone gives an exponent of at most −40 are left out: under
+/// e⁻⁴⁰·A ≈ 4.2e-18·A, 1/26 of the unit roundoff at A.
+constexpr double kZeroExponent = 40.0;
 
 /// Most grid cells of one block of the local form (its right-hand sides).
 constexpr std::size_t kBlockCells = 4096;
@@ -42,7 +42,7 @@ double PosteriorError::doubles_needed_local(double points, double band, double n
 double PosteriorError::cutoff_m() const {
   double sigma_s = 0.0;
   for (int r = 0; r < covariance_.scale_count(); ++r) sigma_s = std::max(sigma_s, covariance_.scales(r).sigma_s);
-  // dx²/2σs² ≥ 746 beyond this, with a margin far above the rounding of the exponent.
+  // dx²/2σs² ≥ kZeroExponent beyond this, with a margin far above the rounding of the exponent.
   return std::sqrt(2.0 * kZeroExponent) * sigma_s * (1.0 + 1e-9);
 }
 
@@ -187,8 +187,8 @@ PosteriorMap PosteriorError::map_local(const std::vector<Point>& unsorted) const
   std::vector<Block> blocks;
   for (size_t ix0 = 0, lo = 0, hi = 0; ix0 < xs.size();) {
     size_t ix1 = ix0 + 1;
-    // A block spans at most cut/4 of x, so that its window stays near the minimum.
-    while (ix1 < xs.size() && ix1 - ix0 < cols_per_block && xs[ix1] - xs[ix0] <= 0.25 * cut_m) ++ix1;
+    // A block spans at most cut/8 of x, so that its window stays near the minimum (2 cut-offs).
+    while (ix1 < xs.size() && ix1 - ix0 < cols_per_block && xs[ix1] - xs[ix0] <= 0.125 * cut_m) ++ix1;
     while (lo < n && p[lo].x_m < xs[ix0] - cut_m) ++lo;
     hi = std::max(hi, lo);
     while (hi < n && p[hi].x_m <= xs[ix1 - 1] + cut_m) ++hi;
@@ -223,7 +223,8 @@ PosteriorMap PosteriorError::map_local(const std::vector<Point>& unsorted) const
   };
 
   // Right to left, so that R is carried backwards once.
-  Eigen::MatrixXd lw, k, u;
+  Eigen::MatrixXd lw, u;
+  std::vector<double> k_buffer;  // Σ_Pq of a block, then y: reused, at most window × block cells
   for (auto blk = blocks.rbegin(); blk != blocks.rend(); ++blk) {
     if (blk->first > blk->last) continue;  // nothing in reach: the prior
     while (b > 0 && r_at > blk->last) step_back();
@@ -236,12 +237,17 @@ PosteriorMap PosteriorError::map_local(const std::vector<Point>& unsorted) const
         lw(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = L(gi, blk->first + j);
     }
     const auto cells = static_cast<Eigen::Index>((blk->ix1 - blk->ix0) * nz);
-    k.resize(we, cells);
+    k_buffer.resize(w * static_cast<size_t>(cells));
+    Eigen::Map<Eigen::MatrixXd> k(k_buffer.data(), we, cells);
     for (size_t ix = blk->ix0; ix < blk->ix1; ++ix) {
       for (size_t iz = 0; iz < nz; ++iz) {
         const Point q = grid_.point(ix, iz);
         const auto c = static_cast<Eigen::Index>((ix - blk->ix0) * nz + iz);
-        for (size_t i = 0; i < w; ++i) k(static_cast<Eigen::Index>(i), c) = covariance_.cov(p[blk->first + i], q);
+        for (size_t i = 0; i < w; ++i) {
+          const Point& pi = p[blk->first + i];
+          // Beyond the cut-off: left out (as in Σ_PP's band), without its exp.
+          k(static_cast<Eigen::Index>(i), c) = std::abs(pi.x_m - q.x_m) > cut_m ? 0.0 : covariance_.cov(pi, q);
+        }
       }
     }
     lw.triangularView<Eigen::Lower>().solveInPlace(k);  // y over the window (0 before it)

@@ -26,13 +26,16 @@ enum class PosteriorMethod {
 /// points make Σ_PP singular: a diagonal jitter, grown from 1e-10·A until the factorization
 /// succeeds, keeps the solve finite; variances are clamped to [0, A].
 ///
-/// The local form uses no approximation of the matrices: a Gaussian factor whose exponent is below
-/// −746 is exactly 0 in double precision, so with the points sorted by x, Σ_PP is exactly banded
-/// and Σ_Pq of a grid column is exactly zero outside the points within the cut-off x distance
-/// (√1492 · the largest σs, 38.6 σs). It factors the band, solves L y = Σ_Pq for each block of
-/// grid columns only over the points in reach (y is exactly 0 before them), and adds the energy
-/// of y's tail after them as ‖R u‖², u the last band's worth of y and R a band-sized factor
-/// carried from the last point backwards (the Cholesky rows beyond the block, folded by QR).
+/// The local form exploits that the covariance falls below double precision a few σ away: a
+/// covariance whose x distance alone gives it an exponent below −40 is under e⁻⁴⁰·A ≈ 4.2e-18·A,
+/// 1/26 of the unit roundoff at A, and is left out (8.94 σs, the largest σs of the model). With
+/// the points sorted by x, Σ_PP is then banded and Σ_Pq of a grid column is zero outside the
+/// points within that cut-off. It factors the band, solves L y = Σ_Pq for each block of grid
+/// columns only over the points in reach (y is 0 before them), and adds the energy of y's tail
+/// after them as ‖R u‖², u the last band's worth of y and R a band-sized factor carried from the
+/// last point backwards (the Cholesky rows beyond the block, folded by QR). What it leaves out
+/// weighs less than the rounding the dense form itself carries: on the thesis layouts the two
+/// agree to 1e-13 per cell and to the last bit or two of the mean (tests/model/test_posterior.cpp).
 class PosteriorError {
  public:
   /// The most doubles one evaluation may hold: 2^29 (4 GiB); for the dense form that is Σ_PP,
@@ -59,7 +62,7 @@ class PosteriorError {
   /// (never a NaN).
   PosteriorMap map(const std::vector<Point>& points) const;
   const Grid& grid() const { return grid_; }
-  /// The x distance beyond which every covariance of the model is exactly 0 in double precision.
+  /// The x distance beyond which the local form leaves covariances out (below e⁻⁴⁰·A).
   double cutoff_m() const;
   /// The local form's half bandwidth for points at these x (any order): the most points within
   /// cutoff_m() before one of them.

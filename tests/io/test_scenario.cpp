@@ -284,12 +284,12 @@ TEST(Scenario, RefusesGridsBeyondTheCellBudgetNamingTheKey) {
 
 TEST(Scenario, RefusesLayoutsBeyondThePosteriorBudgetNamingTheKey) {
   // 200 sensors 30 m apart with 100 waypoints per gap: 20100 points. The local form holds a band
-  // of the points within 38.6 σs of one; with σs = 100 m that is ~13000 of them, and a window of
-  // all 20100 per block: ~7.5e8 doubles.
+  // of the points within 8.94 σs of one; with σs = 1000 m that is all of them, and a window of
+  // all 20100 per block: ~8.9e8 doubles.
   std::string depths;
   for (int i = 0; i < 200; ++i) depths += (i ? ", " : "") + std::string("10");
   const std::string sensors =
-      "covariance: {sigma_s: 100, sigma_d: 4}\nsensors: {spacing_m: 30, depths_m: [" + depths + "]}\n";
+      "covariance: {sigma_s: 1000, sigma_d: 4}\nsensors: {spacing_m: 30, depths_m: [" + depths + "]}\n";
   expect_refused("water_column: {depth_m: 30, grid_m: 0.25}\n" + sensors + "robot_waypoints: {per_gap: 100}\n",
                  "robot_waypoints.per_gap", "2^29");
   expect_refused(sensors + "robot_waypoints: {per_gap: 1}\ncomparison: {per_gap: [1, 100]}\n", "comparison.per_gap[1]",

@@ -109,10 +109,11 @@ TEST(Posterior, RefusesMorePointsThanItsBudget) {
   EXPECT_GT(PosteriorError::doubles_needed(30000, 45 * 30), PosteriorError::kMaxDoubles);
 }
 
-// The local form (banded, blockwise) against the dense one. Both evaluate the same exact matrices
-// (the local form leaves out only covariances that are exactly 0 in double precision), so they
-// differ by rounding order alone: measured at most 1.4e-13 per cell (σs = 12, a band of 60
-// points) and 2.2e-16 on the mean; 1e-11 and 1e-12 leave a margin of about a hundred.
+// The local form (banded, blockwise) against the dense one. The local form leaves out covariances
+// below e⁻⁴⁰·A (1/26 of the unit roundoff), so the two differ by rounding order mostly: measured at
+// most 1.3e-13 per cell (σs = 12, a band of 60 points) and 3.3e-16 on the mean; 1e-11 and 1e-12
+// leave a margin of about a hundred (and catch any wrong band, window or tail, which shows at
+// 1e-3 or more).
 constexpr double kCellTol = 1e-11;
 constexpr double kMeanTol = 1e-12;
 
