@@ -41,9 +41,9 @@ class PosteriorError {
   /// The most doubles one evaluation may hold: 2^29 (4 GiB); for the dense form that is Σ_PP,
   /// Σ_Pq and L⁻¹Σ_Pq, points × (points + 2 × cells); the scenario checks the same budget first.
   static constexpr double kMaxDoubles = 536870912.0;
-  /// kAuto evaluates in dense form up to 2^24 doubles (128 MiB; every thesis scenario), locally
-  /// beyond.
-  static constexpr double kDenseAutoDoubles = 16777216.0;
+  /// kAuto evaluates in dense form up to 2^20 doubles (8 MiB: the thesis' 10-sensor layouts),
+  /// locally beyond.
+  static constexpr double kDenseAutoDoubles = 1048576.0;
   /// The doubles a dense evaluation of `points` points over `cells` grid cells holds.
   static double doubles_needed(double points, double cells) { return points * (points + 2.0 * cells); }
   /// The doubles a local evaluation holds at most, with `band` the most points within the

@@ -184,7 +184,7 @@ TEST(PosteriorLocal, CoincidentPointsTakeTheSameJitter) {
 }
 
 TEST(PosteriorLocal, AutoIsDenseForTheThesisAndLocalBeyond) {
-  // kAuto: bit-identical to the dense form below kDenseAutoDoubles (every thesis scenario) ...
+  // kAuto: bit-identical to the dense form below kDenseAutoDoubles (the thesis layouts) ...
   const CovarianceModel cov(Sigmas{5, 4}, {});
   const auto points = test::straight_layout(10, 3).nodes();
   EXPECT_EQ(PosteriorError(thesis_column(10), cov).mean(points),
