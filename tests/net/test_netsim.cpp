@@ -525,5 +525,91 @@ TEST(NetSim, OwnsAgentsAndRefusesBadInput) {
   EXPECT_THROW(timers.run(), std::invalid_argument);
 }
 
+// Issue 10: receivers come from an x-bucket index (buckets range_m wide) instead of a scan of every
+// node. Whatever the buckets, exactly the nodes within range receive, in node order.
+TEST(NetSim, RangeIndexFindsExactlyTheNodesInRangeAcrossBuckets) {
+  NetworkSimulator sim = make_sim(ChannelConfig{});  // range 40 m: buckets [40 k, 40 (k + 1))
+  // A sender on a bucket boundary far from the origin (and one at negative x), receivers at
+  // exactly the range (horizontally and diagonally: 24² + 32² = 40²), just beyond it, and far
+  // away; the addressee out of range counts a loss though the index never visits it.
+  ScriptAgent a(1, {4000, 10}), left(2, {3960, 10}), right(3, {4040, 10}), diag(4, {4024, 42});
+  ScriptAgent beyond(5, {4040.001, 10}), far(6, {9000, 10}), neg(7, {-40, 10}), neg_edge(8, {-80, 10});
+  std::vector<std::string> order;
+  for (ScriptAgent* x : {&left, &right, &diag, &beyond, &far, &neg_edge}) x->trace = &order;
+  a.start = [](AgentContext& ctx) {
+    ctx.send(ack(kBroadcast, 1), Phase::kSetup);
+    ctx.send(ack(6, 2), Phase::kSetup);  // far: out of range
+  };
+  neg.start = [](AgentContext& ctx) { ctx.send(ack(kBroadcast, 3), Phase::kSetup); };
+  for (ScriptAgent* x : {&a, &left, &right, &diag, &beyond, &far, &neg, &neg_edge}) sim.add_agent(x);
+  sim.run();
+  EXPECT_EQ(left.received.size(), 1u);
+  EXPECT_EQ(right.received.size(), 1u);
+  EXPECT_EQ(diag.received.size(), 1u);
+  EXPECT_TRUE(beyond.received.empty());
+  EXPECT_TRUE(far.received.empty());
+  ASSERT_EQ(neg_edge.received.size(), 1u);
+  EXPECT_EQ(neg_edge.received[0].frame.seq, 3);
+  EXPECT_EQ(sim.ledger().node_totals(6).frames_lost, 1);
+  // left and right are 40 m away (same arrival): delivered in node order, as the full scan did.
+  ASSERT_GE(order.size(), 2u);
+  EXPECT_EQ(order[0].substr(0, 2), "2 ");
+  EXPECT_EQ(order[1].substr(0, 2), "3 ");
+}
+
+/// A node that moves along x: it follows `motion`, replaced in its own timer callback.
+class MovingAgent : public ScriptAgent {
+ public:
+  MovingAgent(NodeId id, Motion m) : ScriptAgent(id, m.p0), motion_(m) {}
+  Point position(SimTime t) const override { return motion_.at(t); }
+  Motion motion() const override { return motion_; }
+  Motion next;  ///< the motion it takes when timer 9 fires
+
+  void on_timer(std::uint32_t id, AgentContext& ctx) override {
+    if (id == 9) motion_ = next;
+    ScriptAgent::on_timer(id, ctx);
+  }
+
+ private:
+  Motion motion_;
+};
+
+TEST(NetSim, MovingNodesAreFoundAlongTheirMotionAndAfterItChanges) {
+  NetworkSimulator sim = make_sim(ChannelConfig{});
+  // The robot drives from x = 0 to x = 400 over [0, 100] s (10 buckets), then, at t = 120, is
+  // sent from 400 to 2000 over [120, 220].
+  MovingAgent robot(kRobotId, Motion{0.0, {0, 10}, 100.0, {400, 10}});
+  robot.next = Motion{120.0, {400, 10}, 220.0, {2000, 10}};
+  robot.start = [](AgentContext& ctx) { ctx.set_timer(9, 120.0); };
+  ScriptAgent s(1, {300, 10}), t(2, {1900, 10});
+  // s sends at t = 10 (robot at 40: out of range) and t = 75 (robot at 300); t at 130 (robot at
+  // 560: out) and at 215 (robot at 1920: in range). Each is done after its last frame, the robot
+  // when it has the last one (or the run ends with the queue).
+  robot.is_done = s.is_done = t.is_done = false;
+  robot.frame_hook = [&robot](const Frame& f, AgentContext&) { robot.is_done = f.seq == 4; };
+  s.start = [](AgentContext& ctx) {
+    ctx.set_timer(1, 10.0);
+    ctx.set_timer(2, 75.0);
+  };
+  s.timer_hook = [&s](std::uint32_t id, AgentContext& ctx) {
+    ctx.send(ack(kRobotId, static_cast<std::uint16_t>(id)), Phase::kTraversal);
+    s.is_done = id == 2;
+  };
+  t.start = [](AgentContext& ctx) {
+    ctx.set_timer(3, 130.0);
+    ctx.set_timer(4, 215.0);
+  };
+  t.timer_hook = [&t](std::uint32_t id, AgentContext& ctx) {
+    ctx.send(ack(kRobotId, static_cast<std::uint16_t>(id)), Phase::kTraversal);
+    t.is_done = id == 4;
+  };
+  for (ScriptAgent* x : {static_cast<ScriptAgent*>(&robot), &s, &t}) sim.add_agent(x);
+  sim.run();
+  ASSERT_EQ(robot.received.size(), 2u);
+  EXPECT_EQ(robot.received[0].frame.seq, 2);
+  EXPECT_EQ(robot.received[1].frame.seq, 4);
+  EXPECT_EQ(sim.ledger().node_totals(kRobotId).frames_lost, 2);
+}
+
 }  // namespace
 }  // namespace aquapath::core
