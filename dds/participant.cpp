@@ -10,6 +10,8 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <thread>
 
+#include "dds/initial_peers.h"
+
 namespace aquapath::dds {
 
 Participant::Participant(int domain, const std::string& name) {
@@ -18,7 +20,7 @@ Participant::Participant(int domain, const std::string& name) {
   qos.transport().use_builtin_transports = false;
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList.emplace_back("127.0.0.1");
-  udp->maxInitialPeersRange = 256;  // participant ids 0..255 on this host
+  configure_initial_peers(qos, *udp);  // the run's participant ids, not 256 (dds/initial_peers.h)
   qos.transport().user_transports.push_back(udp);
   eprosima::fastrtps::rtps::Locator_t peer;
   peer.kind = LOCATOR_KIND_UDPv4;

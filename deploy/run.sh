@@ -63,6 +63,14 @@ trap 'cleanup; exit 130' INT TERM
 trap cleanup EXIT
 
 common=(--scenario "$scenario" --run "$run" --domain "$domain")
+# Every participant announces itself only to as many participant ids as the run starts (plus a
+# few spare; dds/initial_peers.h), not to all 256 of the domain.
+participants=1  # the channel emulator
+needs sensor && participants=$((participants + (${#ids[@]} + per_process - 1) / per_process))
+needs planner && participants=$((participants + 1))
+needs robot && participants=$((participants + 1))
+((participants <= 256)) || participants=256
+export AQUAPATH_PARTICIPANTS="$participants"
 if [[ $discovery_server -eq 1 ]]; then
   # fastdds-tools' discovery server on loopback; every participant becomes its client.
   command -v fast-discovery-server >/dev/null || { echo "run.sh: --discovery-server needs fastdds-tools (deploy/setup.sh installs it)" >&2; exit 2; }

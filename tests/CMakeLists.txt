@@ -27,6 +27,7 @@ endforeach()
 foreach(src run/test_runner.cpp run/test_network.cpp run/test_roles.cpp)
   aquapath_test(${src} aquapath_run aquapath_idl)
 endforeach()
+aquapath_test(dds/test_initial_peers.cpp aquapath_dds)
 aquapath_test(idl/test_wire.cpp aquapath_idl)
 
 # The layers' #include lines follow core/CMakeLists.txt's table.
