@@ -12,16 +12,17 @@ algorithms=("$@")
 ((${#algorithms[@]})) || algorithms=(depth adaptive)
 work="$(mktemp -d "${TMPDIR:-/tmp}/aquapath-scale.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
-echo "| sensors | algorithm | wall (s) | peak RSS (MB) | frames sent |"
-echo "|---:|---|---:|---:|---:|"
+echo "| sensors | algorithm | wall (s) | CPU (s) | peak RSS (MB) | frames sent |"
+echo "|---:|---|---:|---:|---:|---:|"
 for n in $sizes; do
   "$here/bench/scale_scenario.sh" "$n" >"$work/scale-$n.yaml"
   for a in "${algorithms[@]}"; do
     /usr/bin/time -v -o "$work/time.txt" "$sim" run "$work/scale-$n.yaml" --mode network --algorithm "$a" \
-      --out "$work/out" --quiet >/dev/null 2>"$work/err.txt" || { echo "| $n | $a | failed: $(tail -1 "$work/err.txt") | | |"; continue; }
+      --out "$work/out" --quiet >/dev/null 2>"$work/err.txt" || { echo "| $n | $a | failed: $(tail -1 "$work/err.txt") | | | |"; continue; }
     wall=$(awk -F': ' '/Elapsed \(wall clock\)/ {n = split($2, t, ":"); s = 0; for (i = 1; i <= n; ++i) s = s * 60 + t[i]; print s}' "$work/time.txt")
+    cpu=$(awk -F': ' '/User time|System time/ {s += $2} END {printf "%.2f", s}' "$work/time.txt")
     rss=$(awk -F': ' '/Maximum resident set size/ {printf "%.1f", $2 / 1024}' "$work/time.txt")
     frames=$(awk -F': ' '/"frames_sent"/ {gsub(/[^0-9]/, "", $2); print $2; exit}' "$work/out/report.json")
-    echo "| $n | $a | $wall | $rss | $frames |"
+    echo "| $n | $a | $wall | $cpu | $rss | $frames |"
   done
 done

@@ -18,6 +18,7 @@ packages=(
   fastdds-tools        # the discovery server behind deploy/run.sh --discovery-server
   libgtest-dev libgmock-dev   # unit and system tests
   libbenchmark-dev     # benchmarks
+  tshark               # bench/discovery_capture.sh: discovery packets of a run on loopback
 )
 missing=()
 for p in "${packages[@]}"; do
