@@ -18,6 +18,9 @@ if ((${#scenarios[@]} == 0)); then
   sed 's/range_m: 40/range_m: 25/' "$here/deploy/scenarios/default.yaml" >"$variants/default-range25.yaml"
   sed 's/loss: {model: none, probability: 0.0}/loss: {model: snr, probability: 0.0}/; s/range_m: 40/range_m: 200/' \
     "$here/deploy/scenarios/default.yaml" >"$variants/default-snr200.yaml"
+  # The parallel schedule over a lossy channel: heartbeats, repeated Finals, robot retries.
+  sed 's/loss: {model: none, probability: 0.0}/loss: {model: fixed, probability: 0.1}/' \
+    "$here/deploy/scenarios/default-parallel.yaml" >"$variants/default-parallel-loss10.yaml"
   scenarios+=("$variants"/*.yaml)
 fi
 for s in "${scenarios[@]}"; do

@@ -5,6 +5,7 @@
 # fault:    a node process killed mid-run ends the run with a clear status and a partial report
 # foreign:  malformed samples from a foreign participant are refused and counted; results unchanged
 # realtime: --real-time paces the virtual clock and changes no result
+# parallel: the parallel schedule with the packed codec, with loss: run.sh equals aquapath-sim
 set -uo pipefail
 case_name="$1" build="$2" src="$3"
 sim="$build/sim/aquapath-sim"
@@ -45,6 +46,17 @@ case "$case_name" in
     "$sim" run "$work/small.yaml" --algorithm all --mode network --quiet --out "$work/sim" >/dev/null || fail "aquapath-sim failed"
     "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs"
     grep -q '"processes"' "$work/dds/report.json" || fail "the report does not list the processes"
+    no_leftovers
+    ;;
+  parallel)
+    sed 's/adaptive: {min_iterations: 5, max_iterations: 30}/adaptive: {min_iterations: 5, max_iterations: 30, schedule: parallel}/;
+         s/channel: {range_m: 40,/channel: {range_m: 40, codec: packed,/' "$work/small.yaml" >"$work/parallel.yaml"
+    grep -q "schedule: parallel" "$work/parallel.yaml" && grep -q "codec: packed" "$work/parallel.yaml" || fail "sed"
+    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/parallel.yaml" --algorithm all --run "$run" \
+      --domain "$domain" --out "$work/dds" >/dev/null || fail "run.sh exited $?"
+    "$sim" run "$work/parallel.yaml" --algorithm all --mode network --quiet --out "$work/sim" >/dev/null || fail "aquapath-sim failed"
+    "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs"
+    grep -q '"schedule": "parallel"' "$work/dds/report.json" || fail "the report does not name the parallel schedule"
     no_leftovers
     ;;
   fault)
