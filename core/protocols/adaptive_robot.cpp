@@ -53,6 +53,14 @@ void AdaptiveRobot::on_reached_point(AgentContext& ctx) {
   }
 }
 
+void AdaptiveRobot::on_ack(size_t s, const Ack&, AgentContext& ctx) {
+  // The sensor it asks is there but not final yet (the parallel schedule): no back-off, ask
+  // again in a timeout (a cycle of the schedule).
+  if (!waiting_reply_ || !ask_ || s != *ask_) return;
+  retries_ = 0;
+  ctx.set_timer(kQueryTimer, plan_.timeout_s);
+}
+
 void AdaptiveRobot::on_protocol_timer(std::uint32_t timer, AgentContext& ctx) {
   if (timer == kPollTimer && !handed_[0] && !failed()) {
     // Waiting at the start for the first sensor's hand-off: ask now and then (it answers once the

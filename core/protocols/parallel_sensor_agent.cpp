@@ -113,6 +113,10 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
   } else if (handoff_due_) {
     out.emplace(handoff_frame(), Phase::kTraversal);
     ++silent_turns_;
+  } else if (ack_due_) {
+    out.emplace(Frame{id(), kRobotId, ++seq_, Ack{*ack_due_}}, Phase::kTraversal);
+    ack_due_.reset();
+    ++silent_turns_;
   } else if (!settled() && ++silent_turns_ >= plan_.params.heartbeat_rounds) {
     out.emplace(state_frame(), Phase::kSetup);
   }
@@ -182,9 +186,11 @@ void ParallelSensorAgent::on_frame(const Frame& frame, AgentContext&) {
   if (const auto* u = std::get_if<DepthUpdate>(&frame.payload)) return on_depth_update(frame, *u);
   const auto& q = std::get<RobotQuery>(frame.payload);
   // Waypoints are settled only once Final; before that the robot asks again.
-  if (frame.dst == id() && q.want == 1 && logic_.state() == QuietState::kFinal &&
-      plan_.protocol == Protocol::kAdaptive) {
+  if (frame.dst != id() || q.want != 1 || plan_.protocol != Protocol::kAdaptive) return;
+  if (logic_.state() == QuietState::kFinal) {
     handoff_due_ = true;
+  } else {
+    ack_due_ = frame.seq;  // here, not settled yet: the robot asks again without backing off
   }
 }
 
@@ -205,7 +211,7 @@ bool ParallelSensorAgent::settled() const {
 }
 
 bool ParallelSensorAgent::done() const {
-  return settled() && !slot_frame_ && !handoff_due_ && !repeat_final_ && !moving_;
+  return settled() && !slot_frame_ && !handoff_due_ && !ack_due_ && !repeat_final_ && !moving_;
 }
 
 }  // namespace aquapath::core

@@ -12,12 +12,14 @@
 ///   DepthUpdate of a neighbour   | learn its nodes' depths (first-hand news wins over relayed)
 ///                                | and its state; named in its token_to while Final: repeat
 ///                                | its own Final once
-///   RobotQuery (want waypoints)  | Final: hand its waypoints over in its next slot
+///   RobotQuery (want waypoints)  | Final: hand its waypoints over in its next slot; else an
+///                                | Ack in its next slot (here, not settled: ask again)
 ///   winch timer                  | the sensor reached its commanded depth
 ///
 /// The frame of a round, at most one: its DepthUpdate (phase = its state) when its depths, the
 /// depths it relays or its state changed since its last one (event-triggered: an unchanged
-/// sensor keeps its slot silent), else the robot's hand-off when one is due, else a heartbeat
+/// sensor keeps its slot silent), else the robot's hand-off when one is due, else the Ack of a
+/// query it cannot answer yet, else a heartbeat
 /// (the same DepthUpdate) when it has been silent for heartbeat_rounds turns, else nothing. A
 /// Final sensor whose chain neighbours are known to be Final sends no heartbeats: nobody waits
 /// for its news any more; until then its frames name in token_to a neighbour whose Final it has
@@ -73,7 +75,8 @@ class ParallelSensorAgent : public Agent {
   NodeId waiting_for() const;
   bool repeat_final_ = false;
   bool handoff_due_ = false;
-  std::optional<Frame> slot_frame_;  // to send at its slot
+  std::optional<std::uint16_t> ack_due_;  // the robot's query to acknowledge (not final yet)
+  std::optional<Frame> slot_frame_;       // to send at its slot
   Phase slot_phase_ = Phase::kSetup;
   std::uint16_t seq_ = 0;
   // the winch

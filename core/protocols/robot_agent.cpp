@@ -60,6 +60,9 @@ void RobotAgent::on_frame(const Frame& frame, AgentContext& ctx) {
     return on_handoff(*s, *h, ctx);
   }
   if (const auto* next = std::get_if<NextSensor>(&frame.payload)) on_next_sensor(frame, *next, ctx);
+  if (const auto* a = std::get_if<Ack>(&frame.payload)) {
+    if (const auto s = plan_.sensor_index(frame.src)) on_ack(*s, *a, ctx);
+  }
 }
 
 void RobotAgent::transmit(const Frame& frame, Phase phase, AgentContext& ctx) {

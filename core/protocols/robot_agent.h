@@ -76,6 +76,8 @@ class RobotAgent : public Agent {
   virtual void on_handoff(size_t /*s*/, const WaypointHandoff&, AgentContext&) {}
   /// A sensor named the next one; only TANBUG asks.
   virtual void on_next_sensor(const Frame&, const NextSensor&, AgentContext&) {}
+  /// A sensor acknowledged a query without answering it yet (the parallel schedule: not final).
+  virtual void on_ack(size_t /*s*/, const Ack&, AgentContext&) {}
   /// Reached the point it was heading for (before going on).
   virtual void on_reached_point(AgentContext&) {}
   /// A timer other than the arrive timer.

@@ -53,6 +53,7 @@ class AdaptiveRobot : public RobotAgent {
   void on_handoff(size_t s, const WaypointHandoff& h, AgentContext& ctx) override;
   void on_reached_point(AgentContext& ctx) override;
   void on_protocol_timer(std::uint32_t timer, AgentContext& ctx) override;
+  void on_ack(size_t s, const Ack& ack, AgentContext& ctx) override;
 
  private:
   std::vector<bool> handed_;  // sensors that handed over their waypoints
