@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 
 #include "core/protocols/retry.h"
 #include "core/protocols/robots.h"
@@ -21,6 +22,19 @@ void AdaptiveRobot::at_queue_end(AgentContext& ctx) {
   }
 }
 
+bool AdaptiveRobot::hears(const Point& at, size_t s) const {
+  // The sequential protocol judges by the sensor's planned position (its initial depth). On the
+  // parallel schedule the robot asks only where it hears the sensor at any depth: a query sent
+  // out of range is lost and waits for the back-off, which a moving network of hundreds of
+  // sensors turned into minutes per sensor (measured: 400 sensors, 16 885 s for a 6 035 m path).
+  const Point planned = plan_.initial.sensors[s];
+  if (!plan_.parallel()) return detail::in_range(plan_.config.channel, at, planned);
+  const double depth = plan_.objective->column().depth_m;
+  const double worst_dz = std::max(std::abs(at.z_m), std::abs(depth - at.z_m));
+  return detail::in_range(plan_.config.channel, at, Point{planned.x_m, at.z_m + worst_dz}) &&
+         detail::in_range(plan_.config.channel, at, Point{planned.x_m, at.z_m - worst_dz});
+}
+
 void AdaptiveRobot::on_handoff(size_t s, const WaypointHandoff& h, AgentContext& ctx) {
   if (handed_[s]) return;
   if (ask_ ? s != *ask_ : s != 0) return;  // not the sensor we are waiting for
@@ -41,14 +55,14 @@ void AdaptiveRobot::on_handoff(size_t s, const WaypointHandoff& h, AgentContext&
   waiting_reply_ = false;
   ctx.cancel_timer(kQueryTimer);
   // Ask the next sensor right away if it can hear us; otherwise on the way.
-  if (ask_ && detail::in_range(plan_.config.channel, position(ctx.now()), plan_.initial.sensors[*ask_])) {
+  if (ask_ && hears(position(ctx.now()), *ask_)) {
     query(kWantWaypoints, ctx);
   }
   go(ctx);
 }
 
 void AdaptiveRobot::on_reached_point(AgentContext& ctx) {
-  if (ask_ && !waiting_reply_ && detail::in_range(plan_.config.channel, from_, plan_.initial.sensors[*ask_])) {
+  if (ask_ && !waiting_reply_ && hears(from_, *ask_)) {
     query(kWantWaypoints, ctx);
   }
 }

@@ -56,6 +56,8 @@ class AdaptiveRobot : public RobotAgent {
   void on_ack(size_t s, const Ack& ack, AgentContext& ctx) override;
 
  private:
+  /// The robot at `at` can reach sensor s (see adaptive_robot.cpp).
+  bool hears(const Point& at, size_t s) const;
   std::vector<bool> handed_;  // sensors that handed over their waypoints
 };
 
