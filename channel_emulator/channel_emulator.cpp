@@ -11,7 +11,9 @@
 #include "aquapathPubSubTypes.h"
 #include "core/io/outputs.h"
 #include "core/run/roles.h"
+#include "dds/exit_codes.h"
 #include "dds/lockstep.h"
+#include "dds/node_host.h"
 #include "dds/topics.h"
 #include "idl/wire.h"
 
@@ -20,9 +22,22 @@ namespace aquapath::channel {
 namespace {
 using std::chrono::milliseconds;
 milliseconds ms(double s) { return milliseconds(static_cast<long long>(s * 1000.0)); }
+
+/// The record of a sub-run that did not end by itself: `status` failed or interrupted, and why.
+core::RunRecord unfinished(core::Algorithm a, const core::Scenario& sc, const std::string& status,
+                           const std::string& message) {
+  core::RunRecord rec;
+  rec.algorithm = core::to_string(a);
+  rec.mode = "network";
+  rec.status = status;
+  rec.message = message;
+  rec.sensor_ids = sc.layout.sensor_ids;
+  rec.sensors = rec.sensors_initial = sc.layout.sensors;
+  return rec;
+}
 }  // namespace
 
-int run_emulator(const EmulatorConfig& config) {
+int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
   auto log = spdlog::stderr_color_mt("aquapath-channel");
   log->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
   const core::Scenario scenario = core::load_scenario(config.scenario_path);
@@ -30,19 +45,30 @@ int run_emulator(const EmulatorConfig& config) {
       config.algorithm.empty() ? scenario.algorithm : core::parse_algorithm(config.algorithm, "--algorithm");
 
   dds::Participant participant(config.domain, "aquapath-channel");
-  dds::EmulatorLink link(participant, config.run, ms(config.step_timeout_s));
+  dds::EmulatorLink link(participant, config.run, ms(config.step_timeout_s), &stop);
+  // Before any node is started (run.sh waits for this line): is this run already on the domain?
+  std::string interrupted;  // why the run stopped early, if a signal stopped it
+  try {
+    link.claim(ms(config.claim_window_s));
+    log->info("run '{}' claimed on domain {}: no other emulator of it", config.run, config.domain);
 
-  // Every process this run needs must be up before the clock starts.
-  const std::vector<core::NodeId> processes = core::node_ids(scenario.layout.sensor_ids, alg);
-  log->info("waiting for {} nodes of run '{}' on domain {}", processes.size(), config.run, config.domain);
-  link.wait_hellos(dds::kProcessUp, processes, ms(config.startup_timeout_s));
-  log->info("all nodes up; the virtual clock starts");
+    // Every process this run needs must be up before the clock starts.
+    const std::vector<core::NodeId> processes = core::node_ids(scenario.layout.sensor_ids, alg);
+    log->info("waiting for {} nodes of run '{}' on domain {}", processes.size(), config.run, config.domain);
+    link.wait_hellos(dds::kProcessUp, processes, ms(config.startup_timeout_s));
+    log->info("all nodes up; the virtual clock starts");
+  } catch (const dds::Interrupted& e) {
+    interrupted = e.what();  // every sub-run below is reported interrupted
+  }
 
   eprosima::fastdds::dds::DataWriter* stats =
       participant.writer<aquapath::LinkStatsPubSubType>(dds::topic::kLinkStats, dds::ctl(config.run));
   std::uint32_t sub_run = 0;
   const core::Report report = core::run_scenario(
       scenario, alg, [&](core::Algorithm a, const core::Scenario& sc, const std::vector<double>& xs) {
+        if (stop || !interrupted.empty()) {
+          return unfinished(a, sc, "interrupted", interrupted.empty() ? "not started: interrupted" : interrupted);
+        }
         const std::uint32_t k = ++sub_run;
         aquapath::RunOrder order = dds::make_order(dds::OrderCommand::kPrepare, k);
         order.algorithm(static_cast<std::uint8_t>(a));
@@ -74,15 +100,15 @@ int run_emulator(const EmulatorConfig& config) {
           const long long rejected_before = link.rejected();
           rec = core::run_network_one(sc, a, xs, wire::cdr_size, &remote);
           rec.frames_rejected += link.rejected() - rejected_before;  // malformed samples on modem/tx
+        } catch (const dds::Interrupted& e) {
+          // SIGINT/SIGTERM: this sub-run ends here (and the later ones do not start).
+          rec = unfinished(a, sc, "interrupted", e.what());
+          interrupted = e.what();
+        } catch (const dds::RunCollision&) {
+          throw;
         } catch (const std::exception& e) {
           // A node process died or went silent: the run ends here, and says who.
-          rec = core::RunRecord{};
-          rec.algorithm = core::to_string(a);
-          rec.mode = "network";
-          rec.status = "failed";
-          rec.message = e.what();
-          rec.sensor_ids = sc.layout.sensor_ids;
-          rec.sensors = rec.sensors_initial = sc.layout.sensors;
+          rec = unfinished(a, sc, "failed", e.what());
         }
         // Link statistics per node, out of band on ctl (the ledger's by-node breakdown).
         if (rec.ledger_breakdown.contains("by_node")) {
@@ -116,10 +142,14 @@ int run_emulator(const EmulatorConfig& config) {
   extra["processes"] = procs;
   std::cout << core::write_outputs(report, scenario, alg, config.out_dir, extra);
   std::cout << "report: " << config.out_dir << "/report.json\n";
-  for (const auto& r : report.runs) {
-    if (r.status != "ok") return 3;
+  if (!interrupted.empty() || stop) {
+    log->warn("stopped by signal {}: {}", dds::stop_signal(), interrupted.empty() ? "at the end" : interrupted);
+    return dds::stopped_exit_code();
   }
-  return 0;
+  for (const auto& r : report.runs) {
+    if (r.status != "ok") return dds::exit_code::kRunFailed;
+  }
+  return dds::exit_code::kOk;
 }
 
 }  // namespace aquapath::channel

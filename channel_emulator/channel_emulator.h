@@ -4,6 +4,7 @@
 /// node process, advancing the virtual clock one event at a time once the node concerned has
 /// answered (conservative lock-step: deterministic, as fast as the processes answer).
 
+#include <atomic>
 #include <string>
 
 #include "core/io/scenario.h"
@@ -20,12 +21,17 @@ struct EmulatorConfig {
   double step_timeout_s = 30.0;      ///< a node that does not answer a step this long is gone
   double startup_timeout_s = 120.0;  ///< for every process to come up (discovery)
   double report_timeout_s = 30.0;
+  /// How long discovery may take to show another emulator of the same run: more than Fast DDS'
+  /// participant announcement period (3 s), after which every live participant has been heard.
+  double claim_window_s = 3.5;
   double real_time_scale =
       0.0;  ///< 0: virtual clock (as fast as the nodes answer); s > 0: s simulated seconds per wall second
 };
 
-/// Runs the scenario's algorithms over the node processes; returns the exit code (0 all ok,
-/// 3 a run failed, 1 the run could not start).
-int run_emulator(const EmulatorConfig& config);
+/// Runs the scenario's algorithms over the node processes; returns the exit code
+/// (dds/exit_codes.h: 0 all ok, 3 a run failed, 128 + signal when `stop` was set, which ends the
+/// run within a second with a report whose runs say `interrupted`). Throws dds::RunCollision
+/// when another emulator of the same run is on the domain, std::exception when it cannot start.
+int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop);
 
 }  // namespace aquapath::channel

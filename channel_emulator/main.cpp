@@ -5,6 +5,8 @@
 
 #include "channel_emulator/channel_emulator.h"
 #include "core/io/scenario.h"
+#include "dds/exit_codes.h"
+#include "dds/lockstep.h"
 #include "dds/node_host.h"
 
 int main(int argc, char** argv) {
@@ -20,18 +22,30 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--startup-timeout", config.startup_timeout_s, "seconds for every node to come up")
       ->check(CLI::PositiveNumber);
+  app.add_option("--claim-window", config.claim_window_s,
+                 "seconds to look for another emulator of the same run on the domain before starting")
+      ->check(CLI::PositiveNumber);
   app.add_option("--real-time", config.real_time_scale,
                  "pace the virtual clock: this many simulated seconds per wall second (0: as fast as possible)")
       ->check(CLI::NonNegativeNumber);
-  CLI11_PARSE(app, argc, argv);
-  aquapath::dds::install_stop_handlers();
   try {
-    return aquapath::channel::run_emulator(config);
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help exits 0; a bad option exits 2 (exit_codes.h), not CLI11's own numbers.
+    return app.exit(e) == 0 ? 0 : aquapath::dds::exit_code::kBadInput;
+  }
+  namespace code = aquapath::dds::exit_code;
+  const std::atomic<bool>& stop = aquapath::dds::install_stop_handlers();
+  try {
+    return aquapath::channel::run_emulator(config, stop);
   } catch (const aquapath::core::ScenarioError& e) {
     std::cerr << "aquapath-channel: bad scenario: " << e.what() << "\n";
-    return 2;
+    return code::kBadInput;
+  } catch (const aquapath::dds::RunCollision& e) {
+    std::cerr << "aquapath-channel: refused: " << e.what() << "\n";
+    return code::kRunCollision;
   } catch (const std::exception& e) {
     std::cerr << "aquapath-channel: " << e.what() << "\n";
-    return 1;
+    return code::kError;
   }
 }

@@ -1,9 +1,12 @@
 #include "dds/lockstep.h"
 
+#include <fastdds/rtps/common/InstanceHandle.h>
 #include <unistd.h>
 
 #include <set>
+#include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <tuple>
 #include <type_traits>
 #include <utility>
@@ -27,15 +30,18 @@ static_assert(static_cast<std::uint8_t>(core::Algorithm::kAdaptive) == aquapath:
 static_assert(static_cast<std::uint8_t>(core::Algorithm::kVoronoi) == aquapath::ALGORITHM_VORONOI);
 static_assert(static_cast<std::uint8_t>(core::Algorithm::kTanBug) == aquapath::ALGORITHM_TANBUG);
 
-/// Waits on `signal` until `poll` yields a value or `timeout` passes.
+/// Waits on `signal` until `poll` yields a value, `timeout` passes or `stop` is set (then it
+/// returns nothing; the caller tells why). A signal handler cannot notify `signal`, so the wait
+/// wakes at least every 200 ms to look at `stop`.
 template <typename F>
-auto wait_for(Signal& signal, std::chrono::milliseconds timeout, F poll) -> decltype(poll()) {
+auto wait_for(Signal& signal, std::chrono::milliseconds timeout, const std::atomic<bool>* stop, F poll)
+    -> decltype(poll()) {
   const auto deadline = Clock::now() + timeout;
   for (;;) {
     const std::uint64_t seen = signal.count();
     if (auto v = poll()) return v;
     const auto now = Clock::now();
-    if (now >= deadline) return decltype(poll()){};
+    if (now >= deadline || (stop && *stop)) return decltype(poll()){};
     signal.wait(seen, std::min(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now),
                                std::chrono::milliseconds(200)));
   }
@@ -167,11 +173,13 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
       steps =
           link_.participant_.writer<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(link_.run_, id_));
     steps->write(&s);
-    auto reply = wait_for(link_.signal_, link_.step_timeout_, [&] {
+    auto reply = wait_for(link_.signal_, link_.step_timeout_, link_.stop_, [&] {
       return link_.replies_.try_take(
           [&](const aquapath::StepReply& r) { return r.node() == id_ && r.run() == run_ && r.step() == req.step; });
     });
     if (!reply) {
+      link_.check_stop("interrupted while " + node_name(id_) + " took step " + std::to_string(req.step) +
+                       " at simulated time " + std::to_string(req.time_s) + " s");
       throw std::runtime_error(node_name(id_) + " did not answer step " + std::to_string(req.step) +
                                " at simulated time " + std::to_string(req.time_s) + " s (its process stopped?)");
     }
@@ -188,8 +196,9 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
       act.delay_s = a.delay_s();
       if (act.kind == core::Action::Kind::kSend) {
         // What the node's modem transmitted, as it went out on modem/tx.
-        auto frame = wait_for(link_.signal_, link_.step_timeout_,
+        auto frame = wait_for(link_.signal_, link_.step_timeout_, link_.stop_,
                               [&] { return link_.tx_->try_take(a.frame_type(), id_, a.frame_seq()); });
+        link_.check_stop("interrupted while " + node_name(id_) + "'s frame crossed modem/tx");
         if (!frame)
           throw std::runtime_error(node_name(id_) + "'s frame " + std::to_string(a.frame_seq()) +
                                    " never reached modem/tx");
@@ -212,8 +221,31 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
   core::NodeId id_;
 };
 
-EmulatorLink::EmulatorLink(Participant& participant, const std::string& run, std::chrono::milliseconds step_timeout)
-    : participant_(participant), run_(run), step_timeout_(step_timeout) {
+/// Sees the RunOrder writers in <run>/ctl as discovery matches them.
+class EmulatorLink::ClaimWatch : public Inbox<aquapath::RunOrder> {
+ public:
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& status) override {
+    if (status.current_count_change <= 0) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    writers_.insert(eprosima::fastrtps::rtps::iHandle2GUID(status.last_publication_handle).guidPrefix);
+  }
+  /// A matched writer of another participant than `self`, if any.
+  std::optional<eprosima::fastrtps::rtps::GuidPrefix_t> foreign(const eprosima::fastrtps::rtps::GuidPrefix_t& self) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& w : writers_) {
+      if (w != self) return w;
+    }
+    return std::nullopt;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::set<eprosima::fastrtps::rtps::GuidPrefix_t> writers_;
+};
+
+EmulatorLink::EmulatorLink(Participant& participant, const std::string& run, std::chrono::milliseconds step_timeout,
+                           const std::atomic<bool>* stop)
+    : participant_(participant), run_(run), step_timeout_(step_timeout), stop_(stop) {
   participant.reader<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run), hellos_);
   participant.reader<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run), replies_);
   participant.reader<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run), sensor_results_);
@@ -225,6 +257,29 @@ EmulatorLink::EmulatorLink(Participant& participant, const std::string& run, std
 
 EmulatorLink::~EmulatorLink() { participant_.close(); }
 
+void EmulatorLink::check_stop(const std::string& what) const {
+  if (stop_ && *stop_) throw Interrupted(what);
+}
+
+void EmulatorLink::claim(std::chrono::milliseconds window) {
+  // Our own orders writer (created in the constructor) matches this reader too; any other
+  // RunOrder writer in <run>/ctl is another emulator of the same run, running or starting.
+  claim_ = std::make_unique<ClaimWatch>();
+  participant_.reader<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run_), *claim_);
+  const auto self = orders_->guid().guidPrefix;
+  const auto deadline = Clock::now() + window;
+  while (Clock::now() < deadline) {
+    check_stop("interrupted before the run was claimed");
+    if (auto other = claim_->foreign(self)) {
+      std::ostringstream who;
+      who << *other;
+      throw RunCollision("another channel emulator of run '" + run_ + "' is on this domain (participant " + who.str() +
+                         "): choose another --run or --domain");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
 void EmulatorLink::order(const aquapath::RunOrder& o) {
   if (!orders_->write(const_cast<aquapath::RunOrder*>(&o))) throw std::runtime_error("cannot publish a run order");
 }
@@ -234,12 +289,23 @@ std::map<core::NodeId, core::Motion> EmulatorLink::wait_hellos(std::uint32_t run
   std::map<core::NodeId, core::Motion> out;
   std::set<core::NodeId> missing(ids.begin(), ids.end());
   const auto deadline = Clock::now() + timeout;
+  // A hello from a second process for a node that already answered: two runs share this name.
+  auto twin = [&](const aquapath::NodeHello& x) {
+    return run == kProcessUp && x.run() == run && pids_.count(x.node()) && pids_.at(x.node()) != x.pid();
+  };
   while (!missing.empty()) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-    auto h = wait_for(signal_, std::max(left, std::chrono::milliseconds(0)), [&] {
-      return hellos_.try_take([&](const aquapath::NodeHello& x) { return x.run() == run && missing.count(x.node()); });
+    auto h = wait_for(signal_, std::max(left, std::chrono::milliseconds(0)), stop_, [&] {
+      return hellos_.try_take(
+          [&](const aquapath::NodeHello& x) { return (x.run() == run && missing.count(x.node())) || twin(x); });
     });
+    check_stop("interrupted while waiting for the nodes");
     if (!h) break;
+    if (twin(*h)) {
+      throw RunCollision("two processes answer as " + node_name(h->node()) + " in run '" + run_ + "' (pids " +
+                         std::to_string(pids_.at(h->node())) + " and " + std::to_string(h->pid()) +
+                         "): another run with this name is on the domain");
+    }
     out[h->node()] = from_idl(h->motion());
     pids_[h->node()] = h->pid();
     missing.erase(h->node());
@@ -266,6 +332,7 @@ void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& i
   std::set<core::NodeId> missing(ids.begin(), ids.end());
   const auto deadline = Clock::now() + timeout;
   while (!missing.empty() && Clock::now() < deadline) {
+    check_stop("interrupted while collecting the reports");
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
     const std::uint64_t seen = signal_.count();
     bool got = false;
@@ -316,8 +383,9 @@ void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& i
 
 // ---------------------------------------------------------------------------------------------
 
-NodeLink::NodeLink(Participant& participant, const std::string& run, const std::vector<core::NodeId>& hosted)
-    : participant_(participant), run_(run), tx_(participant, modem_tx(run)) {
+NodeLink::NodeLink(Participant& participant, const std::string& run, const std::vector<core::NodeId>& hosted,
+                   const std::atomic<bool>* stop)
+    : participant_(participant), run_(run), stop_(stop), tx_(participant, modem_tx(run)) {
   participant.reader<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run), orders_);
   for (core::NodeId id : hosted)
     participant.reader<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(run, id), steps_);
@@ -353,9 +421,11 @@ NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, st
     next.step = req;
     if (req.kind == core::StepKind::kFrame) {
       // The frame this step delivers comes on our modem/rx partition.
-      auto frame = wait_for(signal_, std::chrono::milliseconds(30000), [&] {
+      auto frame = wait_for(signal_, std::chrono::milliseconds(30000), stop_, [&] {
         return rx_.at(req.node)->try_take(s->frame_type(), s->frame_src(), s->frame_seq());
       });
+      if (stop_ && *stop_)
+        throw Interrupted("interrupted while waiting for the frame of step " + std::to_string(req.step));
       if (!frame)
         throw std::runtime_error("the frame of step " + std::to_string(req.step) + " never arrived on modem/rx");
       next.step->frame = *frame;
@@ -367,7 +437,7 @@ NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, st
     const std::uint64_t seen = signal_.count();
     if (poll()) return next;
     const auto now = Clock::now();
-    if (now >= deadline) return next;
+    if (now >= deadline || (stop_ && *stop_)) return next;
     signal_.wait(seen, std::min(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now),
                                 std::chrono::milliseconds(200)));
   }

@@ -5,10 +5,13 @@
 /// emulator writes what survives the channel on <run>/modem/rx/<id>. Steps, orders and reports
 /// travel on <run>/ctl and <run>/truth. docs/dds.md has the table.
 
+#include <atomic>
 #include <chrono>
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -21,6 +24,18 @@ namespace aquapath::dds {
 
 /// Sub-run id of a NodeHello that only says "the process is up".
 constexpr std::uint32_t kProcessUp = 0xFFFFFFFFu;
+
+/// Thrown when the process is asked to stop (SIGINT/SIGTERM) while it waits for a node.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Thrown when another channel emulator of the same run is on the domain.
+class RunCollision : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// What a RunOrder tells the node processes (RunOrder.command, the IDL's ORDER_* constants).
 enum class OrderCommand : std::uint8_t { kPrepare = 0, kReport = 1, kShutdown = 2 };
@@ -65,8 +80,14 @@ class MediumReader {
 /// The emulator's side.
 class EmulatorLink {
  public:
-  EmulatorLink(Participant& participant, const std::string& run, std::chrono::milliseconds step_timeout);
+  /// `stop` (set by a signal handler) ends every wait with Interrupted.
+  EmulatorLink(Participant& participant, const std::string& run, std::chrono::milliseconds step_timeout,
+               const std::atomic<bool>* stop = nullptr);
   ~EmulatorLink();  ///< closes the participant first: its readers call this object's inboxes
+  /// Refuses to run when another emulator of this run is on the domain: waits `window` for
+  /// discovery to show a RunOrder writer of another participant in <run>/ctl (only emulators
+  /// write there) and throws RunCollision naming it. Two emulators started together both refuse.
+  void claim(std::chrono::milliseconds window);
   /// Publishes an order to every node process.
   void order(const aquapath::RunOrder& order);
   /// Waits for the hello of each id for sub-run `run`; returns their initial motions and the
@@ -86,9 +107,13 @@ class EmulatorLink {
 
  private:
   class NodeTransport;
+  class ClaimWatch;
+  /// Throws Interrupted with `what` when a stop was asked for.
+  void check_stop(const std::string& what) const;
   Participant& participant_;
   std::string run_;
   std::chrono::milliseconds step_timeout_;
+  const std::atomic<bool>* stop_;
   Signal signal_;
   Inbox<aquapath::NodeHello> hellos_{&signal_};
   Inbox<aquapath::StepReply> replies_{&signal_};
@@ -101,12 +126,15 @@ class EmulatorLink {
   std::map<core::NodeId, std::unique_ptr<MediumWriter>> rx_;
   std::map<std::pair<std::uint32_t, core::NodeId>, std::unique_ptr<NodeTransport>> transports_;
   std::map<core::NodeId, std::uint32_t> pids_;
+  std::unique_ptr<ClaimWatch> claim_;
 };
 
 /// A node process's side: hosts the agents of the ids it serves.
 class NodeLink {
  public:
-  NodeLink(Participant& participant, const std::string& run, const std::vector<core::NodeId>& hosted);
+  /// `stop` (set by a signal handler) ends a wait for a frame with Interrupted.
+  NodeLink(Participant& participant, const std::string& run, const std::vector<core::NodeId>& hosted,
+           const std::atomic<bool>* stop = nullptr);
   ~NodeLink() { participant_.close(); }  ///< closes the participant first: its readers call our inboxes
   /// The next order, or the next step for one of the hosted nodes in sub-run `run`
   /// (`next_step[id]` is the step each node expects), waiting up to `timeout`.
@@ -129,6 +157,7 @@ class NodeLink {
  private:
   Participant& participant_;
   std::string run_;
+  const std::atomic<bool>* stop_;
   Signal signal_;
   Inbox<aquapath::RunOrder> orders_{&signal_};
   Inbox<aquapath::StepRequest> steps_{&signal_};

@@ -12,6 +12,7 @@
 
 #include "core/io/scenario.h"
 #include "core/run/network_runner.h"
+#include "dds/exit_codes.h"
 #include "dds/lockstep.h"
 #include "idl/wire.h"
 
@@ -19,7 +20,12 @@ namespace aquapath::dds {
 
 namespace {
 std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the signal handler stores an int");
+void on_signal(int s) {
+  g_signal = s;
+  g_stop = true;
+}
 }  // namespace
 
 const std::atomic<bool>& install_stop_handlers() {
@@ -27,6 +33,10 @@ const std::atomic<bool>& install_stop_handlers() {
   std::signal(SIGTERM, on_signal);
   return g_stop;
 }
+
+int stop_signal() { return g_signal; }
+
+int stopped_exit_code() { return exit_code::kSignalBase + (g_signal ? g_signal.load() : SIGTERM); }
 
 std::vector<core::NodeId> parse_id_list(const std::string& text) {
   std::vector<core::NodeId> ids;
@@ -62,14 +72,30 @@ int node_process_main(int argc, char** argv, core::Role role, const std::string&
   if (role == core::Role::kSensor) {
     app.add_option("--sensors", sensors, "sensor ids this process hosts: 3, 1-10 or 1,4,7-9")->required();
   }
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help exits 0; a bad option exits 2 (exit_codes.h), not CLI11's own numbers.
+    return app.exit(e) == 0 ? 0 : aquapath::dds::exit_code::kBadInput;
+  }
   const std::string name = argc > 0 ? std::string(argv[0]) : "aquapath-node";
   try {
     if (role == core::Role::kSensor) config.sensor_ids = parse_id_list(sensors);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "%s: --sensors: %s\n", name.c_str(), e.what());
+    return exit_code::kBadInput;
+  }
+  try {
     return run_node_process(config, install_stop_handlers());
+  } catch (const Interrupted& e) {
+    std::fprintf(stderr, "%s: stopped by signal %d (%s)\n", name.c_str(), stop_signal(), e.what());
+    return stopped_exit_code();
+  } catch (const core::ScenarioError& e) {
+    std::fprintf(stderr, "%s: bad scenario: %s\n", name.c_str(), e.what());
+    return exit_code::kBadInput;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
-    return 1;
+    return exit_code::kError;
   }
 }
 
@@ -83,7 +109,7 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
 
   const core::Scenario scenario = core::load_scenario(config.scenario_path);
   Participant participant(config.domain, name);
-  NodeLink link(participant, config.run, hosted);
+  NodeLink link(participant, config.run, hosted, &stop);
   for (core::NodeId id : hosted) link.hello(id, kProcessUp, core::Motion{});
   log->info("up: hosting {} node(s) of run '{}' on domain {}", hosted.size(), config.run, config.domain);
 
@@ -106,7 +132,7 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
     if (!next.order && !next.step) {
       if (now - last_contact > std::chrono::duration<double>(config.idle_timeout_s)) {
         log->error("the channel emulator has been silent for {} s: giving up", config.idle_timeout_s);
-        return 4;
+        return exit_code::kEmulatorSilent;
       }
       continue;
     }
@@ -120,7 +146,7 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
       }
       if (*command == OrderCommand::kShutdown) {
         log->info("shutdown ordered");
-        return 0;
+        return exit_code::kOk;
       }
       if (*command == OrderCommand::kReport) {
         if (!sub || o.run() != current) continue;
@@ -179,8 +205,8 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
     link.reply(current, it->second->handle(req));
     next_step[req.node] = req.step + 1;
   }
-  log->info("stopped by signal");
-  return 0;
+  log->info("stopped by signal {}", stop_signal());
+  return stopped_exit_code();
 }
 
 }  // namespace aquapath::dds

@@ -21,7 +21,8 @@ struct NodeProcessConfig {
   double idle_timeout_s = 600.0;         ///< give up when the emulator is silent this long
 };
 
-/// Runs until shutdown; returns the process exit code. `stop` is set by the signal handler.
+/// Runs until shutdown; returns the process exit code (dds/exit_codes.h). `stop` is set by the
+/// signal handler; a stop ends the process within a second.
 int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& stop);
 
 /// Parses "3", "1-10" or "1,4,7-9" into sensor ids; throws std::invalid_argument.
@@ -31,7 +32,13 @@ std::vector<core::NodeId> parse_id_list(const std::string& text);
 /// installs the signal handlers, runs, and returns the exit code.
 int node_process_main(int argc, char** argv, core::Role role, const std::string& description);
 
-/// Installs SIGINT/SIGTERM handlers that only set the flag.
+/// Installs SIGINT/SIGTERM handlers that only set the flag (and note the signal).
 const std::atomic<bool>& install_stop_handlers();
+
+/// The signal that set the stop flag (0: none yet).
+int stop_signal();
+
+/// The exit code of a process stopped by a signal: 128 + the signal (130 SIGINT, 143 SIGTERM).
+int stopped_exit_code();
 
 }  // namespace aquapath::dds

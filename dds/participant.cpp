@@ -8,9 +8,30 @@
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <string>
 #include <thread>
 
+#include "dds/exit_codes.h"
+
 namespace aquapath::dds {
+
+void arm_shutdown_watchdog() {
+  double bound_s = 10.0;
+  if (const char* text = std::getenv("AQUAPATH_SHUTDOWN_TIMEOUT_S")) {
+    try {
+      bound_s = std::stod(text);
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "aquapath: AQUAPATH_SHUTDOWN_TIMEOUT_S='%s' is not a number; using 10 s\n", text);
+    }
+    if (!(bound_s > 0.0 && bound_s < 3600.0)) bound_s = 10.0;
+  }
+  std::thread([bound_s] {
+    std::this_thread::sleep_for(std::chrono::duration<double>(bound_s));
+    std::fprintf(stderr, "aquapath: DDS shutdown hung for %g s; exiting with code %d\n", bound_s,
+                 exit_code::kShutdownHung);
+    std::_Exit(exit_code::kShutdownHung);  // a hang is an error, whatever the run's result was
+  }).detach();
+}
 
 Participant::Participant(int domain, const std::string& name) {
   fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
@@ -51,11 +72,7 @@ Participant::~Participant() { close(); }
 
 void Participant::close() {
   if (!participant_) return;
-  std::thread([] {
-    std::this_thread::sleep_for(std::chrono::seconds(10));
-    std::fprintf(stderr, "aquapath: DDS shutdown hung for 10 s; exiting\n");
-    std::_Exit(0);
-  }).detach();
+  arm_shutdown_watchdog();
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   participant_ = nullptr;

@@ -116,6 +116,10 @@ class Inbox : public fdds::DataReaderListener {
   std::deque<T> queue_;
 };
 
+/// Ends the process with exit_code::kShutdownHung unless it has ended by itself within
+/// AQUAPATH_SHUTDOWN_TIMEOUT_S seconds (default 10): Fast DDS can hang deleting a participant.
+void arm_shutdown_watchdog();
+
 /// The process's participant; creating it throws on failure, destroying it deletes its entities.
 class Participant {
  public:

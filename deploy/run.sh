@@ -6,66 +6,169 @@
 #                 [--step-timeout S] [--real-time SCALE] [--discovery-server]
 #
 # --per-process K hosts K sensor agents in each node process (default 1: one process per sensor).
-# Every process it starts is stopped on exit, Ctrl-C or failure; logs go to DIR/logs/.
+# Every option is checked before anything starts. The first Ctrl-C (or SIGTERM) is passed on to
+# every process, which stop within a second (the report says `interrupted`); a second one kills
+# them. run.sh returns only once everything it started has exited; logs go to DIR/logs/.
+# Exit codes: 0 ok, 1 could not start, 2 bad option or scenario (nothing started), 3 a run failed,
+# 5 another run with this --run is on this --domain (refused), 6 a process hung in DDS shutdown,
+# 7 a process did not stop and was killed, 130/143 interrupted by SIGINT/SIGTERM.
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${AQUAPATH_BIN:-$here/build}"
 
-usage() { sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 2; }
-[[ $# -ge 1 ]] || usage
+usage() { sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+bad() { echo "run.sh: $*" >&2; exit 2; }
+[[ $# -ge 1 ]] || { usage >&2; exit 2; }
+[[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
 scenario="$1"; shift
 algorithm="" out="$here/out" per_process=1 run="aq$$" domain=$(( $$ % 100 + 100 )) step_timeout=30 real_time=0 discovery_server=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
-    --algorithm) algorithm="$2"; shift 2 ;;
-    --out) out="$2"; shift 2 ;;
-    --per-process) per_process="$2"; shift 2 ;;
-    --run) run="$2"; shift 2 ;;
-    --domain) domain="$2"; shift 2 ;;
-    --step-timeout) step_timeout="$2"; shift 2 ;;
-    --real-time) real_time="$2"; shift 2 ;;
+    --algorithm|--out|--per-process|--run|--domain|--step-timeout|--real-time)
+      [[ $# -ge 2 && "$2" != --* ]] || bad "$1 needs a value"
+      case "$1" in
+        --algorithm) algorithm="$2" ;;
+        --out) out="$2" ;;
+        --per-process) per_process="$2" ;;
+        --run) run="$2" ;;
+        --domain) domain="$2" ;;
+        --step-timeout) step_timeout="$2" ;;
+        --real-time) real_time="$2" ;;
+      esac
+      shift 2 ;;
     --discovery-server) discovery_server=1; shift ;;
-    -h|--help) usage ;;
-    *) echo "run.sh: unknown option '$1'" >&2; usage ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "run.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
   esac
 done
-[[ -f "$scenario" ]] || { echo "run.sh: no scenario file '$scenario'" >&2; exit 2; }
-[[ "$per_process" =~ ^[1-9][0-9]*$ ]] || { echo "run.sh: --per-process must be a positive integer, not '$per_process'" >&2; exit 2; }
+
+# Every option, before anything starts.
+number='^([0-9]+([.][0-9]*)?|[.][0-9]+)([eE][+-]?[0-9]+)?$'
+[[ -f "$scenario" && -r "$scenario" ]] || bad "no readable scenario file '$scenario'"
+[[ "$per_process" =~ ^[1-9][0-9]{0,3}$ ]] || bad "--per-process must be a whole number from 1 to 9999, not '$per_process'"
+[[ "$domain" =~ ^[0-9]{1,3}$ && $((10#$domain)) -le 232 ]] || bad "--domain must be a whole number from 0 to 232 (DDS over UDP), not '$domain'"
+domain=$((10#$domain))
+[[ "$run" =~ ^[A-Za-z0-9_.-]{1,64}$ ]] || bad "--run must be 1 to 64 letters, digits, '_', '.' or '-' (it prefixes the DDS partitions), not '$run'"
+[[ "$step_timeout" =~ $number ]] && awk -v v="$step_timeout" 'BEGIN { exit !(v > 0 && v <= 86400) }' ||
+  bad "--step-timeout must be a number of seconds in (0, 86400], not '$step_timeout'"
+[[ "$real_time" =~ $number ]] && awk -v v="$real_time" 'BEGIN { exit !(v >= 0 && v <= 1e9) }' ||
+  bad "--real-time must be 0 (virtual clock) or a positive number of simulated seconds per wall second up to 1e9, not '$real_time'"
 for b in aquapath-channel aquapath-node aquapath-robot aquapath-planner aquapath-sim; do
-  [[ -x "$(find "$bin" -name "$b" -type f | head -1)" ]] || { echo "run.sh: $b not built in $bin (run deploy/setup.sh)" >&2; exit 2; }
+  [[ -x "$(find "$bin" -name "$b" -type f | head -1)" ]] || bad "$b not built in $bin (run deploy/setup.sh)"
 done
 exe() { find "$bin" -name "$1" -type f | head -1; }
-
-mapfile -t ids < <("$(exe aquapath-sim)" sensor-ids "$scenario") || { echo "run.sh: cannot read the scenario" >&2; exit 2; }
-[[ ${#ids[@]} -gt 0 ]] || { echo "run.sh: the scenario has no sensors" >&2; exit 2; }
+if [[ $discovery_server -eq 1 ]]; then
+  command -v fast-discovery-server >/dev/null || bad "--discovery-server needs fastdds-tools (deploy/setup.sh installs it)"
+fi
+# The scenario and the algorithm, read by aquapath-sim (it names the bad key or value).
+ids_text="$("$(exe aquapath-sim)" sensor-ids "$scenario")" || bad "cannot read the scenario '$scenario' (above: why)"
+[[ -n "$ids_text" ]] || bad "the scenario has no sensors"
+mapfile -t ids <<<"$ids_text"
 # The processes the run needs: the same answer the channel emulator waits for (core/run/roles.h).
 roles_text="$("$(exe aquapath-sim)" roles "$scenario" ${algorithm:+--algorithm "$algorithm"})" ||
-  { echo "run.sh: cannot tell the roles of the scenario's run" >&2; exit 2; }
+  bad "cannot tell the roles of the scenario's run (above: why)"
 mapfile -t roles <<<"$roles_text"
 needs() { local r; for r in "${roles[@]}"; do [[ "$r" == "$1" ]] && return 0; done; return 1; }
+mkdir -p "$out/logs" 2>/dev/null && [[ -w "$out" && -w "$out/logs" ]] || bad "cannot write to --out '$out'"
 
-mkdir -p "$out/logs"
-rm -f "$out/report.json"
-pids=()
-cleanup() {
-  trap - EXIT INT TERM
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
-  for _ in $(seq 50); do
-    alive=0
-    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
-    [[ $alive -eq 0 ]] && break
+# One run of a name on a domain at a time. On this host a lock decides at once: it is held on
+# a descriptor every process of the run inherits, so it lasts until the last of them has ended
+# (the lock files stay: removing one races with a run that opens it). The channel emulator then
+# also looks for another emulator of the run on the domain (DDS discovery), whoever started it.
+locks=/tmp/aquapath-locks
+mkdir -p "$locks" 2>/dev/null && chmod 1777 "$locks" 2>/dev/null
+lock="$locks/domain$domain-$run.lock"
+{ exec 9>>"$lock"; } 2>/dev/null || bad "cannot open the lock file $lock"
+flock -n 9 || { echo "run.sh: refused: run '$run' is already active on domain $domain (another run.sh holds $lock)" >&2; exit 5; }
+rm -f "$out/report.json" "$out/logs/pids"
+
+# --- the processes -----------------------------------------------------------------------------
+# Each is started in the background and known by its pid (listed in DIR/logs/pids); run.sh
+# polls them (a bash `wait` has no timeout) and collects each exit code once it has ended.
+pids=() names=() logs=()
+declare -A code=()  # pid -> exit code, once ended
+signal=""           # the first signal run.sh received
+killed=0
+note() { echo "$1 $2" >>"$out/logs/pids"; pids+=("$1"); names+=("$2"); logs+=("$3"); }
+start() {  # start NAME LOG COMMAND...: runs COMMAND in the background, stderr to LOG
+  local name="$1" log="$2"; shift 2
+  "$@" 2>"$log" &
+  note "$!" "$name" "$log"
+}
+poll() {  # poll [PID]: notes the exit code of every process that has ended; true if one (but PID) still runs
+  local p running=1
+  for p in "${pids[@]}"; do
+    [[ -n "${code[$p]+x}" ]] && continue
+    if kill -0 "$p" 2>/dev/null; then [[ "$p" != "${1:-}" ]] && running=0; else wait "$p" 2>/dev/null; code[$p]=$?; fi
+  done
+  return $running
+}
+wait_all() {  # wait_all S [PID]: waits up to S seconds for every process (but PID) to end; false if one is left
+  local deadline=$((SECONDS + $1))
+  while poll "${2:-}"; do
+    ((SECONDS < deadline)) || return 1
     sleep 0.1
   done
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
-  wait 2>/dev/null
 }
-trap 'cleanup; exit 130' INT TERM
-trap cleanup EXIT
+signal_all() { local p; for p in "${pids[@]}"; do [[ -z "${code[$p]+x}" ]] && kill "-$1" "$p" 2>/dev/null; done; }
+on_signal() {
+  if [[ -z "$signal" ]]; then
+    signal="$1"
+    echo "run.sh: SIG$1: stopping the run's ${#pids[@]} processes (again to kill them)" >&2
+    signal_all "$1"
+    [[ -n "${ds_pid:-}" ]] && kill -TERM "$ds_pid" 2>/dev/null  # the discovery server may ignore SIGINT
+  else
+    echo "run.sh: SIG$1 again: killing every process of the run" >&2
+    signal_all KILL
+    killed=1
+  fi
+}
+trap 'on_signal INT' INT
+trap 'on_signal TERM' TERM
+trap 'signal_all KILL' EXIT  # whatever happens, nothing started here outlives run.sh
+declare -A told=()           # pids whose end was already explained
+finish() {  # finish CODE: waits for what is left (bounded), says what went wrong, exits
+  local rc="$1" i p c
+  if [[ -n "${ds_pid:-}" ]]; then
+    # The discovery server serves the run's processes until they have ended; then it is stopped.
+    wait_all 5 "$ds_pid"
+    kill -TERM "$ds_pid" 2>/dev/null
+    told[$ds_pid]=1  # its exit code says nothing about the run
+  fi
+  if ! wait_all 5; then
+    echo "run.sh: processes still running 5 s after the end of the run: SIGTERM" >&2
+    signal_all TERM
+    if ! wait_all 2; then
+      for i in "${!pids[@]}"; do
+        p="${pids[$i]}"; [[ -z "${code[$p]+x}" ]] && echo "run.sh: ${names[$i]} (pid $p) did not stop: killed" >&2
+      done
+      signal_all KILL; killed=1
+      wait_all 5
+    fi
+    [[ $rc -eq 0 ]] && rc=7
+  fi
+  for i in "${!pids[@]}"; do
+    p="${pids[$i]}"; c="${code[$p]:-?}"
+    [[ -n "${told[$p]+x}" ]] && continue
+    case "$c" in
+      0|130|143|'?') ;;
+      6) echo "run.sh: ${names[$i]} (pid $p) hung in DDS shutdown (exit 6)" >&2; [[ $rc -eq 0 ]] && rc=6 ;;
+      137) [[ $killed -eq 1 ]] || echo "run.sh: ${names[$i]} (pid $p) was killed (SIGKILL); log: ${logs[$i]}" >&2 ;;
+      *) echo "run.sh: ${names[$i]} (pid $p) exited $c; log: ${logs[$i]}" >&2; tail -n 3 "${logs[$i]}" >&2 ;;
+    esac
+  done
+  trap - EXIT
+  if [[ -n "$signal" ]]; then
+    [[ "$signal" == INT ]] && rc=130 || rc=143
+    echo "run.sh: interrupted (SIG$signal)$([[ -f "$out/report.json" ]] && echo "; report: $out/report.json")" >&2
+  fi
+  exit "$rc"
+}
 
 common=(--scenario "$scenario" --run "$run" --domain "$domain")
+[[ -n "$signal" ]] && finish 0  # interrupted before anything started
 if [[ $discovery_server -eq 1 ]]; then
   # fastdds-tools' discovery server on loopback; every participant becomes its client.
-  command -v fast-discovery-server >/dev/null || { echo "run.sh: --discovery-server needs fastdds-tools (deploy/setup.sh installs it)" >&2; exit 2; }
   ds_port=$(( 20000 + domain * 7 ))
   # UDPv4 on 127.0.0.1 only: no shared-memory transport (nothing left in /dev/shm), no traffic off the host.
   cat >"$out/logs/discovery-server.xml" <<XML
@@ -95,32 +198,73 @@ if [[ $discovery_server -eq 1 ]]; then
   </profiles>
 </dds>
 XML
-  fast-discovery-server -x "aquapath_discovery_server@$out/logs/discovery-server.xml" >"$out/logs/discovery.log" 2>&1 & pids+=("$!")
+  fast-discovery-server -x "aquapath_discovery_server@$out/logs/discovery-server.xml" >"$out/logs/discovery.log" 2>&1 &
+  ds_pid=$!
+  note "$ds_pid" "fast-discovery-server" "$out/logs/discovery.log"
   export AQUAPATH_DISCOVERY_SERVER="127.0.0.1:$ds_port"
   sleep 0.5
 fi
-"$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" --step-timeout "$step_timeout" --real-time "$real_time" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
+# The emulator's table goes to channel.out (printed at the end), its log to channel.log.
+"$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" \
+  --step-timeout "$step_timeout" --real-time "$real_time" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
 channel=$!
-pids+=("$channel")
+note "$channel" "aquapath-channel" "$out/logs/channel.log"
+# No node starts before the emulator has made sure that no other run of this name is on the domain.
+claimed() { grep -q "claimed on domain" "$out/logs/channel.log" 2>/dev/null; }
+while ! claimed && [[ -z "$signal" ]] && kill -0 "$channel" 2>/dev/null; do sleep 0.05; done
+if ! claimed; then
+  wait_all 5
+  rc="${code[$channel]:-1}"
+  told[$channel]=1
+  case "$rc" in
+    5) echo "run.sh: refused: run '$run' is already active on domain $domain (use another --run or --domain)" >&2
+       tail -n 1 "$out/logs/channel.log" >&2 ;;
+    130|143) ;;
+    *) echo "run.sh: the channel emulator could not start (exit $rc):" >&2; tail -n 5 "$out/logs/channel.log" >&2 ;;
+  esac
+  finish "$rc"
+fi
 if needs planner; then
-  "$(exe aquapath-planner)" "${common[@]}" 2>"$out/logs/planner.log" & pids+=("$!")
+  start "aquapath-planner" "$out/logs/planner.log" "$(exe aquapath-planner)" "${common[@]}"
 fi
 if needs robot; then
-  "$(exe aquapath-robot)" "${common[@]}" 2>"$out/logs/robot.log" & pids+=("$!")
+  start "aquapath-robot" "$out/logs/robot.log" "$(exe aquapath-robot)" "${common[@]}"
 fi
 if needs sensor; then
   for ((i = 0; i < ${#ids[@]}; i += per_process)); do
     group=$(IFS=,; echo "${ids[*]:i:per_process}")
-    "$(exe aquapath-node)" "${common[@]}" --sensors "$group" 2>"$out/logs/node-${group//,/_}.log" & pids+=("$!")
+    start "aquapath-node --sensors $group" "$out/logs/node-${group//,/_}.log" \
+      "$(exe aquapath-node)" "${common[@]}" --sensors "$group"
   done
 fi
 echo "run.sh: run '$run' on domain $domain: ${#pids[@]} processes (channel pid $channel); logs in $out/logs" >&2
 
-wait "$channel"
-rc=$?
+# The emulator decides when the run ends; a signal ends it sooner (every process stops within a
+# second; after 5 s run.sh kills what is left). A process that ends early is named at once.
+while poll && [[ -z "${code[$channel]+x}" ]]; do
+  if [[ -n "$signal" ]]; then
+    signal_all "$signal"  # and any process started while the signal came
+    wait_all 5 || { echo "run.sh: still running 5 s after SIG$signal: killing" >&2; signal_all KILL; killed=1; wait_all 5; }
+    break
+  fi
+  for i in "${!pids[@]}"; do
+    p="${pids[$i]}"
+    if [[ -n "${code[$p]+x}" && -z "${told[$p]+x}" && "${code[$p]}" -ne 0 ]]; then
+      echo "run.sh: ${names[$i]} (pid $p) ended early with exit ${code[$p]}; log: ${logs[$i]}" >&2
+      tail -n 3 "${logs[$i]}" >&2
+      told[$p]=1
+    fi
+  done
+  sleep 0.1
+done
+poll
+rc="${code[$channel]:-1}"
+told[$channel]=1
 cat "$out/logs/channel.out"
-if [[ $rc -ne 0 && $rc -ne 3 ]]; then
-  echo "run.sh: the channel emulator failed (exit $rc):" >&2
-  tail -5 "$out/logs/channel.log" >&2
-fi
-exit $rc
+case "$rc" in
+  0|130|143) ;;
+  3) echo "run.sh: a run failed:" >&2
+     grep -E ': (failed|no_path) after' "$out/logs/channel.log" | sed 's/^.*\] /  /' >&2 ;;
+  *) echo "run.sh: the channel emulator failed (exit $rc):" >&2; tail -n 5 "$out/logs/channel.log" >&2 ;;
+esac
+finish "$rc"

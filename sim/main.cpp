@@ -94,7 +94,9 @@ int posterior_command(const std::string& scenario_path, bool as_json) {
     throw std::runtime_error("posterior: the posterior error is not a finite number");
   }
   if (as_json) {
-    std::cout << nlohmann::json{{"with_robot", with_robot}, {"sensors_only", sensors_only}}.dump() << "\n";
+    const nlohmann::json j{{"with_robot", with_robot}, {"sensors_only", sensors_only}};
+    core::require_no_null(j, "posterior");
+    std::cout << j.dump() << "\n";
   } else {
     std::printf("posterior error: %.6f with the robot's waypoints, %.6f sensors only\n", with_robot, sensors_only);
   }
@@ -152,7 +154,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> ignore_keys;
   cmp->add_option("--ignore", ignore_keys, "run keys not to compare");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help exits 0; a bad option or value exits 2, as a bad scenario does (not CLI11's numbers).
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   try {
     if (*run) return run_command(scenario_path, algorithm, mode, out_dir, quiet);
     if (*post) return posterior_command(scenario_path, as_json);

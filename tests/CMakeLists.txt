@@ -36,7 +36,7 @@ add_test(NAME layering COMMAND ${CMAKE_COMMAND} -D SRC=${PROJECT_SOURCE_DIR} -P 
 add_test(NAME format COMMAND ${CMAKE_COMMAND} -D SRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/format.cmake)
 
 # The command line as a user meets it.
-foreach(case posterior_json posterior_refused bad_scenario run_all roles docs_scenario_keys)
+foreach(case posterior_json posterior_refused bad_option bad_scenario run_all roles docs_scenario_keys)
   add_test(NAME cli.${case}
            COMMAND ${CMAKE_COMMAND} -D SIM=$<TARGET_FILE:aquapath-sim> -D SRC=${PROJECT_SOURCE_DIR}
                    -D OUT=${CMAKE_CURRENT_BINARY_DIR}/cli_${case} -D CASE=${case} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.cmake)
@@ -49,4 +49,11 @@ target_link_libraries(aquapath-inject PRIVATE aquapath_dds)
 foreach(case equality fault foreign realtime)
   add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/distributed.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(system.${case} PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
+endforeach()
+add_executable(aquapath-hang system/hang.cpp)
+target_link_libraries(aquapath-hang PRIVATE aquapath_dds)
+# Signals, exits, collisions and run.sh's options (tests/system/lifecycle.sh).
+foreach(case interrupt standalone watchdog collision options)
+  add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/lifecycle.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(system.${case} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endforeach()

@@ -10,6 +10,7 @@ std::string write_outputs(const Report& report, const Scenario& scenario, Algori
                           const std::string& out_dir, const nlohmann::json& extra) {
   nlohmann::json json = nlohmann::json::parse(to_json(report));  // throws first if a value is not finite
   for (const auto& [k, v] : extra.items()) json[k] = v;
+  require_no_null(json, "report");
   const std::filesystem::path out(out_dir);
   std::filesystem::create_directories(out);
   std::string text = to_markdown(report);

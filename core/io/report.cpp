@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/io/ledger_json.h"
+
 namespace aquapath::core {
 
 namespace {
@@ -73,7 +75,9 @@ json run_json(const RunRecord& r) {
   };
   if (!r.message.empty()) j["message"] = r.message;
   if (r.mode == "network") {
-    j["ledger_breakdown"] = r.ledger_breakdown;
+    // A run that ended before its ledger was read (failed, interrupted) has the breakdown of an
+    // empty ledger: zeros, never null.
+    j["ledger_breakdown"] = r.ledger_breakdown.is_null() ? ledger_breakdown(Ledger{}) : r.ledger_breakdown;
     j["sim_time_converged_s"] = finite(r.sim_time_converged_s, "converge time");
     j["sim_time_dive_s"] = finite(r.sim_time_dive_s, "dive time");
     j["sim_time_end_s"] = finite(r.sim_time_end_s, "end time");
@@ -83,10 +87,23 @@ json run_json(const RunRecord& r) {
 }
 }  // namespace
 
+void require_no_null(const nlohmann::json& j, const std::string& where) {
+  if (j.is_null()) throw std::domain_error("report: " + where + " is null");
+  if (j.is_number_float() && !std::isfinite(j.get<double>())) {
+    throw std::domain_error("report: " + where + " is not a finite number");
+  }
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) require_no_null(v, where + "." + k);
+  } else if (j.is_array()) {
+    for (size_t i = 0; i < j.size(); ++i) require_no_null(j[i], where + "[" + std::to_string(i) + "]");
+  }
+}
+
 std::string to_json(const Report& report) {
   json runs = json::array();
   for (const RunRecord& r : report.runs) runs.push_back(run_json(r));
   json root = {{"scenario", report.scenario}, {"runs", runs}};
+  require_no_null(root, "report");
   return root.dump(2) + "\n";
 }
 

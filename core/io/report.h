@@ -53,6 +53,9 @@ struct Report {
 
 /// report.json text; throws std::domain_error if any number is not finite (never NaN or Infinity).
 std::string to_json(const Report& report);
+/// Throws std::domain_error naming the first null or non-finite value in `j` (JSON has neither;
+/// nlohmann would print NaN as null). Every JSON aquapath writes goes through it.
+void require_no_null(const nlohmann::json& j, const std::string& where);
 /// Table 5.13 of the thesis with the posterior errors beside it: one row per V, for the runs of
 /// a §5.10 sweep (voronoi, tanbug and adaptive at each V).
 std::string comparison_markdown(const Report& report);

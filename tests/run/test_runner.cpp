@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "core/run/runner.h"
@@ -82,6 +83,36 @@ TEST(Report, RefusesToWriteNonFiniteNumbers) {
   r.posterior_final = std::nan("");
   report.runs.push_back(r);
   EXPECT_THROW(to_json(report), std::domain_error);
+}
+
+TEST(Report, AFailedNetworkRunHasNoNull) {
+  // A distributed run that failed before its ledger was read carries no breakdown: the report
+  // shows an empty ledger's (zeros), never null.
+  Report report;
+  RunRecord r;
+  r.mode = "network";
+  r.status = "failed";
+  r.message = "sensor 4 did not answer step 107";
+  report.runs.push_back(r);
+  const auto j = nlohmann::json::parse(to_json(report));
+  const auto& b = j["runs"][0]["ledger_breakdown"];
+  ASSERT_TRUE(b.is_object());
+  EXPECT_EQ(b["totals"]["bytes_sent"].get<long long>(), 0);
+  EXPECT_NO_THROW(require_no_null(j, "report"));
+}
+
+TEST(Report, RequireNoNullNamesThePath) {
+  nlohmann::json j = {{"runs", {{{"ledger", {{"x", nullptr}}}}}}};
+  try {
+    require_no_null(j, "report");
+    FAIL() << "a null passed";
+  } catch (const std::domain_error& e) {
+    EXPECT_NE(std::string(e.what()).find("report.runs[0].ledger.x is null"), std::string::npos) << e.what();
+  }
+  j = {{"v", std::numeric_limits<double>::infinity()}};
+  EXPECT_THROW(require_no_null(j, "report"), std::domain_error);
+  j = {{"v", 1.5}, {"w", {1, 2, "a", true}}};
+  EXPECT_NO_THROW(require_no_null(j, "report"));
 }
 
 }  // namespace
