@@ -42,18 +42,25 @@ foreach(case posterior_json posterior_refused bad_option bad_scenario run_all ro
                    -D OUT=${CMAKE_CURRENT_BINARY_DIR}/cli_${case} -D CASE=${case} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.cmake)
 endforeach()
 
-# System tests: the real processes through deploy/run.sh (DDS on loopback, each run isolated by
-# its own run name and domain).
-add_executable(aquapath-inject system/inject.cpp)
-target_link_libraries(aquapath-inject PRIVATE aquapath_dds)
-foreach(case equality fault foreign realtime)
-  add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/distributed.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  set_tests_properties(system.${case} PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
-endforeach()
-add_executable(aquapath-hang system/hang.cpp)
-target_link_libraries(aquapath-hang PRIVATE aquapath_dds)
-# Signals, exits, collisions and run.sh's options (tests/system/lifecycle.sh).
-foreach(case interrupt standalone watchdog collision options)
-  add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/lifecycle.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  set_tests_properties(system.${case} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
-endforeach()
+if(AQUAPATH_BUILD_PROCESSES)
+  # System tests: the real processes through deploy/run.sh (DDS on loopback, each run isolated by
+  # its own run name and domain).
+  add_executable(aquapath-inject system/inject.cpp)
+  target_link_libraries(aquapath-inject PRIVATE aquapath_dds)
+  foreach(case equality fault foreign realtime)
+    add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/distributed.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(system.${case} PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
+  endforeach()
+  add_executable(aquapath-hang system/hang.cpp)
+  target_link_libraries(aquapath-hang PRIVATE aquapath_dds)
+  # Signals, exits, collisions and run.sh's options (tests/system/lifecycle.sh).
+  foreach(case interrupt standalone watchdog collision options)
+    add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/lifecycle.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(system.${case} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  endforeach()
+endif()
+
+# libFuzzer targets: only in a clang build with -DAQUAPATH_FUZZ=ON (deploy/fuzz.sh).
+if(AQUAPATH_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,5 +1,6 @@
 #include "core/io/scenario.h"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -901,15 +902,37 @@ Algorithm parse_algorithm(const std::string& name, const std::string& key) {
   throw ScenarioError(key + ": '" + name + "' is not an algorithm: depth | adaptive | voronoi | tanbug | all");
 }
 
+namespace {
+/// How many YAML documents `text` holds, counting no further than `cap`. Not YAML::LoadAll:
+/// yaml-cpp 0.7's loops forever, allocating, on some malformed streams (",": its issue 1040;
+/// found by tests/fuzz/fuzz_scenario).
+std::size_t count_documents(const std::string& text, std::size_t cap) {
+  struct Ignore : YAML::EventHandler {
+    void OnDocumentStart(const YAML::Mark&) override {}
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+    void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnMapEnd() override {}
+  } ignore;
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  std::size_t n = 0;
+  while (n < cap && parser.HandleNextDocument(ignore)) ++n;
+  return n;
+}
+}  // namespace
+
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;
   try {
-    const std::vector<YAML::Node> documents = YAML::LoadAll(yaml_text);
-    if (documents.size() > 1) {
-      throw ScenarioError(source + ": holds " + std::to_string(documents.size()) +
-                          " YAML documents (separated by ---): a scenario is one document");
+    if (count_documents(yaml_text, 2) > 1) {
+      throw ScenarioError(source + ": holds 2 YAML documents or more (separated by ---): a scenario is one document");
     }
-    if (!documents.empty()) root = documents.front();
+    root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(source + ": not valid YAML: " + e.what());
   }

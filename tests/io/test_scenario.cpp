@@ -313,6 +313,23 @@ TEST(Scenario, RefusesMoreThanOneDocument) {
   expect_refused(kMinimal + "---\n" + kMinimal, "test.yaml", "2 YAML documents");
 }
 
+TEST(Scenario, RefusesStreamsYamlCppLoopsOn) {
+  // yaml-cpp 0.7's LoadAll never returned on these (tests/fuzz/corpus/fuzz_scenario/yaml-cpp-*):
+  // each is refused at once, naming the file.
+  for (const std::string& text : {std::string(","), std::string(",\x84\0\n", 4), std::string("[1, ,\n")}) {
+    EXPECT_THROW(
+        {
+          try {
+            parse_scenario(text, "test.yaml");
+          } catch (const ScenarioError& e) {
+            EXPECT_NE(std::string(e.what()).find("test.yaml"), std::string::npos) << e.what();
+            throw;
+          }
+        },
+        ScenarioError);
+  }
+}
+
 TEST(Scenario, RefusesANonScalarKeyNamingTheMapping) {
   expect_refused(kMinimal + "? [a, b]\n: 1\n", "(top level)", "not a key name");
   expect_refused(kMinimal + "adaptive:\n  ? [a, b]\n  : 1\n", "adaptive", "not a key name");

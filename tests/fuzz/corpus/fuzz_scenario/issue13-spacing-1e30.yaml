@@ -1,0 +1,1 @@
+sensors: {spacing_m: 1e30, depths_m: [10, 10]}
