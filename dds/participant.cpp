@@ -15,6 +15,24 @@
 
 namespace aquapath::dds {
 
+void add_security(fdds::DomainParticipantQos& qos) {
+  const char* dir = std::getenv("AQUAPATH_SECURE_DIR");
+  const char* id = std::getenv("AQUAPATH_SECURE_ID");
+  if (!dir || !*dir) return;
+  if (!id || !*id) throw std::runtime_error("AQUAPATH_SECURE_DIR is set but AQUAPATH_SECURE_ID (the identity) is not");
+  const std::string d = std::string("file://") + dir + "/";
+  auto& p = qos.properties().properties();
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", d + "ca.pem");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", d + id + ".pem");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", d + id + ".key");
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", d + "ca.pem");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", d + "governance.p7s");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", d + "permissions.p7s");
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 void arm_shutdown_watchdog() {
   double bound_s = 10.0;
   if (const char* text = std::getenv("AQUAPATH_SHUTDOWN_TIMEOUT_S")) {
@@ -64,6 +82,7 @@ Participant::Participant(int domain, const std::string& name) {
   } else {
     qos.wire_protocol().builtin.initialPeersList.push_back(peer);
   }
+  add_security(qos);
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, qos);
   if (!participant_) throw std::runtime_error("cannot create the DDS participant on domain " + std::to_string(domain));
 }

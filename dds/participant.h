@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <deque>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -115,6 +116,11 @@ class Inbox : public fdds::DataReaderListener {
   std::condition_variable cv_;
   std::deque<T> queue_;
 };
+
+/// DDS Security (deploy/run.sh --secure): when AQUAPATH_SECURE_DIR names deploy/pki.sh's folder,
+/// the participant authenticates as AQUAPATH_SECURE_ID (builtin PKI-DH), is held to the signed
+/// governance and permissions (builtin Access-Permissions) and encrypts (builtin AES-GCM-GMAC).
+void add_security(fdds::DomainParticipantQos& qos);
 
 /// Ends the process with exit_code::kShutdownHung unless it has ended by itself within
 /// AQUAPATH_SHUTDOWN_TIMEOUT_S seconds (default 10): Fast DDS can hang deleting a participant.

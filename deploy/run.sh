@@ -3,8 +3,11 @@
 # the robot and the sensor nodes; writes the same report as `aquapath-sim run --mode network`.
 #
 #   deploy/run.sh SCENARIO [--algorithm NAME] [--out DIR] [--per-process K] [--run NAME] [--domain D]
-#                 [--step-timeout S] [--real-time SCALE] [--discovery-server]
+#                 [--step-timeout S] [--real-time SCALE] [--discovery-server] [--secure]
 #
+# --secure: DDS Security (deploy/pki.sh makes the run's CA, identities, governance and
+# permissions in DIR/pki): every participant authenticates, may use only its own topics and
+# partitions, and payloads are encrypted.
 # --per-process K hosts K sensor agents in each node process (default 1: one process per sensor).
 # Every option is checked before anything starts. The first Ctrl-C (or SIGTERM) is passed on to
 # every process, which stop within a second (the report says `interrupted`); a second one kills
@@ -16,12 +19,12 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${AQUAPATH_BIN:-$here/build}"
 
-usage() { sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 bad() { echo "run.sh: $*" >&2; exit 2; }
 [[ $# -ge 1 ]] || { usage >&2; exit 2; }
 [[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
 scenario="$1"; shift
-algorithm="" out="$here/out" per_process=1 run="aq$$" domain=$(( $$ % 100 + 100 )) step_timeout=30 real_time=0 discovery_server=0
+algorithm="" out="$here/out" per_process=1 run="aq$$" domain=$(( $$ % 100 + 100 )) step_timeout=30 real_time=0 discovery_server=0 secure=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --algorithm|--out|--per-process|--run|--domain|--step-timeout|--real-time)
@@ -37,6 +40,7 @@ while [[ $# -gt 0 ]]; do
       esac
       shift 2 ;;
     --discovery-server) discovery_server=1; shift ;;
+    --secure) secure=1; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "run.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -57,6 +61,10 @@ for b in aquapath-channel aquapath-node aquapath-robot aquapath-planner aquapath
   [[ -x "$(find "$bin" -name "$b" -type f | head -1)" ]] || bad "$b not built in $bin (run deploy/setup.sh)"
 done
 exe() { find "$bin" -name "$1" -type f | head -1; }
+if [[ $secure -eq 1 ]]; then
+  [[ $discovery_server -eq 0 ]] || bad "--secure and --discovery-server cannot be combined yet"
+  command -v openssl >/dev/null || bad "--secure needs openssl"
+fi
 if [[ $discovery_server -eq 1 ]]; then
   command -v fast-discovery-server >/dev/null || bad "--discovery-server needs fastdds-tools (deploy/setup.sh installs it)"
 fi
@@ -90,9 +98,9 @@ declare -A code=()  # pid -> exit code, once ended
 signal=""           # the first signal run.sh received
 killed=0
 note() { echo "$1 $2" >>"$out/logs/pids"; pids+=("$1"); names+=("$2"); logs+=("$3"); }
-start() {  # start NAME LOG COMMAND...: runs COMMAND in the background, stderr to LOG
-  local name="$1" log="$2"; shift 2
-  "$@" 2>"$log" &
+start() {  # start NAME LOG IDENTITY COMMAND...: runs COMMAND in the background, stderr to LOG
+  local name="$1" log="$2" id="$3"; shift 3
+  AQUAPATH_SECURE_ID="$id" "$@" 2>"$log" &
   note "$!" "$name" "$log"
 }
 poll() {  # poll [PID]: notes the exit code of every process that has ended; true if one (but PID) still runs
@@ -204,8 +212,21 @@ XML
   export AQUAPATH_DISCOVERY_SERVER="127.0.0.1:$ds_port"
   sleep 0.5
 fi
+# --secure: the run's credentials, one identity per process (AQUAPATH_SECURE_ID names it).
+export AQUAPATH_SECURE_DIR=""
+if [[ $secure -eq 1 ]]; then
+  identities=(channel)
+  needs planner && identities+=(planner)
+  needs robot && identities+=(robot)
+  if needs sensor; then
+    for ((i = 0; i < ${#ids[@]}; i += per_process)); do identities+=("node:$(IFS=,; echo "${ids[*]:i:per_process}")"); done
+  fi
+  rm -rf "$out/pki"
+  "$here/deploy/pki.sh" "$out/pki" "$domain" "$run" "${identities[@]}" || { echo "run.sh: deploy/pki.sh failed" >&2; finish 1; }
+  AQUAPATH_SECURE_DIR="$(cd "$out/pki" && pwd)"  # absolute: a file:// URI
+fi
 # The emulator's table goes to channel.out (printed at the end), its log to channel.log.
-"$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" \
+AQUAPATH_SECURE_ID=channel "$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" \
   --step-timeout "$step_timeout" --real-time "$real_time" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
 channel=$!
 note "$channel" "aquapath-channel" "$out/logs/channel.log"
@@ -225,15 +246,15 @@ if ! claimed; then
   finish "$rc"
 fi
 if needs planner; then
-  start "aquapath-planner" "$out/logs/planner.log" "$(exe aquapath-planner)" "${common[@]}"
+  start "aquapath-planner" "$out/logs/planner.log" planner "$(exe aquapath-planner)" "${common[@]}"
 fi
 if needs robot; then
-  start "aquapath-robot" "$out/logs/robot.log" "$(exe aquapath-robot)" "${common[@]}"
+  start "aquapath-robot" "$out/logs/robot.log" robot "$(exe aquapath-robot)" "${common[@]}"
 fi
 if needs sensor; then
   for ((i = 0; i < ${#ids[@]}; i += per_process)); do
     group=$(IFS=,; echo "${ids[*]:i:per_process}")
-    start "aquapath-node --sensors $group" "$out/logs/node-${group//,/_}.log" \
+    start "aquapath-node --sensors $group" "$out/logs/node-${group//,/_}.log" "node-${group//,/_}" \
       "$(exe aquapath-node)" "${common[@]}" --sensors "$group"
   done
 fi

@@ -18,6 +18,7 @@ packages=(
   fastdds-tools        # the discovery server behind deploy/run.sh --discovery-server
   libgtest-dev libgmock-dev   # unit and system tests
   libbenchmark-dev     # benchmarks
+  openssl              # deploy/pki.sh: the CA, identities and signed documents of deploy/run.sh --secure
 )
 missing=()
 for p in "${packages[@]}"; do

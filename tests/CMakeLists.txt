@@ -54,7 +54,7 @@ if(AQUAPATH_BUILD_PROCESSES)
   add_executable(aquapath-hang system/hang.cpp)
   target_link_libraries(aquapath-hang PRIVATE aquapath_dds)
   # Signals, exits, collisions and run.sh's options (tests/system/lifecycle.sh).
-  foreach(case interrupt standalone watchdog collision options)
+  foreach(case interrupt standalone watchdog collision secure options)
     add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/lifecycle.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
     set_tests_properties(system.${case} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
   endforeach()

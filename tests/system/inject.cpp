@@ -1,8 +1,10 @@
 /// A foreign participant for the system tests: publishes malformed medium samples on a run's
-/// partitions (modem/rx of a node and modem/tx), as a broken or hostile DDS tool would.
+/// partitions (modem/rx of a node and modem/tx), as a broken or hostile DDS tool would; or, with
+/// --listen, counts the frames it can read on the run's modem/tx for --seconds.
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cstdio>
 #include <limits>
 #include <thread>
 
@@ -21,9 +23,25 @@ int main(int argc, char** argv) {
   app.add_option("--node", node, "node whose modem/rx partition is targeted");
   app.add_option("--count", count, "samples of each kind");
   app.add_option("--seconds", seconds, "how long to wait for the run's readers before publishing anyway");
+  bool listen = false;
+  app.add_flag("--listen", listen, "only read: print how many DepthUpdate frames modem/tx shows in --seconds");
   CLI11_PARSE(app, argc, argv);
   namespace d = aquapath::dds;
   d::Participant participant(domain, "aquapath-inject");
+  if (listen) {
+    d::Inbox<aquapath::DepthUpdate> inbox;
+    participant.reader<aquapath::DepthUpdatePubSubType>(aquapath::wire::binding_of<aquapath::DepthUpdate>().topic,
+                                                        d::modem_tx(run), inbox);
+    std::size_t n = 0;
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      while (inbox.try_take([](const aquapath::DepthUpdate&) { return true; })) ++n;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    participant.close();  // before the inbox its reader calls goes
+    std::printf("received %zu\n", n);
+    return 0;
+  }
   namespace w = aquapath::wire;
   const char* updates = w::binding_of<aquapath::DepthUpdate>().topic;
   const char* handoffs = w::binding_of<aquapath::WaypointHandoff>().topic;

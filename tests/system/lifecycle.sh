@@ -9,6 +9,8 @@
 # collision:  a second run.sh with the same --run and --domain is refused (exit 5) and starts
 #             nothing; so is a second emulator of the run started by hand (found by discovery);
 #             the first run's report is unchanged; of two started together exactly one runs
+# secure:     run.sh --secure gives the report of the plain run; a participant without
+#             credentials reads no frame (it reads some of a plain run) and injects nothing
 # options:    run.sh refuses bad options with exit 2, naming the option, before starting anything
 set -uo pipefail
 case_name="$1" build="$2" src="$3"
@@ -167,6 +169,35 @@ case "$case_name" in
       esac
     done
     [[ $((rc_d + rc_e)) -eq 5 ]] || fail "two run.sh of one run on one domain: exits $rc_d and $rc_e, expected 0 and 5"
+    ;;
+  secure)
+    "$sim" run "$work/small.yaml" --algorithm adaptive --mode network --quiet --out "$work/sim" >/dev/null
+    # A stranger (no credentials) listens to modem/tx, then injects malformed frames, during
+    # each run; paced (--real-time 20) so that the run outlasts both.
+    stranger() {  # stranger RUN_NAME DIR: listens 4 s, then injects for 4 s; writes DIR.heard
+      wait_log "$2/logs/channel.log" "virtual clock starts" 120
+      "$build/tests/aquapath-inject" --run "$1" --domain "$domain" --listen --seconds 4 >"$2.heard" ||
+        fail "the listener failed"
+      "$build/tests/aquapath-inject" --run "$1" --domain "$domain" --node 2 --count 20 --seconds 4 ||
+        fail "the injector failed"
+    }
+    for mode in plain secure; do
+      flag=(); [[ $mode == secure ]] && flag=(--secure)
+      AQUAPATH_BIN="$build" "$src/deploy/run.sh" "$work/small.yaml" --algorithm adaptive --run "$run$mode" \
+        --domain "$domain" --real-time 20 "${flag[@]}" --out "$work/$mode" >/dev/null 2>"$work/$mode.err" &
+      p=$!; mine+=("$p")
+      stranger "$run$mode" "$work/$mode"
+      wait "$p" || fail "run.sh ${flag[*]} exited $?: $(cat "$work/$mode.err")"
+      no_leftovers "$work/$mode"
+    done
+    heard_plain=$(tr -dc 0-9 <"$work/plain.heard") heard_secure=$(tr -dc 0-9 <"$work/secure.heard")
+    echo "a stranger read $heard_plain frames of the plain run, $heard_secure of the secure run"
+    (( heard_plain > 0 )) || fail "the listener read nothing of the plain run: the test proves nothing"
+    (( heard_secure == 0 )) || fail "a participant without credentials read $heard_secure frames of the secure run"
+    grep -Eq '"frames_rejected": [1-9]' "$work/plain/report.json" || fail "the stranger's frames did not reach the plain run"
+    "$sim" compare-reports "$work/secure/report.json" "$work/sim/report.json" ||
+      fail "the secure run differs from the in-process run (frames_rejected included: nothing was injected)"
+    grep -q 'BEGIN CERTIFICATE' "$work/secure/pki/channel.pem" || fail "no credentials made"
     ;;
   options)
     # Each bad option: exit 2, a message naming it, no process started, no report.
