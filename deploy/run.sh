@@ -88,7 +88,8 @@ mkdir -p "$locks" 2>/dev/null && chmod 1777 "$locks" 2>/dev/null
 lock="$locks/domain$domain-$run.lock"
 { exec 9>>"$lock"; } 2>/dev/null || bad "cannot open the lock file $lock"
 flock -n 9 || { echo "run.sh: refused: run '$run' is already active on domain $domain (another run.sh holds $lock)" >&2; exit 5; }
-rm -f "$out/report.json" "$out/logs/pids"
+# A previous run's report and logs go first (run.sh reads the new emulator's log).
+rm -f "$out/report.json" "$out/logs/pids" "$out/logs/"*.log "$out/logs/"*.out
 
 # --- the processes -----------------------------------------------------------------------------
 # Each is started in the background and known by its pid (listed in DIR/logs/pids); run.sh
@@ -232,7 +233,10 @@ channel=$!
 note "$channel" "aquapath-channel" "$out/logs/channel.log"
 # No node starts before the emulator has made sure that no other run of this name is on the domain.
 claimed() { grep -q "claimed on domain" "$out/logs/channel.log" 2>/dev/null; }
-while ! claimed && [[ -z "$signal" ]] && kill -0 "$channel" 2>/dev/null; do sleep 0.05; done
+until claimed; do
+  [[ -z "$signal" ]] && kill -0 "$channel" 2>/dev/null || break
+  sleep 0.05
+done
 if ! claimed; then
   wait_all 5
   rc="${code[$channel]:-1}"
