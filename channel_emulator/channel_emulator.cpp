@@ -54,6 +54,7 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
 
     // Every process this run needs must be up before the clock starts.
     const std::vector<core::NodeId> processes = core::node_ids(scenario.layout.sensor_ids, alg);
+    for (core::NodeId id : processes) link.tx_for(id);  // a secure run's per-node tx partitions
     log->info("waiting for {} nodes of run '{}' on domain {}", processes.size(), config.run, config.domain);
     link.wait_hellos(dds::kProcessUp, processes, ms(config.startup_timeout_s));
     log->info("all nodes up; the virtual clock starts");

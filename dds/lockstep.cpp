@@ -107,8 +107,9 @@ struct MediumReader::Impl {
   }
 };
 
-MediumReader::MediumReader(Participant& participant, const std::string& partition, Signal* signal)
-    : impl_(std::make_shared<Impl>(signal)) {
+MediumReader::MediumReader(Participant& participant, const std::string& partition, Signal* signal,
+                           std::optional<core::NodeId> only_src)
+    : impl_(std::make_shared<Impl>(signal)), only_src_(only_src) {
   wire::for_each_frame_type([&](const auto& b) {
     using B = std::decay_t<decltype(b)>;
     participant.reader<typename B::PubSubType>(b.topic, partition, impl_->inbox<typename B::IdlType>());
@@ -121,7 +122,7 @@ std::optional<core::Frame> MediumReader::try_take(std::size_t type_index, core::
   std::apply(
       [&](auto&... inbox) {
         (inbox.drop([&](const auto& x) {
-          const bool bad = !wire::from_idl(x);
+          const bool bad = !wire::from_idl(x) || (only_src_ && x.src() != *only_src_);
           rejected_ += bad ? 1 : 0;
           return bad;
         }),
@@ -197,7 +198,7 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
       if (act.kind == core::Action::Kind::kSend) {
         // What the node's modem transmitted, as it went out on modem/tx.
         auto frame = wait_for(link_.signal_, link_.step_timeout_, link_.stop_,
-                              [&] { return link_.tx_->try_take(a.frame_type(), id_, a.frame_seq()); });
+                              [&] { return link_.tx_for(id_).try_take(a.frame_type(), id_, a.frame_seq()); });
         link_.check_stop("interrupted while " + node_name(id_) + "'s frame crossed modem/tx");
         if (!frame)
           throw std::runtime_error(node_name(id_) + "'s frame " + std::to_string(a.frame_seq()) +
@@ -251,11 +252,25 @@ EmulatorLink::EmulatorLink(Participant& participant, const std::string& run, std
   participant.reader<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run), sensor_results_);
   participant.reader<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run), robot_results_);
   participant.reader<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run), planner_results_);
-  tx_ = std::make_unique<MediumReader>(participant, modem_tx(run), &signal_);
+  // A secure run has no shared tx partition (its permissions allow none): tx_for makes one per node.
+  if (!secure()) tx_ = std::make_unique<MediumReader>(participant, modem_tx(run), &signal_);
   orders_ = participant.writer<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run));
 }
 
 EmulatorLink::~EmulatorLink() { participant_.close(); }
+
+MediumReader& EmulatorLink::tx_for(core::NodeId id) {
+  if (!secure()) return *tx_;
+  auto& r = tx_of_[id];
+  if (!r) r = std::make_unique<MediumReader>(participant_, modem_tx_of(run_, id), &signal_, id);
+  return *r;
+}
+
+long long EmulatorLink::rejected() const {
+  long long n = tx_ ? tx_->rejected() : 0;
+  for (const auto& [id, r] : tx_of_) n += r->rejected();
+  return n;
+}
 
 void EmulatorLink::check_stop(const std::string& what) const {
   if (stop_ && *stop_) throw Interrupted(what);
@@ -390,6 +405,9 @@ NodeLink::NodeLink(Participant& participant, const std::string& run, const std::
   for (core::NodeId id : hosted)
     participant.reader<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(run, id), steps_);
   for (core::NodeId id : hosted) rx_[id] = std::make_unique<MediumReader>(participant, modem_rx(run, id), &signal_);
+  if (secure()) {
+    for (core::NodeId id : hosted) tx_of_[id] = std::make_unique<MediumWriter>(participant, modem_tx_of(run, id));
+  }
   hello_ = participant.writer<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run));
   replies_ = participant.writer<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run));
   sensor_results_ = participant.writer<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run));
@@ -467,8 +485,8 @@ void NodeLink::reply(std::uint32_t run, const core::StepReply& reply) {
     s.delay_s(a.delay_s);
     if (a.kind == core::Action::Kind::kSend) {
       core::Frame f = a.frame;
-      f.src = reply.node;  // the modem stamps its own id
-      tx_.write(f);        // on the medium, for the emulator and any DDS tool
+      f.src = reply.node;                                        // the modem stamps its own id
+      (tx_of_.count(f.src) ? *tx_of_.at(f.src) : tx_).write(f);  // on the medium, for the emulator and any DDS tool
       s.frame_type(static_cast<std::uint8_t>(f.payload.index()));
       s.frame_seq(f.seq);
     } else if (a.kind == core::Action::Kind::kSurface) {

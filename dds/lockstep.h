@@ -65,7 +65,10 @@ class MediumWriter {
 /// Readers of the medium types (idl/registry.h) in one partition; frames are validated (idl/wire.h).
 class MediumReader {
  public:
-  MediumReader(Participant& participant, const std::string& partition, Signal* signal);
+  /// `only_src`: every frame on this partition must come from that node (a secure run's own tx
+  /// partition); others are dropped and counted as rejected.
+  MediumReader(Participant& participant, const std::string& partition, Signal* signal,
+               std::optional<core::NodeId> only_src = std::nullopt);
   /// The first frame of `type_index` from `src` with `seq`, if it has arrived. Samples that fail
   /// validation are dropped and counted.
   std::optional<core::Frame> try_take(std::size_t type_index, core::NodeId src, std::uint16_t seq);
@@ -74,6 +77,7 @@ class MediumReader {
  private:
   struct Impl;
   std::shared_ptr<Impl> impl_;
+  std::optional<core::NodeId> only_src_;
   long long rejected_ = 0;
 };
 
@@ -100,8 +104,11 @@ class EmulatorLink {
   void collect(std::uint32_t run, const std::vector<core::NodeId>& ids, std::vector<core::SensorReport>& sensors,
                std::optional<core::RobotReport>& robot, std::optional<core::PlannerReport>& planner,
                std::chrono::milliseconds timeout);
-  /// Malformed samples refused on modem/tx.
-  long long rejected() const { return tx_->rejected(); }
+  /// Malformed samples refused on modem/tx (and, in a secure run, frames whose src is not their writer).
+  long long rejected() const;
+  /// Where node `id`'s frames arrive: modem/tx, or in a secure run its own tx partition (whose
+  /// reader is created on first use; call early to let discovery match it).
+  MediumReader& tx_for(core::NodeId id);
   /// pid of each node process that said hello.
   const std::map<core::NodeId, std::uint32_t>& pids() const { return pids_; }
 
@@ -121,6 +128,7 @@ class EmulatorLink {
   Inbox<aquapath::RobotResult> robot_results_{&signal_};
   Inbox<aquapath::PlannerResult> planner_results_{&signal_};
   std::unique_ptr<MediumReader> tx_;
+  std::map<core::NodeId, std::unique_ptr<MediumReader>> tx_of_;  ///< secure runs
   fdds::DataWriter* orders_ = nullptr;
   std::map<core::NodeId, fdds::DataWriter*> steps_;
   std::map<core::NodeId, std::unique_ptr<MediumWriter>> rx_;
@@ -163,6 +171,7 @@ class NodeLink {
   Inbox<aquapath::StepRequest> steps_{&signal_};
   std::map<core::NodeId, std::unique_ptr<MediumReader>> rx_;
   MediumWriter tx_;
+  std::map<core::NodeId, std::unique_ptr<MediumWriter>> tx_of_;  ///< secure runs: one partition per hosted node
   fdds::DataWriter* hello_ = nullptr;
   fdds::DataWriter* replies_ = nullptr;
   fdds::DataWriter* sensor_results_ = nullptr;

@@ -15,6 +15,11 @@
 
 namespace aquapath::dds {
 
+bool secure() {
+  const char* dir = std::getenv("AQUAPATH_SECURE_DIR");
+  return dir && *dir;
+}
+
 void add_security(fdds::DomainParticipantQos& qos) {
   const char* dir = std::getenv("AQUAPATH_SECURE_DIR");
   const char* id = std::getenv("AQUAPATH_SECURE_ID");

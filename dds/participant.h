@@ -122,6 +122,9 @@ class Inbox : public fdds::DataReaderListener {
 /// governance and permissions (builtin Access-Permissions) and encrypts (builtin AES-GCM-GMAC).
 void add_security(fdds::DomainParticipantQos& qos);
 
+/// True in a secure run (AQUAPATH_SECURE_DIR set).
+bool secure();
+
 /// Ends the process with exit_code::kShutdownHung unless it has ended by itself within
 /// AQUAPATH_SHUTDOWN_TIMEOUT_S seconds (default 10): Fast DDS can hang deleting a participant.
 void arm_shutdown_watchdog();

@@ -40,7 +40,7 @@ $(rule publish "aquapath/StepRequest" "$run/ctl/*")
 $(rule publish "${medium[*]}" "$run/modem/rx/*")
 $(rule subscribe "aquapath/NodeHello aquapath/StepReply aquapath/RunOrder aquapath/LinkStats" "$run/ctl")
 $(rule subscribe "${results[*]}" "$run/truth")
-$(rule subscribe "${medium[*]}" "$run/modem/tx")" ;;
+$(rule subscribe "${medium[*]}" "$run/modem/tx/*")" ;;
     planner|robot|node:*)
       case "$identity" in
         planner) name=planner ids=(65533) ;;
@@ -48,9 +48,9 @@ $(rule subscribe "${medium[*]}" "$run/modem/tx")" ;;
         *) list="${identity#node:}"; [[ "$list" =~ ^[0-9]+(,[0-9]+)*$ ]] || { echo "pki.sh: bad identity '$identity'" >&2; exit 2; }
            name="node-${list//,/_}"; IFS=, read -ra ids <<<"$list" ;;
       esac
-      steps=() rx=()
-      for i in "${ids[@]}"; do steps+=("$run/ctl/$i"); rx+=("$run/modem/rx/$i"); done
-      allow="$(rule publish "${medium[*]}" "$run/modem/tx")
+      steps=() rx=() tx=()
+      for i in "${ids[@]}"; do steps+=("$run/ctl/$i"); rx+=("$run/modem/rx/$i"); tx+=("$run/modem/tx/$i"); done
+      allow="$(rule publish "${medium[*]}" "${tx[*]}")
 $(rule publish "aquapath/NodeHello aquapath/StepReply" "$run/ctl")
 $(rule publish "${results[*]}" "$run/truth")
 $(rule subscribe "aquapath/RunOrder" "$run/ctl")

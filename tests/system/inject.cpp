@@ -1,6 +1,8 @@
 /// A foreign participant for the system tests: publishes malformed medium samples on a run's
 /// partitions (modem/rx of a node and modem/tx), as a broken or hostile DDS tool would; or, with
-/// --listen, counts the frames it can read on the run's modem/tx for --seconds.
+/// --listen, counts the frames it can read on the run's modem/tx for --seconds; or, with
+/// --forge SRC and a node's credentials (a secure run), writes well-formed frames claiming to
+/// come from SRC on that node's own tx partition, then tries SRC's partition.
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -9,9 +11,11 @@
 #include <thread>
 
 #include "aquapathPubSubTypes.h"
+#include "dds/lockstep.h"
 #include "dds/participant.h"
 #include "dds/topics.h"
 #include "idl/registry.h"
+#include "idl/wire.h"
 
 int main(int argc, char** argv) {
   std::string run;
@@ -24,10 +28,39 @@ int main(int argc, char** argv) {
   app.add_option("--count", count, "samples of each kind");
   app.add_option("--seconds", seconds, "how long to wait for the run's readers before publishing anyway");
   bool listen = false;
+  int forge = 0;
+  app.add_option("--forge", forge, "write valid frames with this src on --node's own tx partition (secure runs)");
   app.add_flag("--listen", listen, "only read: print how many DepthUpdate frames modem/tx shows in --seconds");
   CLI11_PARSE(app, argc, argv);
   namespace d = aquapath::dds;
   d::Participant participant(domain, "aquapath-inject");
+  if (forge > 0) {
+    aquapath::core::Frame f;
+    f.src = static_cast<aquapath::core::NodeId>(forge);
+    f.payload = aquapath::core::DepthUpdate{};
+    if (auto why = aquapath::wire::validate(f)) {
+      std::fprintf(stderr, "aquapath-inject: the forged frame is malformed: %s\n", why->c_str());
+      return 1;
+    }
+    d::MediumWriter own(participant, d::modem_tx_of(run, static_cast<unsigned>(node)));
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));  // secure discovery
+    for (int i = 0; i < count; ++i) {
+      f.seq = static_cast<std::uint16_t>(60000 + i);
+      own.write(f);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    bool denied = false;
+    try {
+      d::MediumWriter other(participant, d::modem_tx_of(run, static_cast<unsigned>(forge)));
+      other.write(f);
+    } catch (const std::exception&) {
+      denied = true;  // access control: not this identity's partition
+    }
+    std::printf("forged %d frames as %d on node %d's partition; %d's partition: %s\n", count, forge, node, forge,
+                denied ? "denied" : "allowed");
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));  // reliable delivery
+    return 0;
+  }
   if (listen) {
     d::Inbox<aquapath::DepthUpdate> inbox;
     participant.reader<aquapath::DepthUpdatePubSubType>(aquapath::wire::binding_of<aquapath::DepthUpdate>().topic,

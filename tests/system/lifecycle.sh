@@ -10,7 +10,9 @@
 #             nothing; so is a second emulator of the run started by hand (found by discovery);
 #             the first run's report is unchanged; of two started together exactly one runs
 # secure:     run.sh --secure gives the report of the plain run; a participant without
-#             credentials reads no frame (it reads some of a plain run) and injects nothing
+#             credentials reads no frame (it reads some of a plain run) and injects nothing;
+#             with sensor 1's credentials, frames claiming sensor 2 are refused and counted,
+#             and sensor 2's partition cannot be written
 # options:    run.sh refuses bad options with exit 2, naming the option, before starting anything
 set -uo pipefail
 case_name="$1" build="$2" src="$3"
@@ -180,6 +182,10 @@ case "$case_name" in
         fail "the listener failed"
       "$build/tests/aquapath-inject" --run "$1" --domain "$domain" --node 2 --count 20 --seconds 4 ||
         fail "the injector failed"
+      if [[ -d "$2/pki" ]]; then
+        AQUAPATH_SECURE_DIR="$2/pki" AQUAPATH_SECURE_ID=node-1 "$build/tests/aquapath-inject" --run "$1" \
+          --domain "$domain" --node 1 --forge 2 --count 10 --seconds 3 >"$2.forged" || fail "the forger failed"
+      fi
     }
     for mode in plain secure; do
       flag=(); [[ $mode == secure ]] && flag=(--secure)
@@ -195,8 +201,15 @@ case "$case_name" in
     (( heard_plain > 0 )) || fail "the listener read nothing of the plain run: the test proves nothing"
     (( heard_secure == 0 )) || fail "a participant without credentials read $heard_secure frames of the secure run"
     grep -Eq '"frames_rejected": [1-9]' "$work/plain/report.json" || fail "the stranger's frames did not reach the plain run"
-    "$sim" compare-reports "$work/secure/report.json" "$work/sim/report.json" ||
-      fail "the secure run differs from the in-process run (frames_rejected included: nothing was injected)"
+    "$sim" compare-reports "$work/secure/report.json" "$work/sim/report.json" --ignore frames_rejected ||
+      fail "the secure run differs from the in-process run"
+    cat "$work/secure.forged"
+    grep -q "2's partition: denied" "$work/secure.forged" || fail "sensor 1's credentials could write on sensor 2's partition"
+    rejected=$(grep -o '"frames_rejected": [0-9]*' "$work/secure/report.json" | head -1 | tr -dc 0-9)
+    echo "the secure run rejected $rejected frames (10 forged by sensor 1's credentials as sensor 2)"
+    # The forged frames are refused as they are met (when sensor 1 next transmits); the
+    # stranger's 40 would make more than 10.
+    (( rejected >= 1 && rejected <= 10 )) || fail "the secure run rejected $rejected frames, expected 1 to 10"
     grep -q 'BEGIN CERTIFICATE' "$work/secure/pki/channel.pem" || fail "no credentials made"
     ;;
   options)
