@@ -8,11 +8,54 @@
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <string>
 #include <thread>
 
 #include "dds/initial_peers.h"
+#include "dds/exit_codes.h"
 
 namespace aquapath::dds {
+
+bool secure() {
+  const char* dir = std::getenv("AQUAPATH_SECURE_DIR");
+  return dir && *dir;
+}
+
+void add_security(fdds::DomainParticipantQos& qos) {
+  const char* dir = std::getenv("AQUAPATH_SECURE_DIR");
+  const char* id = std::getenv("AQUAPATH_SECURE_ID");
+  if (!dir || !*dir) return;
+  if (!id || !*id) throw std::runtime_error("AQUAPATH_SECURE_DIR is set but AQUAPATH_SECURE_ID (the identity) is not");
+  const std::string d = std::string("file://") + dir + "/";
+  auto& p = qos.properties().properties();
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", d + "ca.pem");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", d + id + ".pem");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", d + id + ".key");
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", d + "ca.pem");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", d + "governance.p7s");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", d + "permissions.p7s");
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
+void arm_shutdown_watchdog() {
+  double bound_s = 10.0;
+  if (const char* text = std::getenv("AQUAPATH_SHUTDOWN_TIMEOUT_S")) {
+    try {
+      bound_s = std::stod(text);
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "aquapath: AQUAPATH_SHUTDOWN_TIMEOUT_S='%s' is not a number; using 10 s\n", text);
+    }
+    if (!(bound_s > 0.0 && bound_s < 3600.0)) bound_s = 10.0;
+  }
+  std::thread([bound_s] {
+    std::this_thread::sleep_for(std::chrono::duration<double>(bound_s));
+    std::fprintf(stderr, "aquapath: DDS shutdown hung for %g s; exiting with code %d\n", bound_s,
+                 exit_code::kShutdownHung);
+    std::_Exit(exit_code::kShutdownHung);  // a hang is an error, whatever the run's result was
+  }).detach();
+}
 
 Participant::Participant(int domain, const std::string& name) {
   fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
@@ -45,6 +88,7 @@ Participant::Participant(int domain, const std::string& name) {
   } else {
     qos.wire_protocol().builtin.initialPeersList.push_back(peer);
   }
+  add_security(qos);
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, qos);
   if (!participant_) throw std::runtime_error("cannot create the DDS participant on domain " + std::to_string(domain));
 }
@@ -53,11 +97,7 @@ Participant::~Participant() { close(); }
 
 void Participant::close() {
   if (!participant_) return;
-  std::thread([] {
-    std::this_thread::sleep_for(std::chrono::seconds(10));
-    std::fprintf(stderr, "aquapath: DDS shutdown hung for 10 s; exiting\n");
-    std::_Exit(0);
-  }).detach();
+  arm_shutdown_watchdog();
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   participant_ = nullptr;

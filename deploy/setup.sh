@@ -19,6 +19,7 @@ packages=(
   libgtest-dev libgmock-dev   # unit and system tests
   libbenchmark-dev     # benchmarks
   tshark               # bench/discovery_capture.sh: discovery packets of a run on loopback
+  openssl              # deploy/pki.sh: the CA, identities and signed documents of deploy/run.sh --secure
 )
 missing=()
 for p in "${packages[@]}"; do

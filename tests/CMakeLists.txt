@@ -37,17 +37,31 @@ add_test(NAME layering COMMAND ${CMAKE_COMMAND} -D SRC=${PROJECT_SOURCE_DIR} -P 
 add_test(NAME format COMMAND ${CMAKE_COMMAND} -D SRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/format.cmake)
 
 # The command line as a user meets it.
-foreach(case posterior_json posterior_refused bad_scenario run_all roles docs_scenario_keys)
+foreach(case posterior_json posterior_refused bad_option bad_scenario run_all roles docs_scenario_keys)
   add_test(NAME cli.${case}
            COMMAND ${CMAKE_COMMAND} -D SIM=$<TARGET_FILE:aquapath-sim> -D SRC=${PROJECT_SOURCE_DIR}
                    -D OUT=${CMAKE_CURRENT_BINARY_DIR}/cli_${case} -D CASE=${case} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.cmake)
 endforeach()
 
-# System tests: the real processes through deploy/run.sh (DDS on loopback, each run isolated by
-# its own run name and domain).
-add_executable(aquapath-inject system/inject.cpp)
-target_link_libraries(aquapath-inject PRIVATE aquapath_dds)
-foreach(case equality parallel fault foreign realtime)
-  add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/distributed.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  set_tests_properties(system.${case} PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
-endforeach()
+if(AQUAPATH_BUILD_PROCESSES)
+  # System tests: the real processes through deploy/run.sh (DDS on loopback, each run isolated by
+  # its own run name and domain).
+  add_executable(aquapath-inject system/inject.cpp)
+  target_link_libraries(aquapath-inject PRIVATE aquapath_dds)
+  foreach(case equality parallel fault foreign realtime)
+    add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/distributed.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(system.${case} PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
+  endforeach()
+  add_executable(aquapath-hang system/hang.cpp)
+  target_link_libraries(aquapath-hang PRIVATE aquapath_dds)
+  # Signals, exits, collisions and run.sh's options (tests/system/lifecycle.sh).
+  foreach(case interrupt standalone watchdog collision secure options)
+    add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/lifecycle.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(system.${case} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  endforeach()
+endif()
+
+# libFuzzer targets: only in a clang build with -DAQUAPATH_FUZZ=ON (deploy/fuzz.sh).
+if(AQUAPATH_FUZZ)
+  add_subdirectory(fuzz)
+endif()
