@@ -11,8 +11,8 @@
 #include <string>
 #include <thread>
 
-#include "dds/initial_peers.h"
 #include "dds/exit_codes.h"
+#include "dds/initial_peers.h"
 
 namespace aquapath::dds {
 
