@@ -6,6 +6,7 @@
 #   model, planners, net  <-  protocols
 #   model, planners, net  <-  io
 #   io, protocols  <-  run
+#   run  <-  study
 #
 # tests/layering.cmake checks the #include lines against the same table.
 
@@ -41,6 +42,11 @@ target_link_libraries(aquapath_io PUBLIC aquapath_model aquapath_planners aquapa
 # The runners: reference mode on the model, network mode over the simulated channel.
 add_library(aquapath_run STATIC run/runner.cpp run/network_runner.cpp run/roles.cpp)
 target_link_libraries(aquapath_run PUBLIC aquapath_io aquapath_protocols)
+
+# Studies over many runs: sweeps over random layouts and key grids, chapter 5's experiments, the
+# reproduction page and its charts.
+add_library(aquapath_study STATIC study/stats.cpp study/plots.cpp study/sweep.cpp)
+target_link_libraries(aquapath_study PUBLIC aquapath_run Threads::Threads)
 
 # Each of these compiles as one translation unit: the split into files is for readers, and one
 # unit per library keeps a clean build (CI) as fast as the single core library it replaced.

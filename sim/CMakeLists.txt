@@ -1,2 +1,2 @@
 add_executable(aquapath-sim main.cpp)
-target_link_libraries(aquapath-sim PRIVATE aquapath_run aquapath_idl CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(aquapath-sim PRIVATE aquapath_study aquapath_idl CLI11::CLI11 spdlog::spdlog)

@@ -5,11 +5,15 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <nlohmann/json.hpp>
 
 #include "core/io/outputs.h"
@@ -18,6 +22,7 @@
 #include "core/run/network_runner.h"
 #include "core/run/roles.h"
 #include "core/run/runner.h"
+#include "core/study/sweep.h"
 #include "idl/wire.h"
 
 namespace {
@@ -47,6 +52,72 @@ int run_command(const std::string& scenario_path, const std::string& algorithm, 
   bool ok = true;
   for (const auto& r : report.runs) ok = ok && r.status == "ok";
   return ok ? 0 : 3;
+}
+
+/// A progress bar on stderr, shown once a job has taken more than a second.
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::string what) : what_(std::move(what)), start_(Clock::now()) {}
+  ~ProgressBar() {
+    if (shown_) std::fprintf(stderr, "\n");
+  }
+  void update(size_t done, size_t total) {
+    const double elapsed = seconds(Clock::now() - start_);
+    if (elapsed < 1.0 || (done < total && elapsed - last_ < 0.2)) return;
+    last_ = elapsed;
+    shown_ = true;
+    const int width = 30;
+    const int filled = total ? static_cast<int>(width * done / total) : width;
+    const double eta = done ? elapsed * static_cast<double>(total - done) / static_cast<double>(done) : 0.0;
+    std::fprintf(stderr, "\r%s [%s%s] %zu/%zu  %.1f s, %.0f s left ", what_.c_str(), std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), done, total, elapsed, eta);
+    std::fflush(stderr);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+  std::string what_;
+  Clock::time_point start_;
+  double last_ = 0.0;
+  bool shown_ = false;
+};
+
+/// The options of `sweep`.
+struct SweepOptions {
+  std::string scenario;
+  int layouts = 100;
+  std::uint64_t seed = 1;
+  std::vector<std::string> vary;
+  int jobs = 1;
+  std::string out = "out/sweep";
+  std::string mode = "reference";
+  std::string algorithm;
+  std::string random = "sensors";
+};
+
+int sweep_command(const SweepOptions& o) {
+  core::SweepSpec spec;
+  spec.scenario_path = o.scenario;
+  spec.layouts = o.layouts;
+  spec.seed = o.seed;
+  for (const std::string& v : o.vary) spec.vary.push_back(core::parse_vary(v));
+  spec.jobs = o.jobs;
+  spec.network = o.mode == "network";
+  spec.payload_bytes = aquapath::wire::cdr_size;
+  if (!o.algorithm.empty()) spec.algorithm = core::parse_algorithm(o.algorithm, "--algorithm");
+  spec.random = core::parse_random_depths(o.random, "--random");
+  const auto start = std::chrono::steady_clock::now();
+  core::SweepResult result;
+  {
+    ProgressBar bar("sweep");
+    result = core::run_sweep(spec, [&](size_t done, size_t total) { bar.update(done, total); });
+  }
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << core::write_sweep(result, o.out);
+  std::printf("sweep: %zu points x %d layouts in %.1f s with %d jobs; %s\n", result.points.size(), o.layouts, elapsed,
+              o.jobs, (std::filesystem::path(o.out) / "sweep.json").string().c_str());
+  return 0;
 }
 
 int compare_reports(const std::string& a_path, const std::string& b_path, const std::vector<std::string>& ignore) {
@@ -104,6 +175,12 @@ int posterior_command(const std::string& scenario_path, bool as_json) {
 }  // namespace
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // The posterior error allocates a few MB per evaluation; glibc would map and unmap each block
+  // (a third of a sweep's time went to page faults). Keep freed blocks for reuse instead.
+  mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+#endif
   auto log = spdlog::stderr_color_mt("aquapath-sim");
   log->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
 
@@ -144,6 +221,30 @@ int main(int argc, char** argv) {
       app.add_subcommand("scenario-keys", "print every scenario key: type, default, accepted values, unit, meaning");
   keys->add_flag("--markdown", markdown, "as the Markdown table of docs/scenario.md");
 
+  SweepOptions sw;
+  auto* sweep =
+      app.add_subcommand("sweep",
+                         "run every algorithm on N random initial layouts (optionally over a grid of scenario "
+                         "keys); write DIR/sweep.json, sweep.md and plots");
+  sweep->add_option("scenario", sw.scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
+  sweep->add_option("--layouts", sw.layouts, "random initial layouts per grid point (default 100)")
+      ->check(CLI::Range(1, 10000000));
+  sweep->add_option("--seed", sw.seed, "seed of the layouts (default 1)");
+  sweep
+      ->add_option("--vary", sw.vary,
+                   "KEY=FROM:TO:STEP, KEY=V1,V2,… or KEY=* (every choice of a named-choice key); repeat for a grid")
+      ->take_all();
+  sweep->add_option("--jobs", sw.jobs, "worker threads (default 1); the results do not depend on it")
+      ->check(CLI::Range(1, 1024));
+  sweep->add_option("--out", sw.out, "output folder (default out/sweep)");
+  sweep->add_option("--mode", sw.mode, "reference (default) | network (bytes on air and simulated time)")
+      ->check(CLI::IsMember({"reference", "network"}));
+  sweep->add_option("--algorithm", sw.algorithm, "as for run (default: the scenario's `algorithm`)")
+      ->check(CLI::IsMember(kAlgorithms));
+  sweep->add_option("--random", sw.random,
+                    "which initial depths are drawn uniformly in the column: sensors (default) | nodes (sensors and "
+                    "waypoints) | none");
+
   std::string report_a, report_b;
   auto* cmp =
       app.add_subcommand("compare-reports", "exit 0 when two report.json have the same runs (the system tests' check)");
@@ -157,6 +258,7 @@ int main(int argc, char** argv) {
     if (*run) return run_command(scenario_path, algorithm, mode, out_dir, quiet);
     if (*post) return posterior_command(scenario_path, as_json);
     if (*cmp) return compare_reports(report_a, report_b, ignore_keys);
+    if (*sweep) return sweep_command(sw);
     if (*keys) {
       std::cout << core::scenario_keys_table(markdown);
       return 0;

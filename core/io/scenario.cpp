@@ -901,7 +901,9 @@ Algorithm parse_algorithm(const std::string& name, const std::string& key) {
   throw ScenarioError(key + ": '" + name + "' is not an algorithm: depth | adaptive | voronoi | tanbug | all");
 }
 
-Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
+namespace {
+
+YAML::Node load_root(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;
   try {
     const std::vector<YAML::Node> documents = YAML::LoadAll(yaml_text);
@@ -914,6 +916,61 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
     throw ScenarioError(source + ": not valid YAML: " + e.what());
   }
   if (!root || root.IsNull()) throw ScenarioError(source + ": empty scenario");
+  return root;
+}
+
+/// Sets `path` (dotted) in `root` to the YAML value `text`, creating the sections on the way.
+void apply_override(YAML::Node& root, const KeyOverride& o) {
+  const Entry* e = find_entry(o.path);
+  if (!e || o.path.find("[]") != std::string::npos) {
+    throw ScenarioError(o.path + ": not a scenario key that can be set (see aquapath-sim scenario-keys)");
+  }
+  if (e->key.type == KeyType::kMappingList) {
+    throw ScenarioError(o.path + ": a list of mappings cannot be set from the command line");
+  }
+  YAML::Node value;
+  try {
+    value = YAML::Load(o.value);
+  } catch (const YAML::Exception& ex) {
+    throw ScenarioError(o.path + ": '" + o.value + "' is not a valid YAML value: " + ex.what());
+  }
+  std::vector<std::string> parts;
+  std::stringstream in(o.path);
+  for (std::string part; std::getline(in, part, '.');) parts.push_back(part);
+  // yaml-cpp's operator[] on a non-const node returns a handle that writes through.
+  std::vector<YAML::Node> chain{root};
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node next = chain.back()[parts[i]];
+    if (next.IsDefined() && !next.IsNull() && !next.IsMap()) {
+      throw ScenarioError(o.path + ": the scenario's '" + parts[i] + "' is not a mapping, so it cannot be set");
+    }
+    if (!next.IsDefined() || next.IsNull()) {
+      chain.back()[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      next.reset(chain.back()[parts[i]]);  // operator= would write into the node, reset rebinds
+    }
+    chain.push_back(next);
+  }
+  chain.back()[parts.back()] = value;
+  // A network of another size: the depth list follows sensors.count (the last depth repeated).
+  if (o.path == "sensors.count" && value.IsScalar() && root["sensors"]["depths_m"].IsSequence()) {
+    YAML::Node depths = root["sensors"]["depths_m"];
+    long long count = 0;
+    try {
+      count = value.as<long long>();
+    } catch (const YAML::Exception&) {
+      return;  // the table refuses the value with its own message
+    }
+    if (count < 1 || count > static_cast<long long>(scenario_limits::kMaxSensors) || depths.size() == 0) return;
+    const YAML::Node last = YAML::Clone(depths[depths.size() - 1]);
+    YAML::Node resized(YAML::NodeType::Sequence);
+    for (long long i = 0; i < count; ++i) {
+      resized.push_back(i < static_cast<long long>(depths.size()) ? YAML::Clone(depths[i]) : YAML::Clone(last));
+    }
+    root["sensors"]["depths_m"] = resized;
+  }
+}
+
+Scenario parse_root(const YAML::Node& root, const std::string& source) {
   const Values values(root, source);  // the table: types, ranges, unknown keys
   Scenario sc;
   sc.source = source;
@@ -944,6 +1001,34 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   return sc;
 }
 
+}  // namespace
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
+  return parse_root(load_root(yaml_text, source), source);
+}
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
+                        const std::vector<KeyOverride>& overrides) {
+  YAML::Node root = load_root(yaml_text, source);
+  for (const KeyOverride& o : overrides) apply_override(root, o);
+  return parse_root(root, source);
+}
+
+const ScenarioKey* find_scenario_key(const std::string& path) {
+  for (const ScenarioKey& k : scenario_keys()) {
+    if (k.path == path) return &k;
+  }
+  return nullptr;
+}
+
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot be read");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
 Scenario with_waypoints_per_gap(const Scenario& scenario, int per_gap) {
   Scenario out = scenario;
   out.waypoints_per_gap = per_gap;
@@ -951,12 +1036,6 @@ Scenario with_waypoints_per_gap(const Scenario& scenario, int per_gap) {
   return out;
 }
 
-Scenario load_scenario(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path + ": cannot be read");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parse_scenario(buffer.str(), path);
-}
+Scenario load_scenario(const std::string& path) { return parse_scenario(read_text_file(path), path); }
 
 }  // namespace aquapath::core

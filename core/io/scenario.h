@@ -68,6 +68,22 @@ Scenario load_scenario(const std::string& path);
 /// The same from YAML text (`source` names it in messages).
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
 
+/// One scenario key set to a value given as YAML text (`0.5`, `parallel`, `[10, 20]`): a sweep's
+/// `--vary` point or an experiment's row.
+struct KeyOverride {
+  std::string path;   ///< a key of scenario_keys() (not a `[]` element, not a list of mappings)
+  std::string value;  ///< YAML text
+};
+
+/// The scenario of `yaml_text` with each override applied before validation, so every value is
+/// checked by the same table; throws ScenarioError naming the key. Setting `sensors.count`
+/// resizes `sensors.depths_m` to that many sensors (the last depth repeated).
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
+                        const std::vector<KeyOverride>& overrides);
+
+/// A whole text file; throws ScenarioError when it cannot be read.
+std::string read_text_file(const std::string& path);
+
 /// The kind of value a scenario key takes.
 enum class KeyType {
   kNumber,        ///< a finite number
@@ -96,6 +112,9 @@ struct ScenarioKey {
 
 /// Every scenario key, in the order docs/scenario.md lists them.
 const std::vector<ScenarioKey>& scenario_keys();
+
+/// The key of scenario_keys() with this dotted path, or nullptr.
+const ScenarioKey* find_scenario_key(const std::string& path);
 
 /// The key table from scenario_keys(): a Markdown table (docs/scenario.md), or aligned text.
 std::string scenario_keys_table(bool markdown);

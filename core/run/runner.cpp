@@ -19,14 +19,14 @@ std::vector<Point> route_through(const Scenario& scenario, const std::vector<Poi
 namespace {
 
 RunRecord controller_run(const Scenario& scenario, const Layout& initial, AdaptiveParams params,
-                         const std::string& name, const ProgressFn& progress) {
+                         const std::string& name, const ProgressFn& progress, const RunOptions& options) {
   const SensingObjective objective(scenario.column, scenario.covariance);
   const PosteriorError posterior(scenario.column, scenario.covariance);
   const Normalization norm = make_normalization(objective, initial);
   auto on_iteration = [&](const IterationRecord& r) {
     if (progress) progress(name, r);
   };
-  const AdaptiveResult res = run_adaptive(objective, initial, params, norm, on_iteration, true);
+  const AdaptiveResult res = run_adaptive(objective, initial, params, norm, on_iteration, options.posterior_history);
 
   RunRecord rec;
   rec.algorithm = name;
@@ -36,8 +36,8 @@ RunRecord controller_run(const Scenario& scenario, const Layout& initial, Adapti
   rec.sensors_initial = initial.sensors;
   rec.sensors = res.final.sensors;
   rec.waypoints_initial = initial.waypoints;
-  rec.posterior_initial = res.history.front().posterior;
-  rec.posterior_final = res.history.back().posterior;
+  rec.posterior_initial = options.posterior_history ? res.history.front().posterior : posterior.mean(initial.nodes());
+  rec.posterior_final = options.posterior_history ? res.history.back().posterior : posterior.mean(res.final.nodes());
   rec.posterior_final_without_robot = posterior.mean(res.final.sensors);
   rec.objective_initial = res.history.front().objective;
   rec.objective_final = res.history.back().objective;
@@ -56,17 +56,17 @@ RunRecord controller_run(const Scenario& scenario, const Layout& initial, Adapti
 
 }  // namespace
 
-RunRecord run_depth(const Scenario& scenario, const ProgressFn& progress) {
+RunRecord run_depth(const Scenario& scenario, const ProgressFn& progress, const RunOptions& options) {
   // Algorithm 1: sensors only; the same controller with no waypoints and α = 0.
   Layout sensors_only = scenario.layout;
   sensors_only.waypoints.clear();
   AdaptiveParams params = scenario.adaptive;
   params.alpha = 0.0;
-  return controller_run(scenario, sensors_only, params, "depth", progress);
+  return controller_run(scenario, sensors_only, params, "depth", progress, options);
 }
 
-RunRecord run_adaptive_path(const Scenario& scenario, const ProgressFn& progress) {
-  return controller_run(scenario, scenario.layout, scenario.adaptive, "adaptive", progress);
+RunRecord run_adaptive_path(const Scenario& scenario, const ProgressFn& progress, const RunOptions& options) {
+  return controller_run(scenario, scenario.layout, scenario.adaptive, "adaptive", progress, options);
 }
 
 namespace {
@@ -161,18 +161,19 @@ Report run_scenario(const Scenario& scenario, Algorithm algorithm, const Algorit
   return report;
 }
 
-Report run_reference(const Scenario& scenario, Algorithm algorithm, const ProgressFn& progress) {
+Report run_reference(const Scenario& scenario, Algorithm algorithm, const ProgressFn& progress,
+                     const RunOptions& options) {
   return run_scenario(scenario, algorithm, [&](Algorithm a, const Scenario& sc, const std::vector<double>& xs) {
     const auto& l = sc.layout;
     switch (a) {
       case Algorithm::kDepth:
-        return run_depth(sc, progress);
+        return run_depth(sc, progress, options);
       case Algorithm::kVoronoi:
         return run_voronoi(sc, l.sensors, l.sensor_ids, xs);
       case Algorithm::kTanBug:
         return run_tanbug(sc, l.sensors, l.sensor_ids, xs);
       default:
-        return run_adaptive_path(sc, progress);
+        return run_adaptive_path(sc, progress, options);
     }
   });
 }

@@ -12,12 +12,20 @@ namespace aquapath::core {
 /// Progress of a long run: the algorithm and one iteration's state.
 using ProgressFn = std::function<void(const std::string& algorithm, const IterationRecord&)>;
 
+/// How much a reference run records beyond its outcome.
+struct RunOptions {
+  /// The posterior error of every iteration in the history (a posterior solve each: the figures
+  /// plot it); off, only the initial and final ones are computed (sweeps).
+  bool posterior_history = true;
+};
+
 /// Runs `algorithm` (kAll: depth, voronoi, tanbug, adaptive) in reference mode.
-Report run_reference(const Scenario& scenario, Algorithm algorithm, const ProgressFn& progress = {});
+Report run_reference(const Scenario& scenario, Algorithm algorithm, const ProgressFn& progress = {},
+                     const RunOptions& options = {});
 
 /// One algorithm in reference mode, on the scenario's initial layout.
-RunRecord run_depth(const Scenario& scenario, const ProgressFn& progress = {});
-RunRecord run_adaptive_path(const Scenario& scenario, const ProgressFn& progress = {});
+RunRecord run_depth(const Scenario& scenario, const ProgressFn& progress = {}, const RunOptions& options = {});
+RunRecord run_adaptive_path(const Scenario& scenario, const ProgressFn& progress = {}, const RunOptions& options = {});
 /// VORONOI_PATH / TANBUG_PATH for `sensors`; when `sense_at_x` is not empty the robot senses at
 /// those x positions along its path (§5.10), otherwise by the algorithm's own rule.
 RunRecord run_voronoi(const Scenario& scenario, const std::vector<Point>& sensors, const std::vector<int>& ids,
