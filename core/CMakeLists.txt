@@ -45,7 +45,8 @@ target_link_libraries(aquapath_run PUBLIC aquapath_io aquapath_protocols)
 
 # Studies over many runs: sweeps over random layouts and key grids, chapter 5's experiments, the
 # reproduction page and its charts.
-add_library(aquapath_study STATIC study/stats.cpp study/plots.cpp study/sweep.cpp)
+add_library(aquapath_study STATIC study/stats.cpp study/plots.cpp study/sweep.cpp study/experiments.cpp
+  study/reproduce_page.cpp)
 target_link_libraries(aquapath_study PUBLIC aquapath_run Threads::Threads)
 
 # Each of these compiles as one translation unit: the split into files is for readers, and one

@@ -22,6 +22,8 @@
 #include "core/run/network_runner.h"
 #include "core/run/roles.h"
 #include "core/run/runner.h"
+#include "core/study/experiments.h"
+#include "core/study/reproduce_page.h"
 #include "core/study/sweep.h"
 #include "idl/wire.h"
 
@@ -117,6 +119,48 @@ int sweep_command(const SweepOptions& o) {
   std::cout << core::write_sweep(result, o.out);
   std::printf("sweep: %zu points x %d layouts in %.1f s with %d jobs; %s\n", result.points.size(), o.layouts, elapsed,
               o.jobs, (std::filesystem::path(o.out) / "sweep.json").string().c_str());
+  return 0;
+}
+
+/// The options of `reproduce`.
+struct ReproduceOptions {
+  std::string out = "out/reproduce";
+  std::string experiments = "deploy/experiments";
+  std::vector<std::string> only;
+  int jobs = 1;
+  int layouts = 0;
+};
+
+int reproduce_command(const ReproduceOptions& o, const std::string& command) {
+  // Every definition is loaded and checked before anything runs.
+  const std::vector<core::Experiment> experiments = core::load_experiments(o.experiments, o.only);
+  core::ReproduceRun run;
+  run.not_set_up = core::load_not_set_up(o.experiments);
+  run.command = command;
+  run.jobs = o.jobs;
+  core::ReproduceOptions options{o.jobs, o.layouts};
+  const auto start = std::chrono::steady_clock::now();
+  auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  for (size_t i = 0; i < experiments.size(); ++i) {
+    const auto began = std::chrono::steady_clock::now();
+    core::ExperimentResult result;
+    {
+      ProgressBar bar("reproduce " + std::to_string(i + 1) + "/" + std::to_string(experiments.size()) + " " +
+                      experiments[i].id);
+      result = core::run_experiment(experiments[i], options, [&](size_t done, size_t total) { bar.update(done, total); });
+    }
+    result.seconds = since(began);
+    std::printf("%-24s %-17s %6.1f s  %s\n", experiments[i].id.c_str(), result.verdict.c_str(), result.seconds,
+                result.summary.c_str());
+    std::fflush(stdout);
+    run.results.push_back(std::move(result));
+  }
+  run.seconds = since(start);
+  core::write_reproduce(run, o.out);
+  std::printf("reproduce: %zu experiments in %.1f s; %s\n", run.results.size(), run.seconds,
+              (std::filesystem::path(o.out) / "index.html").string().c_str());
   return 0;
 }
 
@@ -245,6 +289,18 @@ int main(int argc, char** argv) {
                     "which initial depths are drawn uniformly in the column: sensors (default) | nodes (sensors and "
                     "waypoints) | none");
 
+  ReproduceOptions rp;
+  auto* reproduce = app.add_subcommand(
+      "reproduce", "run the thesis' chapter 5 experiments (deploy/experiments/); write DIR/index.html, report.md and "
+                   "reproduce.json");
+  reproduce->add_option("--out", rp.out, "output folder (default out/reproduce)");
+  reproduce->add_option("--only", rp.only, "run only these experiment ids")->take_all();
+  reproduce->add_option("--jobs", rp.jobs, "worker threads (default 1)")->check(CLI::Range(1, 1024));
+  reproduce->add_option("--experiments", rp.experiments, "folder of experiment definitions (default deploy/experiments)");
+  reproduce->add_option("--layouts", rp.layouts,
+                        "claims over at most this many random layouts (a quick check; default: as each experiment says)")
+      ->check(CLI::Range(1, 10000000));
+
   std::string report_a, report_b;
   auto* cmp =
       app.add_subcommand("compare-reports", "exit 0 when two report.json have the same runs (the system tests' check)");
@@ -259,6 +315,11 @@ int main(int argc, char** argv) {
     if (*post) return posterior_command(scenario_path, as_json);
     if (*cmp) return compare_reports(report_a, report_b, ignore_keys);
     if (*sweep) return sweep_command(sw);
+    if (*reproduce) {
+      std::string command = "aquapath-sim";
+      for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
+      return reproduce_command(rp, command);
+    }
     if (*keys) {
       std::cout << core::scenario_keys_table(markdown);
       return 0;

@@ -296,6 +296,34 @@ std::string assignment_text(const std::vector<KeyOverride>& assignment) {
   return out.empty() ? "(the scenario as given)" : out;
 }
 
+void parallel_for(size_t count, int jobs, const std::function<void(size_t)>& task, const SweepProgress& progress) {
+  std::atomic<size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex mutex;
+  size_t done = 0;
+  std::exception_ptr error;
+  auto work = [&] {
+    for (size_t t = next++; t < count && !stop; t = next++) {
+      try {
+        task(t);
+        std::lock_guard<std::mutex> lock(mutex);
+        ++done;
+        if (progress) progress(done, count);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        stop = true;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  const size_t threads = std::min<size_t>(static_cast<size_t>(std::max(jobs, 1)), count);
+  for (size_t i = 1; i < threads; ++i) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
 SweepResult run_sweep(const SweepSpec& spec, const SweepProgress& progress) {
   if (spec.layouts < 1) throw ScenarioError("--layouts: " + std::to_string(spec.layouts) + " must be at least 1");
   if (spec.jobs < 1) throw ScenarioError("--jobs: " + std::to_string(spec.jobs) + " must be at least 1");
@@ -334,14 +362,10 @@ SweepResult run_sweep(const SweepSpec& spec, const SweepProgress& progress) {
   const size_t total = result.points.size() * layouts;
   std::vector<TaskOut> outs(total);
   std::vector<Report> examples(result.points.size());
-  std::atomic<size_t> next{0};
-  std::atomic<bool> stop{false};
   std::mutex mutex;
-  size_t done = 0;
-  std::exception_ptr error;
-  auto work = [&] {
-    for (size_t t = next++; t < total && !stop; t = next++) {
-      try {
+  parallel_for(
+      total, spec.jobs,
+      [&](size_t t) {
         const size_t p = t / layouts, l = t % layouts;
         Scenario sc = result.points[p].scenario;
         randomize(sc, spec.random, spec.seed, l);
@@ -354,26 +378,13 @@ SweepResult run_sweep(const SweepSpec& spec, const SweepProgress& progress) {
           report = run_reference(sc, algorithms[p], {}, RunOptions{l == 0});
         }
         outs[t] = digest(report, algorithms[p]);
-        std::lock_guard<std::mutex> lock(mutex);
         if (l == 0) {
+          std::lock_guard<std::mutex> lock(mutex);
           examples[p] = std::move(report);
           result.points[p].scenario = sc;
         }
-        ++done;
-        if (progress) progress(done, total);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-        stop = true;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  const size_t threads = std::min<size_t>(static_cast<size_t>(spec.jobs), total);
-  for (size_t i = 1; i < threads; ++i) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+      },
+      progress);
 
   for (size_t p = 0; p < result.points.size(); ++p) {
     SweepPoint& point = result.points[p];

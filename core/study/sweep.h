@@ -101,6 +101,11 @@ struct SweepResult {
 /// Progress: tasks done of the total, called from the worker threads (serialized).
 using SweepProgress = std::function<void(size_t done, size_t total)>;
 
+/// Runs task(0 … count-1) on `jobs` threads (the caller's among them); each task writes only its
+/// own results, so the outcome does not depend on `jobs`. The first exception stops the rest and
+/// is rethrown; `progress` is called after each task, serialized.
+void parallel_for(size_t count, int jobs, const std::function<void(size_t)>& task, const SweepProgress& progress = {});
+
 /// Runs the sweep; throws ScenarioError (naming the key) before any run when a grid point's
 /// scenario is refused.
 SweepResult run_sweep(const SweepSpec& spec, const SweepProgress& progress = {});

@@ -1,0 +1,9 @@
+# Thesis §5.9.4, Fig. 5.37: iterations against α and network size, V = 1, threshold_lim 10.
+seed: 1
+water_column: {depth_m: 30, grid_m: 1}
+covariance: {sigma_s: 5, sigma_d: 4}
+sensors: {spacing_m: 15, depths_m: [10, 10, 10, 10, 10, 10, 10, 10, 10, 10]}
+robot_waypoints: {per_gap: 1, depths_m: 10}
+algorithm: adaptive
+adaptive: {alpha: 0.1, k: 2000, hops: 1, min_iterations: 10, patience: 5, max_iterations: 300}
+tanbug: {r_s_m: 5, r_r_m: 5, interval_m: 1, n_sense: 9}

@@ -1,0 +1,10 @@
+# Thesis §5.8, Table 5.5: TANBUG_PATH, the rows vary its radii and interval.
+seed: 1
+water_column: {depth_m: 30, grid_m: 1}
+covariance: {sigma_s: 5, sigma_d: 4}
+sensors: {spacing_m: 15, depths_m: [10, 12, 10, 12, 10, 12, 10, 12, 10, 12]}
+robot_waypoints: {per_gap: 0, depths_m: 10}
+algorithm: tanbug
+adaptive: {alpha: 0.1, k: 4000, hops: 1, min_iterations: 20, patience: 5, max_iterations: 300}
+tanbug: {r_s_m: 5, r_r_m: 5, interval_m: 1, n_sense: 9}
+robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 165, z_m: 10}}
