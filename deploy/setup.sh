@@ -18,6 +18,7 @@ packages=(
   fastdds-tools        # the discovery server behind deploy/run.sh --discovery-server
   libgtest-dev libgmock-dev   # unit and system tests
   libbenchmark-dev     # benchmarks
+  chromium             # headless browser: ctest -R reproduce.page renders out/reproduce/index.html and counts what it shows
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -149,7 +149,8 @@ int reproduce_command(const ReproduceOptions& o, const std::string& command) {
     {
       ProgressBar bar("reproduce " + std::to_string(i + 1) + "/" + std::to_string(experiments.size()) + " " +
                       experiments[i].id);
-      result = core::run_experiment(experiments[i], options, [&](size_t done, size_t total) { bar.update(done, total); });
+      result =
+          core::run_experiment(experiments[i], options, [&](size_t done, size_t total) { bar.update(done, total); });
     }
     result.seconds = since(began);
     std::printf("%-24s %-17s %6.1f s  %s\n", experiments[i].id.c_str(), result.verdict.c_str(), result.seconds,
@@ -291,14 +292,17 @@ int main(int argc, char** argv) {
 
   ReproduceOptions rp;
   auto* reproduce = app.add_subcommand(
-      "reproduce", "run the thesis' chapter 5 experiments (deploy/experiments/); write DIR/index.html, report.md and "
-                   "reproduce.json");
+      "reproduce",
+      "run the thesis' chapter 5 experiments (deploy/experiments/); write DIR/index.html, report.md and "
+      "reproduce.json");
   reproduce->add_option("--out", rp.out, "output folder (default out/reproduce)");
   reproduce->add_option("--only", rp.only, "run only these experiment ids")->take_all();
   reproduce->add_option("--jobs", rp.jobs, "worker threads (default 1)")->check(CLI::Range(1, 1024));
-  reproduce->add_option("--experiments", rp.experiments, "folder of experiment definitions (default deploy/experiments)");
-  reproduce->add_option("--layouts", rp.layouts,
-                        "claims over at most this many random layouts (a quick check; default: as each experiment says)")
+  reproduce->add_option("--experiments", rp.experiments,
+                        "folder of experiment definitions (default deploy/experiments)");
+  reproduce
+      ->add_option("--layouts", rp.layouts,
+                   "claims over at most this many random layouts (a quick check; default: as each experiment says)")
       ->check(CLI::Range(1, 10000000));
 
   std::string report_a, report_b;

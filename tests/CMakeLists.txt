@@ -28,6 +28,9 @@ foreach(src run/test_runner.cpp run/test_network.cpp run/test_roles.cpp)
   aquapath_test(${src} aquapath_run aquapath_idl)
 endforeach()
 aquapath_test(idl/test_wire.cpp aquapath_idl)
+foreach(src study/test_stats.cpp study/test_sweep.cpp study/test_experiments.cpp)
+  aquapath_test(${src} aquapath_study)
+endforeach()
 
 # The layers' #include lines follow core/CMakeLists.txt's table.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -D SRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
@@ -36,11 +39,18 @@ add_test(NAME layering COMMAND ${CMAKE_COMMAND} -D SRC=${PROJECT_SOURCE_DIR} -P 
 add_test(NAME format COMMAND ${CMAKE_COMMAND} -D SRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/format.cmake)
 
 # The command line as a user meets it.
-foreach(case posterior_json posterior_refused bad_scenario run_all roles docs_scenario_keys)
+foreach(case posterior_json posterior_refused bad_scenario run_all roles docs_scenario_keys sweep_jobs sweep_bad_vary
+        reproduce_bad)
   add_test(NAME cli.${case}
            COMMAND ${CMAKE_COMMAND} -D SIM=$<TARGET_FILE:aquapath-sim> -D SRC=${PROJECT_SOURCE_DIR}
                    -D OUT=${CMAKE_CURRENT_BINARY_DIR}/cli_${case} -D CASE=${case} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.cmake)
 endforeach()
+
+# The reproduction page, rendered by headless Chromium (skipped, with a message, without it).
+add_test(NAME reproduce.page
+         COMMAND ${CMAKE_COMMAND} -D SIM=$<TARGET_FILE:aquapath-sim> -D SRC=${PROJECT_SOURCE_DIR}
+                 -D OUT=${CMAKE_CURRENT_BINARY_DIR}/reproduce_page -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/reproduce_page.cmake)
+set_tests_properties(reproduce.page PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SKIP: chromium")
 
 # System tests: the real processes through deploy/run.sh (DDS on loopback, each run isolated by
 # its own run name and domain).

@@ -256,11 +256,12 @@ CheckResult check_trend(const Experiment& e, const Trend& t, const std::vector<R
     const bool holds = sign * rho > 0.0;
     holding += holds;
     sum += rho;
-    out.table.push_back({s.empty() ? "(all rows)" : s, std::to_string(series[s].first.size()), fmt(rho, 2),
-                         holds ? "yes" : "no"});
+    out.table.push_back(
+        {s.empty() ? "(all rows)" : s, std::to_string(series[s].first.size()), fmt(rho, 2), holds ? "yes" : "no"});
   }
   const double mean = order.empty() ? 0.0 : sum / static_cast<double>(order.size());
-  out.verdict = !order.empty() && sign * mean >= 0.3 && 2 * holding > static_cast<int>(order.size()) ? kTrend : kDiffers;
+  out.verdict =
+      !order.empty() && sign * mean >= 0.3 && 2 * holding > static_cast<int>(order.size()) ? kTrend : kDiffers;
   out.evidence = t.metric + " " + t.direction + " along " + t.along + " in " + std::to_string(holding) + " of " +
                  std::to_string(order.size()) + " series; mean ρ " + fmt(mean, 2) +
                  " (trend reproduced when the direction holds in most series and the mean |ρ| ≥ 0.3)";
@@ -416,10 +417,9 @@ Experiment load_experiment(const std::string& dir, const std::string& id) {
   } catch (const json::exception& ex) {
     throw ExperimentError(file + ": not valid JSON: " + ex.what());
   }
-  r.only_keys(j,
-              {"id", "title", "section", "tables", "figures", "setup", "ours", "reason", "scenario", "algorithm",
-               "prelude", "columns", "rows", "grid", "trends", "plots", "layout_figures", "layouts", "vary", "random",
-               "claims"},
+  r.only_keys(j, {"id",     "title",    "section",        "tables",  "figures", "setup",  "ours",
+                  "reason", "scenario", "algorithm",      "prelude", "columns", "rows",   "grid",
+                  "trends", "plots",    "layout_figures", "layouts", "vary",    "random", "claims"},
               "");
   Experiment e;
   e.id = r.text(j, "id", "", true);
@@ -453,8 +453,8 @@ Experiment load_experiment(const std::string& dir, const std::string& id) {
       const json& c = j["columns"][i];
       const std::string at = "columns[" + std::to_string(i) + "].";
       r.only_keys(c, {"name", "metric", "run", "tolerance", "why"}, at);
-      ExperimentColumn col{r.text(c, "name", at, true), r.text(c, "metric", at, true), r.text(c, "run", at), {},
-                           r.text(c, "why", at)};
+      ExperimentColumn col{
+          r.text(c, "name", at, true), r.text(c, "metric", at, true), r.text(c, "run", at), {}, r.text(c, "why", at)};
       try {
         find_run_metric(col.metric, r.file() + ": " + at + "metric");
       } catch (const ScenarioError& ex) {
@@ -533,7 +533,7 @@ Experiment load_experiment(const std::string& dir, const std::string& id) {
       const json& t = j["trends"][i];
       const std::string at = "trends[" + std::to_string(i) + "].";
       r.only_keys(t, {"text", "metric", "run", "along", "direction", "column"}, at);
-      Trend out{r.text(t, "text", at, true), r.text(t, "metric", at), r.text(t, "run", at),
+      Trend out{r.text(t, "text", at, true),  r.text(t, "metric", at),    r.text(t, "run", at),
                 r.text(t, "along", at, true), r.text(t, "direction", at), r.text(t, "column", at)};
       if (out.along == "rows" && out.column.empty()) {
         choice(r, out.direction, {"increasing", "decreasing"}, at + "direction");
@@ -594,7 +594,7 @@ Experiment load_experiment(const std::string& dir, const std::string& id) {
       const std::string at = "claims[" + std::to_string(i) + "].";
       r.only_keys(c, {"text", "kind", "metric", "algorithm", "along", "direction"}, at);
       Claim out{r.text(c, "text", at, true), r.text(c, "kind", at, true), r.text(c, "metric", at, true),
-                r.text(c, "algorithm", at), r.text(c, "along", at), r.text(c, "direction", at)};
+                r.text(c, "algorithm", at),  r.text(c, "along", at),      r.text(c, "direction", at)};
       choice(r, out.kind, {"best", "monotone"}, at + "kind");
       try {
         find_run_metric(out.metric, r.file() + ": " + at + "metric");
@@ -749,8 +749,8 @@ ExperimentResult run_experiment(const Experiment& e, const ReproduceOptions& opt
         std::string name = e.id + "_row" + std::to_string(i + 1) + "_" + label_of(alg, r) + ".svg";
         std::replace(name.begin(), name.end(), ' ', '_');
         name.erase(std::remove(name.begin(), name.end(), '='), name.end());
-        out.figures.push_back(
-            {name, caption_of(e.rows[i], r, alg), layout_svg(r, e.rows[i].scenario.column, e.rows[i].scenario.covariance)});
+        out.figures.push_back({name, caption_of(e.rows[i], r, alg),
+                               layout_svg(r, e.rows[i].scenario.column, e.rows[i].scenario.covariance)});
       }
     }
   }

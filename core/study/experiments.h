@@ -24,11 +24,11 @@ class ExperimentError : public ScenarioError {
 
 /// A column of a table: our metric of one run of the row, beside the thesis' value.
 struct ExperimentColumn {
-  std::string name;                ///< as the thesis heads it
-  std::string metric;              ///< a name of run_metrics()
-  std::string run;                 ///< which run of the row (its label), empty: the row's algorithm
-  std::optional<double> tolerance; ///< |ours − thesis| within it reproduces; none: compared, not judged
-  std::string why;                 ///< when the thesis' value cannot be reproduced: the documented reason
+  std::string name;                 ///< as the thesis heads it
+  std::string metric;               ///< a name of run_metrics()
+  std::string run;                  ///< which run of the row (its label), empty: the row's algorithm
+  std::optional<double> tolerance;  ///< |ours − thesis| within it reproduces; none: compared, not judged
+  std::string why;                  ///< when the thesis' value cannot be reproduced: the documented reason
 };
 
 /// A row: the scenario with some keys set, one algorithm, the thesis' values per column.
@@ -36,7 +36,7 @@ struct ExperimentRow {
   std::string label;
   std::vector<KeyOverride> set;
   std::string algorithm;  ///< depth | adaptive | voronoi | tanbug | all | layout (no algorithm: the layout's posterior)
-  bool prelude_depth = false;  ///< Algorithm 1 lays the sensors out first (§5.7 layout 3, §5.8)
+  bool prelude_depth = false;                 ///< Algorithm 1 lays the sensors out first (§5.7 layout 3, §5.8)
   std::vector<std::optional<double>> thesis;  ///< per column; null where the thesis gives none
   Scenario scenario;                          ///< parsed and validated at load
 };
@@ -136,7 +136,7 @@ struct RowResult {
 struct CheckResult {
   std::string text;
   std::string verdict;
-  std::string evidence;  ///< one sentence with the numbers
+  std::string evidence;                         ///< one sentence with the numbers
   std::vector<std::vector<std::string>> table;  ///< evidence rows, first row the header
 };
 
@@ -156,9 +156,9 @@ struct ExperimentResult {
   std::vector<CheckResult> claims;
   std::vector<PageFigure> figures;
   std::string verdict;
-  std::string summary;  ///< "3 of 4 rows within 0.002", …
-  int layouts = 0;      ///< claims: the layouts actually run
-  double seconds = 0.0; ///< wall time, filled by the caller
+  std::string summary;   ///< "3 of 4 rows within 0.002", …
+  int layouts = 0;       ///< claims: the layouts actually run
+  double seconds = 0.0;  ///< wall time, filled by the caller
 };
 
 /// How reproduce runs.

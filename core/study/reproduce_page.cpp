@@ -131,8 +131,12 @@ json reproduce_json(const ReproduceRun& run) {
   }
   json not_set_up = json::array();
   for (const NotSetUp& n : run.not_set_up) not_set_up.push_back({{"what", n.what}, {"why", n.why}});
-  return {{"command", run.command},   {"jobs", run.jobs},          {"seconds", run.seconds},
-          {"figures", figures},       {"experiments", experiments}, {"not_set_up", not_set_up},
+  return {{"command", run.command},
+          {"jobs", run.jobs},
+          {"seconds", run.seconds},
+          {"figures", figures},
+          {"experiments", experiments},
+          {"not_set_up", not_set_up},
           {"thesis_values", "transcribed from S. Banerjee (2014), chapter 5; every other number is from this run"}};
 }
 
@@ -227,8 +231,7 @@ std::string reproduce_html(const ReproduceRun& run) {
     out << "<section class=\"experiment\" id=\"" << esc(e.id) << "\" data-verdict=\"" << esc(r.verdict)
         << "\" data-figures=\"" << r.figures.size() << "\">\n<h2>" << esc(e.id) << ": " << esc(e.title)
         << "</h2>\n<p><b>" << esc(refs(e)) << "</b> — <span class=\"verdict " << verdict_class(r.verdict) << "\">"
-        << esc(r.verdict) << "</span> " << esc(r.summary) << "</p>\n<p><b>The thesis:</b> " << esc(e.setup)
-        << "</p>\n";
+        << esc(r.verdict) << "</span> " << esc(r.summary) << "</p>\n<p><b>The thesis:</b> " << esc(e.setup) << "</p>\n";
     if (!e.ours.empty()) {
       out << "<p><b>Here:</b> " << esc(e.ours) << " Scenario: <code>" << esc(e.scenario_path) << "</code>.</p>\n";
     }
@@ -267,7 +270,8 @@ std::string reproduce_html(const ReproduceRun& run) {
           out << "<table>";
           for (size_t i = 0; i < c.table.size(); ++i) {
             out << "<tr>";
-            for (const std::string& cell : c.table[i]) out << (i ? "<td>" : "<th>") << esc(cell) << (i ? "</td>" : "</th>");
+            for (const std::string& cell : c.table[i])
+              out << (i ? "<td>" : "<th>") << esc(cell) << (i ? "</td>" : "</th>");
             out << "</tr>\n";
           }
           out << "</table>\n";
@@ -276,8 +280,8 @@ std::string reproduce_html(const ReproduceRun& run) {
       }
     }
     for (const PageFigure& f : r.figures) {
-      out << "<figure class=\"fig\" data-name=\"" << esc(f.name) << "\">\n" << f.svg << "<figcaption>" << esc(f.caption)
-          << "</figcaption></figure>\n";
+      out << "<figure class=\"fig\" data-name=\"" << esc(f.name) << "\">\n"
+          << f.svg << "<figcaption>" << esc(f.caption) << "</figcaption></figure>\n";
     }
     out << "</section>\n";
   }

@@ -15,7 +15,7 @@ namespace aquapath::core {
 struct ReproduceRun {
   std::vector<ExperimentResult> results;
   std::vector<NotSetUp> not_set_up;
-  std::string command;   ///< how it was run
+  std::string command;  ///< how it was run
   int jobs = 1;
   double seconds = 0.0;  ///< wall time of the whole run
 };
