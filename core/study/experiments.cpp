@@ -152,7 +152,7 @@ Report run_row(const ExperimentRow& row, bool history) {
 const RunRecord* column_run(const ExperimentRow& row, const Report& report, const std::string& run) {
   const Algorithm alg = row.algorithm == "layout" ? Algorithm::kDepth : parse_algorithm(row.algorithm, "algorithm");
   for (const RunRecord& r : report.runs) {
-    if (run.empty() ? r.algorithm == row.algorithm : label_of(alg, r) == run) return &r;
+    if (run.empty() ? r.algorithm == row.algorithm : label_of(alg, r) == run || r.algorithm == run) return &r;
   }
   return nullptr;
 }
@@ -301,7 +301,9 @@ CheckResult check_best(const Claim& c, const SweepResult& sweep) {
       if (!mine) continue;
       ++groups;
       bool holds = true;
-      const std::string point = assignment_text(p.assignment) + (v ? ", V=" + std::to_string(v) : "");
+      const std::string point = p.assignment.empty()
+                                    ? "V=" + std::to_string(v)
+                                    : assignment_text(p.assignment) + (v ? ", V=" + std::to_string(v) : "");
       for (const SweepRun* r : runs) {
         std::string diff = "—";
         if (r != mine) {
@@ -361,7 +363,7 @@ CheckResult check_monotone(const Claim& c, const SweepResult& sweep) {
     }
   }
   out.table.push_back({"run", c.along, "mean [95 % CI]", "paired change from the previous [95 % CI]",
-                       "layouts moving " + c.direction.substr(0, c.direction.size() - 3) + "ingly"});
+                       std::string("layouts where it ") + (sign > 0 ? "rose" : "fell")});
   int steps = 0, steps_holding = 0, ends_holding = 0;
   for (const std::string& a : algorithms) {
     const auto seq = walk(c, sweep, a);

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -132,6 +133,22 @@ TEST(Experiments, TablesFiveOneAndFiveSevenReproduce) {
   EXPECT_EQ(figures, t51.figures.size() + t57.figures.size());
   const nlohmann::json j = reproduce_json(run);
   EXPECT_EQ(j["experiments"][1]["rows"][0]["cells"][2]["verdict"], kReproduced);
+}
+
+// Columns name the run they read by algorithm: every planner's value at every V of the §5.10
+// protocol is there, and differs between planners (they are different runs).
+TEST(Experiments, ColumnsReadTheirRun) {
+  const std::vector<Experiment> exps = load_experiments(kExperiments, {"table-5-13"});
+  const ExperimentResult r = run_experiment(exps[0], ReproduceOptions{2, 0});
+  ASSERT_EQ(r.rows.size(), 3u);
+  for (const RowResult& row : r.rows) {
+    ASSERT_EQ(row.cells.size(), 6u);
+    for (const CellResult& c : row.cells) EXPECT_TRUE(std::isfinite(c.ours)) << row.label;
+    EXPECT_NE(row.cells[0].ours, row.cells[1].ours) << row.label;  // VORONOI's and TANBUG's paths
+    EXPECT_GT(row.cells[0].ours, 100.0);                           // through 9 V sensing points over 135 m
+  }
+  ASSERT_EQ(r.trends.size(), 1u);
+  EXPECT_NE(r.trends[0].evidence.find("1 of 1 series"), std::string::npos) << r.trends[0].evidence;
 }
 
 }  // namespace
