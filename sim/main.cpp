@@ -11,9 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
 #include <nlohmann/json.hpp>
 
 #include "core/io/outputs.h"
@@ -220,12 +217,6 @@ int posterior_command(const std::string& scenario_path, bool as_json) {
 }  // namespace
 
 int main(int argc, char** argv) {
-#if defined(__GLIBC__)
-  // The posterior error allocates a few MB per evaluation; glibc would map and unmap each block
-  // (a third of a sweep's time went to page faults). Keep freed blocks for reuse instead.
-  mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
-  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
-#endif
   auto log = spdlog::stderr_color_mt("aquapath-sim");
   log->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
 

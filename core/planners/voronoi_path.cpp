@@ -5,11 +5,13 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <queue>
 #include <sstream>
+#include <tuple>
 #include <utility>
 
 #include "core/model/path_sampling.h"
@@ -60,20 +62,38 @@ std::vector<BisectorPiece> voronoi_pieces(const std::vector<Point>& sensors) {
   std::vector<BisectorPiece> pieces;
   if (dt.dimension() < 2) {
     // Erratum 8 (§5.7): collinear sensors have no triangulation; the Voronoi diagram is the
-    // set of parallel bisectors of neighbouring sensors along the line, each a whole line.
+    // set of parallel bisectors of neighbouring sensors along the line, each a whole line
+    // (in sensor order, as below).
+    std::vector<std::array<double, 4>> keys;
     for (auto e = dt.finite_edges_begin(); e != dt.finite_edges_end(); ++e) {
-      const Point p = to_point(e->first->vertex(Delaunay::cw(e->second))->point());
-      const Point q = to_point(e->first->vertex(Delaunay::ccw(e->second))->point());
-      pieces.push_back(bisector_of(p, q));
+      Point p = to_point(e->first->vertex(Delaunay::cw(e->second))->point());
+      Point q = to_point(e->first->vertex(Delaunay::ccw(e->second))->point());
+      if (std::tie(q.x_m, q.z_m) < std::tie(p.x_m, p.z_m)) std::swap(p, q);
+      keys.push_back({p.x_m, p.z_m, q.x_m, q.z_m});
     }
+    std::sort(keys.begin(), keys.end());
+    for (const auto& k : keys) pieces.push_back(bisector_of({k[0], k[1]}, {k[2], k[3]}));
     return pieces;
   }
 
+  // CGAL visits the edges in the order of its faces' addresses, and reports each from the face
+  // with the lower address: that order and orientation depend on the heap. Put each edge's
+  // sensors in (x, z) order and the edges in the order of their sensors, so the result (and its
+  // rounding) depends only on the sensors, in any process and on any thread.
+  std::vector<std::pair<Delaunay::Edge, std::array<double, 4>>> edges;
   for (auto e = dt.finite_edges_begin(); e != dt.finite_edges_end(); ++e) {
-    const Point p = to_point(e->first->vertex(Delaunay::cw(e->second))->point());
-    const Point q = to_point(e->first->vertex(Delaunay::ccw(e->second))->point());
+    Point p = to_point(e->first->vertex(Delaunay::cw(e->second))->point());
+    Point q = to_point(e->first->vertex(Delaunay::ccw(e->second))->point());
+    if (std::tie(q.x_m, q.z_m) < std::tie(p.x_m, p.z_m)) std::swap(p, q);
+    edges.push_back({*e, {p.x_m, p.z_m, q.x_m, q.z_m}});
+  }
+  std::sort(edges.begin(), edges.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  for (const auto& [edge, key] : edges) {
+    const Point p{key[0], key[1]};
+    const Point q{key[2], key[3]};
+    const auto* e = &edge;
     BisectorPiece b = bisector_of(p, q);
-    const CGAL::Object dual = dt.dual(*e);
+    const CGAL::Object dual = dt.dual(*e);  // the edge's two faces: the same whichever reports it
     if (const auto* seg = CGAL::object_cast<Kernel::Segment_2>(&dual)) {
       const double s0 = project(b, seg->source().x(), seg->source().y());
       const double s1 = project(b, seg->target().x(), seg->target().y());
