@@ -11,6 +11,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <nlohmann/json.hpp>
 
 #include "core/io/outputs.h"
@@ -82,6 +85,16 @@ class ProgressBar {
   bool shown_ = false;
 };
 
+/// For the many-run commands: the posterior error allocates a few MB per evaluation, which glibc
+/// maps and unmaps each time (a quarter of a sweep's CPU went to the kernel); keep freed blocks
+/// for reuse instead. Not for `run`: its reports stay as they were, to the byte.
+void keep_freed_memory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+#endif
+}
+
 /// The options of `sweep`.
 struct SweepOptions {
   std::string scenario;
@@ -96,6 +109,7 @@ struct SweepOptions {
 };
 
 int sweep_command(const SweepOptions& o) {
+  keep_freed_memory();
   core::SweepSpec spec;
   spec.scenario_path = o.scenario;
   spec.layouts = o.layouts;
@@ -129,6 +143,7 @@ struct ReproduceOptions {
 };
 
 int reproduce_command(const ReproduceOptions& o, const std::string& command) {
+  keep_freed_memory();
   // Every definition is loaded and checked before anything runs.
   const std::vector<core::Experiment> experiments = core::load_experiments(o.experiments, o.only);
   core::ReproduceRun run;
