@@ -10,11 +10,12 @@ sim="$build/sim/aquapath-sim"
 measure() {
   local name="$1"; shift
   local load; load="$(cut -d' ' -f1 /proc/loadavg)"
-  local start end times
+  local start end user sys times="$out/time.txt"
+  mkdir -p "$out"
   start="$(date +%s.%N)"
-  times="$( { /usr/bin/env time -f '%U %S' "$@" >/dev/null 2>/dev/null; } 2>&1 | tail -1)"
+  /usr/bin/env time -f '%U %S' -o "$times" "$@" >/dev/null 2>&1
   end="$(date +%s.%N)"
-  read -r user sys <<<"$times"
+  read -r user sys <"$times"
   printf '%-34s wall %7.1f s   cpu %7.1f s (user %.1f + sys %.1f)   load before %s\n' "$name" \
     "$(echo "$end - $start" | bc)" "$(echo "$user + $sys" | bc)" "$user" "$sys" "$load"
 }

@@ -693,7 +693,11 @@ ExperimentResult run_experiment(const Experiment& e, const ReproduceOptions& opt
     for (auto& [name, svg] : sweep_figures(*out.sweep)) {
       const bool line = name.rfind("line_", 0) == 0;
       if (e.vary.empty() ? line : !line) continue;
-      out.figures.push_back({e.id + "_" + name, name.substr(0, name.size() - 4), svg});
+      const std::string caption =
+          line ? "mean and 95 % CI against " + e.vary.front().key + " over " + std::to_string(spec.layouts) + " layouts"
+               : "distribution over " + std::to_string(spec.layouts) +
+                     " layouts (box: quartiles, line: median, whiskers: min and max, dot: mean)";
+      out.figures.push_back({e.id + "_" + name, caption, svg});
     }
     int reproduced = 0, trend = 0;
     for (const CheckResult& c : out.claims) {

@@ -145,7 +145,7 @@ std::string box_plot_svg(const std::string& title, const std::string& y_label, c
   std::tie(f.y0, f.y1) = nice(ylo, yhi, 6, &ys);
   f.x0 = 0;
   f.x1 = static_cast<double>(std::max<size_t>(boxes.size(), 1));
-  const double w = f.left + f.width + 30, h = f.top + f.height + 70;
+  const double w = f.left + f.width + 80, h = f.top + f.height + 70;  // room for the last slanted label
   std::ostringstream out;
   out << header(w, h, title);
   axes(out, f, 1, ys, false);

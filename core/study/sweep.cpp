@@ -548,8 +548,9 @@ std::vector<std::pair<std::string, std::string>> sweep_figures(const SweepResult
         boxes.push_back({r.label, s.min, s.q1, s.median, s.q3, s.max, s.mean});
       }
       out.emplace_back("box_" + name + "_" + std::to_string(p + 1) + ".svg",
-                       box_plot_svg(run_metrics()[m].label + ": " + assignment_text(point.assignment) + " (" +
-                                        std::to_string(result.spec.layouts) + " layouts)",
+                       box_plot_svg(run_metrics()[m].label +
+                                        (point.assignment.empty() ? "" : ": " + assignment_text(point.assignment)) +
+                                        " (" + std::to_string(result.spec.layouts) + " layouts)",
                                     run_metrics()[m].label, boxes));
     }
   }
