@@ -20,6 +20,7 @@ packages=(
   libbenchmark-dev     # benchmarks
   tshark               # bench/discovery_capture.sh: discovery packets of a run on loopback
   openssl              # deploy/pki.sh: the CA, identities and signed documents of deploy/run.sh --secure
+  chromium             # headless browser: ctest -R reproduce.page renders out/reproduce/index.html and counts what it shows
 )
 missing=()
 for p in "${packages[@]}"; do
