@@ -771,7 +771,9 @@ void set_layout(const Values& v, const std::vector<Point>& all, Scenario& sc) {
 /// The posterior's memory budget (PosteriorError::kMaxDoubles) for the layout with V waypoints per
 /// gap, V the scenario's own and every one of comparison.per_gap, before any run allocates it.
 void check_posterior_budget(const Values& v, const Scenario& sc) {
-  const auto [nx, nz] = Grid::axis_counts(sc.column);
+  // Not a structured binding: the lambda below uses nz (C++17 cannot capture a binding).
+  const auto counts = Grid::axis_counts(sc.column);
+  const auto nx = counts.first, nz = counts.second;
   const double cells = nx * nz;
   const double gaps = static_cast<double>(sc.deployment_x_m.size() - 1);
   auto check = [&](const std::string& key, double per_gap) {
