@@ -27,7 +27,6 @@ endforeach()
 foreach(src run/test_runner.cpp run/test_network.cpp run/test_parallel_network.cpp run/test_roles.cpp)
   aquapath_test(${src} aquapath_run aquapath_idl)
 endforeach()
-aquapath_test(dds/test_initial_peers.cpp aquapath_dds)
 aquapath_test(idl/test_wire.cpp aquapath_idl)
 foreach(src study/test_stats.cpp study/test_sweep.cpp study/test_experiments.cpp)
   aquapath_test(${src} aquapath_study)
@@ -54,6 +53,8 @@ add_test(NAME reproduce.page
 set_tests_properties(reproduce.page PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SKIP: chromium")
 
 if(AQUAPATH_BUILD_PROCESSES)
+  # dds/ is built with the processes only (not in the sanitizer build).
+  aquapath_test(dds/test_initial_peers.cpp aquapath_dds)
   # System tests: the real processes through deploy/run.sh (DDS on loopback, each run isolated by
   # its own run name and domain).
   add_executable(aquapath-inject system/inject.cpp)
