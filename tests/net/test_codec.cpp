@@ -201,7 +201,8 @@ TEST(PackedCodec, OutOfBoundValuesSaturate) {
   PositionReport r;
   r.ids.assign(60, 1);
   r.positions.assign(60, WirePoint{});
-  const auto& cut = std::get<PositionReport>(codec.carry(Frame{1, 2, 3, r}).payload);
+  const Frame carried = codec.carry(Frame{1, 2, 3, r});
+  const auto& cut = std::get<PositionReport>(carried.payload);
   EXPECT_EQ(cut.ids.size(), 40u);
   EXPECT_EQ(cut.positions.size(), 40u);
 }
