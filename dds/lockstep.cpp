@@ -297,6 +297,9 @@ void EmulatorLink::claim(std::chrono::milliseconds window) {
 
 void EmulatorLink::order(const aquapath::RunOrder& o) {
   if (!orders_->write(const_cast<aquapath::RunOrder*>(&o))) throw std::runtime_error("cannot publish a run order");
+  // The emulator leaves after the shutdown order: give every node the time to acknowledge it, or
+  // a node that missed the sample under load keeps running until run.sh stops it.
+  if (command_of(o) == OrderCommand::kShutdown) orders_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(3, 0));
 }
 
 std::map<core::NodeId, core::Motion> EmulatorLink::wait_hellos(std::uint32_t run, const std::vector<core::NodeId>& ids,
