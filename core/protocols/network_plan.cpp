@@ -16,18 +16,10 @@ struct SizingFrames {
 
 SizingFrames sizing_frames(const NetworkPlan& p) {
   const size_t n = p.initial.sensors.size();
-  const auto relay = static_cast<size_t>(std::max(0, p.params.hops - 1));
   SizingFrames out;
   for (size_t s = 0; s < n; ++s) {
     DepthUpdate update;
-    auto add = [&](size_t t) {
-      update.entries.push_back({p.sensor_id(t), 0});
-      for (size_t w : p.shares[t].owned) update.entries.push_back({static_cast<std::uint16_t>(kWaypointFlag | w), 0});
-    };
-    add(s);
-    for (size_t t = s >= relay ? s - relay : 0; t <= std::min(n - 1, s + relay); ++t) {
-      if (t != s) add(t);
-    }
+    update.entries = p.depth_entries(s, [](size_t) { return 0.0; });
     // The token's running sum (the packed codec carries it only when non-zero; the parallel
     // schedule has none) and a token.
     if (!p.parallel()) {
@@ -161,6 +153,23 @@ NetworkPlan NetworkPlan::make(const ProtocolConfig& config, const SensingObjecti
   // On the parallel schedule an answer waits for the answerer's round: a cycle at most.
   if (p.parallel()) p.timeout_s = std::max(p.timeout_s, p.tdma.cycle_s() + p.tdma.slot_s);
   return p;
+}
+
+std::vector<DepthEntry> NetworkPlan::depth_entries(size_t s, const std::function<double(size_t)>& depth_of) const {
+  std::vector<DepthEntry> out;
+  const size_t n = sensor_count();
+  const auto relay = static_cast<size_t>(std::max(0, params.hops - 1));
+  auto add_sensor = [&](size_t t) {
+    out.push_back({sensor_id(t), depth_to_wire(depth_of(t))});
+    for (size_t w : shares[t].owned) {
+      out.push_back({static_cast<std::uint16_t>(kWaypointFlag | w), depth_to_wire(depth_of(n + w))});
+    }
+  };
+  add_sensor(s);
+  for (size_t t = s >= relay ? s - relay : 0; t <= std::min(n - 1, s + relay); ++t) {
+    if (t != s) add_sensor(t);
+  }
+  return out;
 }
 
 std::optional<size_t> NetworkPlan::sensor_index(NodeId id) const {

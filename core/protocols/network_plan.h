@@ -2,6 +2,7 @@
 /// What every node of a network run is configured with before the deployment: the protocol, the
 /// initial layout, the controller set-up and the retry timing. Shared read-only by the agents.
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -89,6 +90,9 @@ struct NetworkPlan {
   bool parallel() const { return run_controller && params.schedule == Schedule::kParallel; }
   size_t sensor_count() const { return initial.sensors.size(); }
   NodeId sensor_id(size_t s) const { return static_cast<NodeId>(initial.sensor_ids[s]); }
+  /// What sensor `s` broadcasts: its own depth and its waypoints', then the depths it relays for
+  /// the sensors up to hops - 1 away, each node's depth as `depth_of(node index)` gives it.
+  std::vector<DepthEntry> depth_entries(size_t s, const std::function<double(size_t)>& depth_of) const;
   /// Index of a sensor id, or nullopt.
   std::optional<size_t> sensor_index(NodeId id) const;
 };

@@ -34,24 +34,7 @@ Motion ParallelSensorAgent::motion() const {
 }
 
 std::vector<DepthEntry> ParallelSensorAgent::entries() const {
-  // Its own depth and its waypoints', then what it relays for the sensors up to hops - 1 away
-  // (as the sequential sensor does).
-  std::vector<DepthEntry> out;
-  const size_t n = plan_.sensor_count();
-  const auto relay = static_cast<size_t>(std::max(0, plan_.params.hops - 1));
-  const size_t lo = index_ >= relay ? index_ - relay : 0;
-  const size_t hi = std::min(n - 1, index_ + relay);
-  auto add_sensor = [&](size_t s) {
-    out.push_back({plan_.sensor_id(s), depth_to_wire(logic_.depth(s))});
-    for (size_t w : plan_.shares[s].owned) {
-      out.push_back({static_cast<std::uint16_t>(kWaypointFlag | w), depth_to_wire(logic_.depth(n + w))});
-    }
-  };
-  add_sensor(index_);
-  for (size_t s = lo; s <= hi; ++s) {
-    if (s != index_) add_sensor(s);
-  }
-  return out;
+  return plan_.depth_entries(index_, [this](size_t k) { return logic_.depth(k); });
 }
 
 Frame ParallelSensorAgent::state_frame() {

@@ -56,23 +56,7 @@ void SensorAgent::set_own(size_t k, double z, SimTime now) {
 }
 
 std::vector<DepthEntry> SensorAgent::entries() const {
-  // Its own depth and its waypoints', then what it relays for the sensors up to hops - 1 away.
-  std::vector<DepthEntry> out;
-  const size_t n = plan_.sensor_count();
-  const auto relay = static_cast<size_t>(std::max(0, plan_.params.hops - 1));
-  const size_t lo = index_ >= relay ? index_ - relay : 0;
-  const size_t hi = std::min(n - 1, index_ + relay);
-  auto add_sensor = [&](size_t s) {
-    out.push_back({plan_.sensor_id(s), depth_to_wire(table_[s].cur)});
-    for (size_t w : plan_.shares[s].owned) {
-      out.push_back({static_cast<std::uint16_t>(kWaypointFlag | w), depth_to_wire(table_[n + w].cur)});
-    }
-  };
-  add_sensor(index_);
-  for (size_t s = lo; s <= hi; ++s) {
-    if (s != index_) add_sensor(s);
-  }
-  return out;
+  return plan_.depth_entries(index_, [this](size_t k) { return table_[k].cur; });
 }
 
 bool SensorAgent::valid(const Frame& f) const {
