@@ -1,5 +1,6 @@
 #include "dds/participant.h"
 
+#include <arpa/inet.h>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -57,39 +58,120 @@ void arm_shutdown_watchdog() {
   }).detach();
 }
 
-Participant::Participant(int domain, const std::string& name) {
-  fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
-  qos.name(name);
-  qos.transport().use_builtin_transports = false;
-  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-  udp->interfaceWhiteList.emplace_back("127.0.0.1");
-  configure_initial_peers(qos, *udp);  // the run's participant ids, not 256 (dds/initial_peers.h)
-  qos.transport().user_transports.push_back(udp);
-  eprosima::fastrtps::rtps::Locator_t peer;
-  peer.kind = LOCATOR_KIND_UDPv4;
-  eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
-  qos.wire_protocol().builtin.avoid_builtin_multicast = true;
-  if (const char* server = std::getenv("AQUAPATH_DISCOVERY_SERVER")) {
-    // A discovery server (fast-discovery-server -i 0 -l 127.0.0.1 -p PORT) instead of every
-    // participant announcing itself to every other: for networks of many participants.
-    const std::string text(server);
+namespace {
+
+/// True for a dotted-quad IPv4 address.
+bool is_ipv4(const std::string& text) {
+  in_addr a{};
+  return inet_pton(AF_INET, text.c_str(), &a) == 1;
+}
+
+std::vector<std::string> split(const std::string& text, char sep) {
+  std::vector<std::string> out;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    std::size_t end = text.find(sep, begin);
+    if (end == std::string::npos) end = text.size();
+    out.push_back(text.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return out;
+}
+
+eprosima::fastrtps::rtps::Locator_t udp_locator(const std::string& address, std::uint32_t port = 0) {
+  eprosima::fastrtps::rtps::Locator_t locator;
+  locator.kind = LOCATOR_KIND_UDPv4;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, address);
+  locator.port = port;
+  return locator;
+}
+
+}  // namespace
+
+NetworkConfig network_from_env() {
+  NetworkConfig net;
+  if (const char* v = std::getenv("AQUAPATH_INTERFACE"); v && *v) {
+    if (!is_ipv4(v)) throw std::invalid_argument(std::string("AQUAPATH_INTERFACE = '") + v + "': not an IPv4 address");
+    net.interface = v;
+  }
+  if (const char* v = std::getenv("AQUAPATH_PEERS"); v && *v) {
+    for (const std::string& peer : split(v, ',')) {
+      if (!is_ipv4(peer)) {
+        throw std::invalid_argument(std::string("AQUAPATH_PEERS = '") + v + "': '" + peer +
+                                    "' is not an IPv4 address (a comma-separated list of them)");
+      }
+      net.peers.push_back(peer);
+    }
+  }
+  if (const char* v = std::getenv("AQUAPATH_DISCOVERY_SERVER"); v && *v) {
+    const std::string text(v);
     const auto colon = text.rfind(':');
-    const int port = colon == std::string::npos ? 11811 : std::stoi(text.substr(colon + 1));
+    const std::string host = colon == std::string::npos ? "127.0.0.1" : text.substr(0, colon);
+    const std::string port = colon == std::string::npos ? text : text.substr(colon + 1);
+    const bool digits = !port.empty() && port.size() <= 5 && port.find_first_not_of("0123456789") == std::string::npos;
+    const long p = digits ? std::stol(port) : 0;
+    if (!is_ipv4(host) || p < 1 || p > 65535) {
+      throw std::invalid_argument("AQUAPATH_DISCOVERY_SERVER = '" + text +
+                                  "': must be HOST:PORT (an IPv4 address and a port 1-65535) or a PORT");
+    }
+    net.server_host = host;
+    net.server_port = static_cast<int>(p);
+  }
+  if (const char* v = std::getenv("AQUAPATH_ROS2"); v && *v) {
+    const std::string text(v);
+    if (text != "0" && text != "1") throw std::invalid_argument("AQUAPATH_ROS2 = '" + text + "': must be 0 or 1");
+    net.ros2 = text == "1";
+  }
+  return net;
+}
+
+Participant::Participant(int domain, const std::string& name) : Participant(domain, name, network_from_env()) {}
+
+// The participant's QoS: the XML default participant profile (Fast DDS reads
+// FASTRTPS_DEFAULT_PROFILES_FILE, or DEFAULT_FASTRTPS_PROFILES.xml in the working directory), then:
+// - its name (the process);
+// - the transport: UDPv4 on one interface, unless the profile brings its own transports and
+//   AQUAPATH_INTERFACE is not set. Never the built-in shared-memory transport: its segments in
+//   /dev/shm outlive a killed process. Default 127.0.0.1: no traffic off the host;
+// - discovery: the initial peers (AQUAPATH_PEERS, else the profile's, else the interface), sized
+//   to the run (dds/initial_peers.h), or a discovery server's client (AQUAPATH_DISCOVERY_SERVER);
+// - DDS Security, in a secure run (add_security).
+// Everything else (lease duration, announcement period, ...) is the profile's: docs/dds.md, "QoS".
+Participant::Participant(int domain, const std::string& name, const NetworkConfig& net,
+                         fdds::DomainParticipantListener* listener)
+    : net_(net) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  factory->load_profiles();  // the XML defaults, before they are read (no-op after the first time)
+  fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  qos.name(name);
+  const std::string interface = net.interface.empty() ? "127.0.0.1" : net.interface;
+  const bool profile_transports = !qos.transport().user_transports.empty();
+  if (!net.interface.empty() || !profile_transports) {
+    qos.transport().use_builtin_transports = false;
+    qos.transport().user_transports.clear();
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList.emplace_back(interface);
+    configure_initial_peers(qos, *udp);  // the run's participant ids, not 256 (dds/initial_peers.h)
+    qos.transport().user_transports.push_back(udp);
+  }
+  auto& builtin = qos.wire_protocol().builtin;
+  if (net.server_port > 0) {
+    // A discovery server (fast-discovery-server -i 0 -l HOST -p PORT) instead of every
+    // participant announcing itself to every other: for networks of many participants.
     eprosima::fastdds::rtps::RemoteServerAttributes remote;
     remote.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");  // the tool's prefix for server id 0
-    eprosima::fastrtps::rtps::Locator_t locator;
-    locator.kind = LOCATOR_KIND_UDPv4;
-    eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, 127, 0, 0, 1);
-    locator.port = static_cast<std::uint32_t>(port);
-    remote.metatrafficUnicastLocatorList.push_back(locator);
-    qos.wire_protocol().builtin.discovery_config.discoveryProtocol =
-        eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
-    qos.wire_protocol().builtin.discovery_config.m_DiscoveryServers.push_back(remote);
-  } else {
-    qos.wire_protocol().builtin.initialPeersList.push_back(peer);
+    remote.metatrafficUnicastLocatorList.push_back(
+        udp_locator(net.server_host, static_cast<std::uint32_t>(net.server_port)));
+    builtin.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+    builtin.discovery_config.m_DiscoveryServers.push_back(remote);
+  } else if (!net.peers.empty()) {
+    builtin.initialPeersList.clear();
+    for (const std::string& peer : net.peers) builtin.initialPeersList.push_back(udp_locator(peer));
+  } else if (builtin.initialPeersList.empty()) {
+    builtin.initialPeersList.push_back(udp_locator(interface));
   }
   add_security(qos);
-  participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, qos);
+  participant_ = factory->create_participant(domain, qos, listener);
   if (!participant_) throw std::runtime_error("cannot create the DDS participant on domain " + std::to_string(domain));
 }
 
@@ -103,30 +185,42 @@ void Participant::close() {
   participant_ = nullptr;
 }
 
+// Publishers and subscribers: the participant's defaults plus the partition, the one thing that
+// isolates a run (in ROS 2 naming the partition is in the topic name: one publisher, no partition).
 fdds::Publisher* Participant::publisher(const std::string& partition) {
-  auto it = publishers_.find(partition);
+  const std::string key = net_.ros2 ? std::string() : partition;
+  auto it = publishers_.find(key);
   if (it != publishers_.end()) return it->second;
-  fdds::PublisherQos qos = fdds::PUBLISHER_QOS_DEFAULT;
-  qos.partition().push_back(partition.c_str());
+  fdds::PublisherQos qos = participant_->get_default_publisher_qos();
+  if (!key.empty()) qos.partition().push_back(key.c_str());
   fdds::Publisher* p = participant_->create_publisher(qos);
   if (!p) throw std::runtime_error("cannot create a publisher in " + partition);
-  publishers_[partition] = p;
+  publishers_[key] = p;
   return p;
 }
 
 fdds::Subscriber* Participant::subscriber(const std::string& partition) {
-  auto it = subscribers_.find(partition);
+  const std::string key = net_.ros2 ? std::string() : partition;
+  auto it = subscribers_.find(key);
   if (it != subscribers_.end()) return it->second;
-  fdds::SubscriberQos qos = fdds::SUBSCRIBER_QOS_DEFAULT;
-  qos.partition().push_back(partition.c_str());
+  fdds::SubscriberQos qos = participant_->get_default_subscriber_qos();
+  if (!key.empty()) qos.partition().push_back(key.c_str());
   fdds::Subscriber* s = participant_->create_subscriber(qos);
   if (!s) throw std::runtime_error("cannot create a subscriber in " + partition);
-  subscribers_[partition] = s;
+  subscribers_[key] = s;
   return s;
 }
 
-fdds::DataWriterQos Participant::writer_qos() {
-  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+// Every endpoint: the XML default data_writer / data_reader profile (which the publisher and the
+// subscriber hold), then what the lock-step protocol depends on; the profile cannot change these:
+// - RELIABLE, KEEP_ALL, unlimited resource limits: a lost or dropped step, order or frame would
+//   stall the run or change its result;
+// - TRANSIENT_LOCAL: a reader that matches late (discovery takes its time) still gets every sample;
+// - ASYNCHRONOUS publication, DYNAMIC_RESERVE memory: results and orders exceed one datagram and
+//   the bounded sequences' maximum sizes are large;
+// - no data sharing: its segments in /dev/shm would outlive a killed process.
+fdds::DataWriterQos Participant::writer_qos(const fdds::Publisher& publisher) {
+  fdds::DataWriterQos q = publisher.get_default_datawriter_qos();
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   // Results and orders can exceed one UDP datagram: asynchronous mode fragments them.
   q.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
@@ -142,8 +236,8 @@ fdds::DataWriterQos Participant::writer_qos() {
   return q;
 }
 
-fdds::DataReaderQos Participant::reader_qos() {
-  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+fdds::DataReaderQos Participant::reader_qos(const fdds::Subscriber& subscriber) {
+  fdds::DataReaderQos q = subscriber.get_default_datareader_qos();
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
   q.data_sharing().off();

@@ -1,14 +1,18 @@
 #pragma once
-/// One DDS participant per process (RAII), with typed writers and inboxes. Every endpoint is
-/// RELIABLE, KEEP_ALL, TRANSIENT_LOCAL (a reader that matches late still gets every sample, so
-/// no order or frame is lost to discovery), unlimited resource limits; transport is
-/// UDPv4 on 127.0.0.1 only (no shared-memory segments to leave behind, no traffic off the host),
-/// discovery by unicast initial peers on loopback.
+/// One DDS participant per process (RAII), with typed writers and inboxes. Every QoS starts from
+/// the Fast DDS XML defaults (FASTRTPS_DEFAULT_PROFILES_FILE, e.g. deploy/fastdds_profiles.xml),
+/// then participant.cpp sets only what the system needs, in one place (docs/dds.md, "QoS"):
+/// partitions; every endpoint RELIABLE, KEEP_ALL, TRANSIENT_LOCAL (a reader that matches late still
+/// gets every sample, so no order or frame is lost to discovery), unlimited resource limits;
+/// the network from the environment (NetworkConfig), by default UDPv4 on 127.0.0.1 only (no
+/// shared-memory segments to leave behind, no traffic off the host) with unicast discovery on
+/// loopback.
 
 #include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -25,6 +29,10 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
+
+#include "dds/topics.h"
 
 namespace aquapath::dds {
 
@@ -129,10 +137,36 @@ bool secure();
 /// AQUAPATH_SHUTDOWN_TIMEOUT_S seconds (default 10): Fast DDS can hang deleting a participant.
 void arm_shutdown_watchdog();
 
+/// Where a participant's traffic goes, from the environment that deploy/run.sh sets from its options
+/// (docs/dds.md, "Network"). Nothing set: UDPv4 on 127.0.0.1, initial peer 127.0.0.1.
+struct NetworkConfig {
+  /// AQUAPATH_INTERFACE: the only IPv4 address the participant sends and listens on. Empty: the XML
+  /// profile's transports if it has any, else 127.0.0.1.
+  std::string interface;
+  /// AQUAPATH_PEERS (comma-separated IPv4 addresses): the initial peers of simple discovery. Empty:
+  /// the XML profile's if it has any, else the interface (127.0.0.1).
+  std::vector<std::string> peers;
+  /// AQUAPATH_DISCOVERY_SERVER (HOST:PORT, HOST an IPv4 address, or PORT alone for 127.0.0.1):
+  /// discovery through fast-discovery-server -i 0 there instead of simple discovery.
+  std::string server_host;
+  int server_port = 0;  // 0: simple discovery
+  /// AQUAPATH_ROS2=1: ROS 2 topic and type names (topics.h, ros2_topic and ros2_type), no partitions.
+  bool ros2 = false;
+};
+
+/// The configuration from this process's environment; throws std::invalid_argument naming the
+/// variable and the bad value.
+NetworkConfig network_from_env();
+
 /// The process's participant; creating it throws on failure, destroying it deletes its entities.
 class Participant {
  public:
+  /// `name` is the participant's name; its QoS is the XML default participant profile plus what
+  /// `net` (default: from the environment) and the system need.
   Participant(int domain, const std::string& name);
+  /// `listener`, if given, hears the participant's discovery (a test's or a tool's probe).
+  Participant(int domain, const std::string& name, const NetworkConfig& net,
+              fdds::DomainParticipantListener* listener = nullptr);
   ~Participant();
   /// Deletes every entity and the participant now (before the listeners they call go away); a
   /// watchdog ends the process if Fast DDS hangs doing so (it can, during discovery churn).
@@ -140,29 +174,43 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  /// Registers type `PubSub` (once) and returns a writer on `topic` in `partition`.
+  /// Registers type `PubSub` (once) and returns a writer on `topic` in `partition` (in ROS 2 naming,
+  /// on the topic ros2_topic(topic, partition) in no partition).
   template <typename PubSub>
   fdds::DataWriter* writer(const std::string& topic, const std::string& partition) {
-    fdds::Topic* t = topic_for<PubSub>(topic);
-    fdds::DataWriter* w = publisher(partition)->create_datawriter(t, writer_qos());
+    fdds::Topic* t = topic_for<PubSub>(topic, partition);
+    fdds::Publisher* p = publisher(partition);
+    fdds::DataWriter* w = p->create_datawriter(t, writer_qos(*p));
     if (!w) throw std::runtime_error("cannot create a writer on " + topic + " in " + partition);
     return w;
   }
   /// A reader on `topic` in `partition` that feeds `inbox` (which must outlive the participant).
   template <typename PubSub, typename T>
   fdds::DataReader* reader(const std::string& topic, const std::string& partition, Inbox<T>& inbox) {
-    fdds::Topic* t = topic_for<PubSub>(topic);
-    fdds::DataReader* r = subscriber(partition)->create_datareader(t, reader_qos(), &inbox);
+    fdds::Topic* t = topic_for<PubSub>(topic, partition);
+    fdds::Subscriber* s = subscriber(partition);
+    fdds::DataReader* r = s->create_datareader(t, reader_qos(*s), &inbox);
     if (!r) throw std::runtime_error("cannot create a reader on " + topic + " in " + partition);
     return r;
   }
+  /// The Fast DDS participant (to read its QoS, or for discovery information).
+  const fdds::DomainParticipant* get() const { return participant_; }
+  const NetworkConfig& network() const { return net_; }
+
+  /// The QoS of this process's endpoints: the XML defaults of `publisher` / `subscriber` plus what
+  /// the protocol needs (participant.cpp, the only place that sets QoS).
+  static fdds::DataWriterQos writer_qos(const fdds::Publisher& publisher);
+  static fdds::DataReaderQos reader_qos(const fdds::Subscriber& subscriber);
 
  private:
   template <typename PubSub>
-  fdds::Topic* topic_for(const std::string& name) {
+  fdds::Topic* topic_for(const std::string& topic, const std::string& partition) {
+    const std::string name = net_.ros2 ? ros2_topic(topic, partition) : topic;
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
     fdds::TypeSupport type(new PubSub());
+    // ROS 2 naming registers the same type (the same serialized bytes) under the name ROS 2 expects.
+    if (net_.ros2) type->setName(ros2_type(type->getName()).c_str());
     if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error("cannot register type for " + name);
     }
@@ -173,9 +221,8 @@ class Participant {
   }
   fdds::Publisher* publisher(const std::string& partition);
   fdds::Subscriber* subscriber(const std::string& partition);
-  static fdds::DataWriterQos writer_qos();
-  static fdds::DataReaderQos reader_qos();
 
+  NetworkConfig net_;
   fdds::DomainParticipant* participant_ = nullptr;
   std::map<std::string, fdds::Topic*> topics_;
   std::map<std::string, fdds::Publisher*> publishers_;

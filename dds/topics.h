@@ -31,4 +31,30 @@ inline std::string ctl(const std::string& run) { return run + "/ctl"; }
 inline std::string ctl_node(const std::string& run, unsigned node) { return run + "/ctl/" + std::to_string(node); }
 inline std::string truth(const std::string& run) { return run + "/truth"; }
 
+/// ROS 2 naming (deploy/run.sh --ros2, AQUAPATH_ROS2=1; docs/dds.md, "ROS 2 names"). ROS 2 has no
+/// partitions, so the partition moves into the topic path: topic "aquapath/T" in partition
+/// "<run>/a/b" becomes "rt/<run>/a/b/T" (ROS 2 shows "/<run>/a/b/T"), in the default partition. A
+/// path token that starts with a digit (a node id) gets an "n" in front, because ROS 2 names may
+/// not have such tokens: "<run>/modem/rx/3" gives "rt/<run>/modem/rx/n3/DepthUpdate".
+inline std::string ros2_topic(const std::string& topic, const std::string& partition) {
+  std::string out = "rt";
+  std::size_t begin = 0;
+  while (begin <= partition.size()) {
+    std::size_t end = partition.find('/', begin);
+    if (end == std::string::npos) end = partition.size();
+    const std::string token = partition.substr(begin, end - begin);
+    if (!token.empty()) out += (token[0] >= '0' && token[0] <= '9' ? "/n" : "/") + token;
+    begin = end + 1;
+  }
+  const auto slash = topic.rfind('/');
+  return out + "/" + (slash == std::string::npos ? topic : topic.substr(slash + 1));
+}
+/// The ROS 2 name of an IDL type: "aquapath::X" (fastddsgen's name) becomes
+/// "aquapath::msg::dds_::X_", the name rosidl gives the message aquapath/msg/X.
+inline std::string ros2_type(const std::string& type) {
+  const auto colons = type.rfind("::");
+  if (colons == std::string::npos) return type + "_";
+  return type.substr(0, colons) + "::msg::dds_::" + type.substr(colons + 2) + "_";
+}
+
 }  // namespace aquapath::dds

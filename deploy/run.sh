@@ -3,12 +3,21 @@
 # the robot and the sensor nodes; writes the same report as `aquapath-sim run --mode network`.
 #
 #   deploy/run.sh SCENARIO [--algorithm NAME] [--out DIR] [--per-process K] [--run NAME] [--domain D]
-#                 [--step-timeout S] [--real-time SCALE] [--discovery-server] [--secure]
+#                 [--step-timeout S] [--real-time SCALE] [--discovery-server [HOST:PORT]] [--secure]
+#                 [--profiles FILE] [--interface ADDR] [--peers ADDR,...] [--hosts FILE] [--ros2]
 #
 # --secure: DDS Security (deploy/pki.sh makes the run's CA, identities, governance and
 # permissions in DIR/pki): every participant authenticates, may use only its own topics and
 # partitions, and payloads are encrypted.
 # --per-process K hosts K sensor agents in each node process (default 1: one process per sensor).
+# --profiles FILE: Fast DDS XML profiles for every process (FASTRTPS_DEFAULT_PROFILES_FILE; default:
+# that variable, else deploy/fastdds_profiles.xml). --interface ADDR: the IPv4 address every process
+# uses (default 127.0.0.1). --peers: the initial peers of discovery (default: the interface).
+# --discovery-server alone starts fast-discovery-server on the emulator's host; HOST:PORT uses one
+# that runs there (fast-discovery-server -i 0 -l HOST -p PORT). --hosts FILE places the processes
+# on hosts: lines "NAME ADDRESS ROLES [LAUNCHER...]", ROLES from channel,planner,robot,sensors,
+# LAUNCHER a command prefix such as "ip netns exec NS" or "ssh HOST" (docs/dds.md, "Several hosts").
+# --ros2: ROS 2 topic and type names (docs/dds.md); the domain defaults to ROS_DOMAIN_ID.
 # Every option is checked before anything starts. The first Ctrl-C (or SIGTERM) is passed on to
 # every process, which stop within a second (the report says `interrupted`); a second one kills
 # them. run.sh returns only once everything it started has exited; logs go to DIR/logs/.
@@ -19,15 +28,16 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${AQUAPATH_BIN:-$here/build}"
 
-usage() { sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,26p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 bad() { echo "run.sh: $*" >&2; exit 2; }
 [[ $# -ge 1 ]] || { usage >&2; exit 2; }
 [[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
 scenario="$1"; shift
-algorithm="" out="$here/out" per_process=1 run="aq$$" domain=$(( $$ % 100 + 100 )) step_timeout=30 real_time=0 discovery_server=0 secure=0
+algorithm="" out="$here/out" per_process=1 run="aq$$" domain="" step_timeout=30 real_time=0 discovery_server=0 secure=0
+profiles="${FASTRTPS_DEFAULT_PROFILES_FILE:-$here/deploy/fastdds_profiles.xml}" interface="" peers="" ds_address="" hosts_file="" ros2=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
-    --algorithm|--out|--per-process|--run|--domain|--step-timeout|--real-time)
+    --algorithm|--out|--per-process|--run|--domain|--step-timeout|--real-time|--profiles|--interface|--peers|--hosts)
       [[ $# -ge 2 && "$2" != --* ]] || bad "$1 needs a value"
       case "$1" in
         --algorithm) algorithm="$2" ;;
@@ -37,9 +47,16 @@ while [[ $# -gt 0 ]]; do
         --domain) domain="$2" ;;
         --step-timeout) step_timeout="$2" ;;
         --real-time) real_time="$2" ;;
+        --profiles) profiles="$2" ;;
+        --interface) interface="$2" ;;
+        --peers) peers="$2" ;;
+        --hosts) hosts_file="$2" ;;
       esac
       shift 2 ;;
-    --discovery-server) discovery_server=1; shift ;;
+    --discovery-server)
+      discovery_server=1; shift
+      if [[ $# -gt 0 && "$1" != --* ]]; then ds_address="$1"; shift; fi ;;
+    --ros2) ros2=1; shift ;;
     --secure) secure=1; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "run.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
@@ -50,9 +67,79 @@ done
 number='^([0-9]+([.][0-9]*)?|[.][0-9]+)([eE][+-]?[0-9]+)?$'
 [[ -f "$scenario" && -r "$scenario" ]] || bad "no readable scenario file '$scenario'"
 [[ "$per_process" =~ ^[1-9][0-9]{0,3}$ ]] || bad "--per-process must be a whole number from 1 to 9999, not '$per_process'"
+if [[ -z "$domain" && $ros2 -eq 1 && -n "${ROS_DOMAIN_ID:-}" ]]; then
+  [[ "$ROS_DOMAIN_ID" =~ ^[0-9]{1,3}$ && $((10#$ROS_DOMAIN_ID)) -le 232 ]] ||
+    bad "ROS_DOMAIN_ID must be a whole number from 0 to 232 (DDS over UDP), not '$ROS_DOMAIN_ID'"
+  domain="$ROS_DOMAIN_ID"
+fi
+[[ -n "$domain" ]] || domain=$(( $$ % 100 + 100 ))
 [[ "$domain" =~ ^[0-9]{1,3}$ && $((10#$domain)) -le 232 ]] || bad "--domain must be a whole number from 0 to 232 (DDS over UDP), not '$domain'"
 domain=$((10#$domain))
 [[ "$run" =~ ^[A-Za-z0-9_.-]{1,64}$ ]] || bad "--run must be 1 to 64 letters, digits, '_', '.' or '-' (it prefixes the DDS partitions), not '$run'"
+if [[ $ros2 -eq 1 ]]; then
+  [[ "$run" =~ ^[A-Za-z][A-Za-z0-9_]{0,63}$ ]] ||
+    bad "with --ros2, --run must start with a letter and have only letters, digits and '_' (a ROS 2 name token), not '$run'"
+  [[ $secure -eq 0 ]] || bad "--ros2 and --secure cannot be combined (the permissions name partitions)"
+fi
+ipv4='^(25[0-5]|2[0-4][0-9]|1[0-9][0-9]|[1-9]?[0-9])([.](25[0-5]|2[0-4][0-9]|1[0-9][0-9]|[1-9]?[0-9])){3}$'
+[[ -f "$profiles" && -r "$profiles" ]] || bad "--profiles: no readable Fast DDS XML profiles file '$profiles'"
+profiles="$(cd "$(dirname "$profiles")" && pwd)/$(basename "$profiles")"  # absolute: every host reads the same path
+[[ -z "$interface" || "$interface" =~ $ipv4 ]] || bad "--interface must be an IPv4 address (e.g. 192.168.1.5), not '$interface'"
+if [[ -n "$peers" ]]; then
+  IFS=, read -ra peer_list <<<"$peers"
+  [[ ${#peer_list[@]} -ge 1 && "$peers" != *, ]] || bad "--peers must be comma-separated IPv4 addresses, not '$peers'"
+  for a in "${peer_list[@]}"; do [[ "$a" =~ $ipv4 ]] || bad "--peers must be comma-separated IPv4 addresses: '$a' in '$peers' is not one"; done
+fi
+if [[ -n "$ds_address" ]]; then
+  given_host="${ds_address%:*}" given_port="${ds_address##*:}"
+  [[ "$ds_address" == *:* && "$given_host" =~ $ipv4 && "$given_port" =~ ^[0-9]{1,5}$ ]] && ((10#$given_port >= 1 && 10#$given_port <= 65535)) ||
+    bad "--discovery-server takes HOST:PORT (an IPv4 address and a port 1-65535), not '$ds_address'"
+fi
+# --hosts FILE: one host a line, "NAME ADDRESS ROLES [LAUNCHER...]" ('#' starts a comment).
+host_names=() host_addrs=() host_roles=() host_launchers=()
+if [[ -n "$hosts_file" ]]; then
+  [[ -f "$hosts_file" && -r "$hosts_file" ]] || bad "--hosts: no readable hosts file '$hosts_file'"
+  [[ -z "$interface" ]] || bad "--interface and --hosts cannot be combined (each host's ADDRESS is its interface)"
+  n=0
+  while read -r line || [[ -n "$line" ]]; do
+    n=$((n + 1)); line="${line%%#*}"
+    read -r hname haddr hroles hlauncher <<<"$line"
+    [[ -z "${hname:-}" ]] && continue
+    where="--hosts $hosts_file line $n"
+    [[ "$hname" =~ ^[A-Za-z0-9_.-]{1,64}$ ]] || bad "$where: host name '$hname' must be letters, digits, '_', '.' or '-'"
+    [[ "${haddr:-}" =~ $ipv4 ]] || bad "$where: ADDRESS must be the host's IPv4 address, not '${haddr:-}'"
+    [[ -n "${hroles:-}" ]] || bad "$where: no ROLES (a comma-separated list of channel, planner, robot, sensors)"
+    IFS=, read -ra rl <<<"$hroles"
+    for r in "${rl[@]}"; do
+      [[ "$r" =~ ^(channel|planner|robot|sensors)$ ]] || bad "$where: unknown role '$r' (channel, planner, robot, sensors)"
+    done
+    if [[ -n "${hlauncher:-}" ]]; then
+      read -ra lw <<<"$hlauncher"
+      command -v "${lw[0]}" >/dev/null || bad "$where: launcher '${lw[0]}' not found"
+    fi
+    host_names+=("$hname"); host_addrs+=("$haddr"); host_roles+=(",$hroles,"); host_launchers+=("${hlauncher:-}")
+  done <"$hosts_file"
+  [[ ${#host_names[@]} -ge 1 ]] || bad "--hosts $hosts_file names no host"
+fi
+# The host index of ROLE: the first host that lists it, else the emulator's host (-1: no --hosts).
+host_of() {
+  local i
+  for i in "${!host_names[@]}"; do [[ "${host_roles[$i]}" == *",$1,"* ]] && { echo "$i"; return; }; done
+  [[ "$1" == channel ]] && { echo -1; return; }
+  host_of channel
+}
+if [[ ${#host_names[@]} -gt 0 ]]; then
+  c=0; for i in "${!host_names[@]}"; do [[ "${host_roles[$i]}" == *",channel,"* ]] && c=$((c + 1)); done
+  [[ $c -eq 1 ]] || bad "--hosts $hosts_file: exactly one host must have the role channel, not $c"
+  for r in planner robot; do
+    c=0; for i in "${!host_names[@]}"; do [[ "${host_roles[$i]}" == *",$r,"* ]] && c=$((c + 1)); done
+    [[ $c -le 1 ]] || bad "--hosts $hosts_file: the role $r is on $c hosts (one process: at most one host)"
+  done
+  sensor_hosts=()
+  for i in "${!host_names[@]}"; do [[ "${host_roles[$i]}" == *",sensors,"* ]] && sensor_hosts+=("$i"); done
+  [[ ${#sensor_hosts[@]} -ge 1 ]] || sensor_hosts=("$(host_of channel)")
+  if [[ -z "$peers" ]]; then peers="$(printf '%s\n' "${host_addrs[@]}" | awk '!seen[$0]++' | paste -sd,)"; fi
+fi
 [[ "$step_timeout" =~ $number ]] && awk -v v="$step_timeout" 'BEGIN { exit !(v > 0 && v <= 86400) }' ||
   bad "--step-timeout must be a number of seconds in (0, 86400], not '$step_timeout'"
 [[ "$real_time" =~ $number ]] && awk -v v="$real_time" 'BEGIN { exit !(v >= 0 && v <= 1e9) }' ||
@@ -65,7 +152,7 @@ if [[ $secure -eq 1 ]]; then
   [[ $discovery_server -eq 0 ]] || bad "--secure and --discovery-server cannot be combined yet"
   command -v openssl >/dev/null || bad "--secure needs openssl"
 fi
-if [[ $discovery_server -eq 1 ]]; then
+if [[ $discovery_server -eq 1 && -z "$ds_address" ]]; then
   command -v fast-discovery-server >/dev/null || bad "--discovery-server needs fastdds-tools (deploy/setup.sh installs it)"
 fi
 # The scenario and the algorithm, read by aquapath-sim (it names the bad key or value).
@@ -99,10 +186,32 @@ declare -A code=()  # pid -> exit code, once ended
 signal=""           # the first signal run.sh received
 killed=0
 note() { echo "$1 $2" >>"$out/logs/pids"; pids+=("$1"); names+=("$2"); logs+=("$3"); }
-start() {  # start NAME LOG IDENTITY COMMAND...: runs COMMAND in the background, stderr to LOG
-  local name="$1" log="$2" id="$3"; shift 3
-  AQUAPATH_SECURE_ID="$id" "$@" 2>"$log" &
-  note "$!" "$name" "$log"
+# on HOST IDENTITY COMMAND...: sets cmd to COMMAND as started on HOST (a --hosts index, -1: here):
+# through the host's launcher, with its interface and the run's network in the environment (an
+# ssh launcher does not pass the environment on), as identity IDENTITY in a secure run.
+on() {
+  local h="$1" id="$2"; shift 2
+  cmd=()
+  if [[ "$h" -ge 0 ]]; then
+    [[ -n "${host_launchers[$h]}" ]] && read -ra cmd <<<"${host_launchers[$h]}"
+    cmd+=(env AQUAPATH_INTERFACE="${host_addrs[$h]}")
+  else
+    cmd+=(env)
+  fi
+  local v
+  for v in AQUAPATH_PEERS AQUAPATH_DISCOVERY_SERVER AQUAPATH_PARTICIPANTS AQUAPATH_ROS2 AQUAPATH_SECURE_DIR \
+    FASTRTPS_DEFAULT_PROFILES_FILE AQUAPATH_SHUTDOWN_TIMEOUT_S; do
+    [[ -n "${!v+x}" ]] && cmd+=("$v=${!v}")
+  done
+  [[ "$h" -lt 0 && -n "${AQUAPATH_INTERFACE+x}" ]] && cmd+=("AQUAPATH_INTERFACE=$AQUAPATH_INTERFACE")
+  cmd+=(AQUAPATH_SECURE_ID="$id" "$@")
+}
+at() { [[ "$1" -ge 0 ]] && echo " on ${host_names[$1]}"; }  # at HOST: " on NAME", or nothing here
+start() {  # start HOST NAME LOG IDENTITY COMMAND...: runs COMMAND on HOST in the background, stderr to LOG
+  local h="$1" name="$2" log="$3" id="$4"; shift 4
+  on "$h" "$id" "$@"
+  "${cmd[@]}" 2>"$log" &
+  note "$!" "$name$(at "$h")" "$log"
 }
 poll() {  # poll [PID]: notes the exit code of every process that has ended; true if one (but PID) still runs
   local p running=1
@@ -184,41 +293,51 @@ needs robot && participants=$((participants + 1))
 ((participants <= 256)) || participants=256
 export AQUAPATH_PARTICIPANTS="$participants"
 [[ -n "$signal" ]] && finish 0  # interrupted before anything started
-if [[ $discovery_server -eq 1 ]]; then
-  # fastdds-tools' discovery server on loopback; every participant becomes its client.
+# The network of every process (dds::network_from_env reads it; on() passes it to each host).
+export FASTRTPS_DEFAULT_PROFILES_FILE="$profiles"
+export AQUAPATH_ROS2="$ros2"
+[[ -n "$interface" ]] && export AQUAPATH_INTERFACE="$interface"
+[[ -n "$peers" ]] && export AQUAPATH_PEERS="$peers"
+channel_host="$(host_of channel)"
+if [[ "$channel_host" -ge 0 ]]; then here_addr="${host_addrs[$channel_host]}"; else here_addr="${AQUAPATH_INTERFACE:-127.0.0.1}"; fi
+if [[ -n "$ds_address" ]]; then
+  export AQUAPATH_DISCOVERY_SERVER="$ds_address"  # a server that runs already, wherever it is
+elif [[ $discovery_server -eq 1 ]]; then
+  # fastdds-tools' discovery server on the emulator's host and address; every participant becomes its client.
   ds_port=$(( 20000 + domain * 7 ))
-  # UDPv4 on 127.0.0.1 only: no shared-memory transport (nothing left in /dev/shm), no traffic off the host.
+  # UDPv4 on that address only: no shared-memory transport (nothing left in /dev/shm).
   cat >"$out/logs/discovery-server.xml" <<XML
 <?xml version="1.0" encoding="UTF-8" ?>
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
       <transport_descriptor>
-        <transport_id>loopback_udp</transport_id>
+        <transport_id>server_udp</transport_id>
         <type>UDPv4</type>
-        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+        <interfaceWhiteList><address>$here_addr</address></interfaceWhiteList>
       </transport_descriptor>
     </transport_descriptors>
-    <participant profile_name="aquapath_discovery_server" is_default_profile="true">
+    <participant profile_name="aquapath_discovery_server">
       <rtps>
         <prefix>44.53.00.5f.45.50.52.4f.53.49.4d.41</prefix>
         <builtin>
           <discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config>
           <metatrafficUnicastLocatorList>
-            <locator><udpv4><address>127.0.0.1</address><port>$ds_port</port></udpv4></locator>
+            <locator><udpv4><address>$here_addr</address><port>$ds_port</port></udpv4></locator>
           </metatrafficUnicastLocatorList>
         </builtin>
-        <userTransports><transport_id>loopback_udp</transport_id></userTransports>
+        <userTransports><transport_id>server_udp</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
   </profiles>
 </dds>
 XML
-  fast-discovery-server -x "aquapath_discovery_server@$out/logs/discovery-server.xml" >"$out/logs/discovery.log" 2>&1 &
+  on "$channel_host" discovery-server fast-discovery-server -x "aquapath_discovery_server@$out/logs/discovery-server.xml"
+  "${cmd[@]}" >"$out/logs/discovery.log" 2>&1 &
   ds_pid=$!
   note "$ds_pid" "fast-discovery-server" "$out/logs/discovery.log"
-  export AQUAPATH_DISCOVERY_SERVER="127.0.0.1:$ds_port"
+  export AQUAPATH_DISCOVERY_SERVER="$here_addr:$ds_port"
   sleep 0.5
 fi
 # --secure: the run's credentials, one identity per process (AQUAPATH_SECURE_ID names it).
@@ -235,10 +354,13 @@ if [[ $secure -eq 1 ]]; then
   AQUAPATH_SECURE_DIR="$(cd "$out/pki" && pwd)"  # absolute: a file:// URI
 fi
 # The emulator's table goes to channel.out (printed at the end), its log to channel.log.
-AQUAPATH_SECURE_ID=channel "$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" \
-  --step-timeout "$step_timeout" --real-time "$real_time" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
+# On another host (an ssh launcher), the emulator writes the report into the same path there.
+[[ "$channel_host" -ge 0 && -n "${host_launchers[$channel_host]}" ]] && ${host_launchers[$channel_host]} mkdir -p "$out"
+on "$channel_host" channel "$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" \
+  --step-timeout "$step_timeout" --real-time "$real_time"
+"${cmd[@]}" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
 channel=$!
-note "$channel" "aquapath-channel" "$out/logs/channel.log"
+note "$channel" "aquapath-channel$(at "$channel_host")" "$out/logs/channel.log"
 # No node starts before the emulator has made sure that no other run of this name is on the domain.
 claimed() { grep -q "claimed on domain" "$out/logs/channel.log" 2>/dev/null; }
 until claimed; do
@@ -258,15 +380,18 @@ if ! claimed; then
   finish "$rc"
 fi
 if needs planner; then
-  start "aquapath-planner" "$out/logs/planner.log" planner "$(exe aquapath-planner)" "${common[@]}"
+  start "$(host_of planner)" "aquapath-planner" "$out/logs/planner.log" planner "$(exe aquapath-planner)" "${common[@]}"
 fi
 if needs robot; then
-  start "aquapath-robot" "$out/logs/robot.log" robot "$(exe aquapath-robot)" "${common[@]}"
+  start "$(host_of robot)" "aquapath-robot" "$out/logs/robot.log" robot "$(exe aquapath-robot)" "${common[@]}"
 fi
 if needs sensor; then
+  k=0
   for ((i = 0; i < ${#ids[@]}; i += per_process)); do
     group=$(IFS=,; echo "${ids[*]:i:per_process}")
-    start "aquapath-node --sensors $group" "$out/logs/node-${group//,/_}.log" "node-${group//,/_}" \
+    h=-1; [[ ${#host_names[@]} -gt 0 ]] && h="${sensor_hosts[$((k % ${#sensor_hosts[@]}))]}"  # round robin
+    k=$((k + 1))
+    start "$h" "aquapath-node --sensors $group" "$out/logs/node-${group//,/_}.log" "node-${group//,/_}" \
       "$(exe aquapath-node)" "${common[@]}" --sensors "$group"
   done
 fi
@@ -293,6 +418,11 @@ done
 poll
 rc="${code[$channel]:-1}"
 told[$channel]=1
+if [[ ! -f "$out/report.json" && "$channel_host" -ge 0 && -n "${host_launchers[$channel_host]}" ]]; then
+  # The emulator ran on another file system (ssh): fetch its report.
+  ${host_launchers[$channel_host]} cat "$out/report.json" >"$out/report.json.part" 2>/dev/null &&
+    mv "$out/report.json.part" "$out/report.json" || rm -f "$out/report.json.part"
+fi
 cat "$out/logs/channel.out"
 case "$rc" in
   0|130|143) ;;

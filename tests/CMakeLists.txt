@@ -55,6 +55,11 @@ set_tests_properties(reproduce.page PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSI
 if(AQUAPATH_BUILD_PROCESSES)
   # dds/ is built with the processes only (not in the sanitizer build).
   aquapath_test(dds/test_initial_peers.cpp aquapath_dds)
+  aquapath_test(dds/test_profiles.cpp aquapath_dds)
+  # A listener to discovery, as a DDS tool would be (system.hosts).
+  add_executable(aquapath-probe dds/probe.cpp)
+  target_link_libraries(aquapath-probe PRIVATE aquapath_dds)
+  target_include_directories(aquapath-probe PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # System tests: the real processes through deploy/run.sh (DDS on loopback, each run isolated by
   # its own run name and domain).
   add_executable(aquapath-inject system/inject.cpp)
@@ -62,6 +67,11 @@ if(AQUAPATH_BUILD_PROCESSES)
   foreach(case equality parallel fault foreign realtime)
     add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/distributed.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
     set_tests_properties(system.${case} PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
+  endforeach()
+  # Several hosts as network namespaces (tests/system/hosts.sh; root only, else skipped).
+  foreach(case hosts server tool)
+    add_test(NAME system.hosts_${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/hosts.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(system.hosts_${case} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_REGULAR_EXPRESSION "SKIP: ip netns")
   endforeach()
   add_executable(aquapath-hang system/hang.cpp)
   target_link_libraries(aquapath-hang PRIVATE aquapath_dds)
