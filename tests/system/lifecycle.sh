@@ -237,6 +237,26 @@ case "$case_name" in
     expect_bad "--run" "$s" --out "$work/o" --run "a b"
     expect_bad "--run" "$s" --out "$work/o" --run "a/b"
     expect_bad "unknown option" "$s" --out "$work/o" --colour
+    # the network options (docs/dds.md, "Network", "Several hosts", "ROS 2 names")
+    expect_bad "--interface" "$s" --out "$work/o" --interface eth0
+    expect_bad "--peers" "$s" --out "$work/o" --peers 10.0.0.1,x
+    expect_bad "--peers" "$s" --out "$work/o" --peers 10.0.0.1,
+    expect_bad "--discovery-server" "$s" --out "$work/o" --discovery-server 10.0.0.1:99999
+    expect_bad "--discovery-server" "$s" --out "$work/o" --discovery-server host:11811
+    expect_bad "--profiles" "$s" --out "$work/o" --profiles "$work/none.xml"
+    expect_bad "--hosts" "$s" --out "$work/o" --hosts "$work/none.txt"
+    printf 'a 10.0.0.1 channel,sensor\n' >"$work/badrole.txt"
+    expect_bad "unknown role 'sensor'" "$s" --out "$work/o" --hosts "$work/badrole.txt"
+    printf 'a 10.0.0.1 channel\nb 10.0.0.2 channel,robot\n' >"$work/twochannels.txt"
+    expect_bad "exactly one host must have the role channel" "$s" --out "$work/o" --hosts "$work/twochannels.txt"
+    printf 'a 10.0.0.256 channel\n' >"$work/badaddr.txt"
+    expect_bad "line 1: ADDRESS" "$s" --out "$work/o" --hosts "$work/badaddr.txt"
+    printf 'a 10.0.0.1 channel no-such-launcher x\n' >"$work/badlauncher.txt"
+    expect_bad "launcher 'no-such-launcher'" "$s" --out "$work/o" --hosts "$work/badlauncher.txt"
+    expect_bad "--interface and --hosts" "$s" --out "$work/o" --hosts "$work/twochannels.txt" --interface 10.0.0.1
+    expect_bad "--run" "$s" --out "$work/o" --ros2 --run a.b
+    expect_bad "--ros2 and --secure" "$s" --out "$work/o" --ros2 --secure
+    ROS_DOMAIN_ID=300 expect_bad "ROS_DOMAIN_ID" "$s" --out "$work/o" --ros2
     touch "$work/file"
     expect_bad "--out" "$s" --out "$work/file/sub"
     printf 'sensors: {spacing_m: 15, depths_m: [10, 10]}\nalgorithm: "voronio"\n' >"$work/badalg.yaml"
