@@ -21,6 +21,9 @@ packages=(
   tshark               # bench/discovery_capture.sh: discovery packets of a run on loopback
   openssl              # deploy/pki.sh: the CA, identities and signed documents of deploy/run.sh --secure
   chromium             # headless browser: ctest -R reproduce.page renders out/reproduce/index.html and counts what it shows
+  cyclonedds-dev cyclonedds-tools   # another vendor: ctest -R interop.cyclone builds a Cyclone DDS reader with idlc
+                                    # from idl/aquapath.idl and checks what it reads of a run against report.json
+  dpkg-dev             # dpkg-shlibdeps: cpack -G DEB derives the package's Depends from the executables (ctest -R install.deb)
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -6,6 +6,8 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$here/deploy/setup.sh"
+# setup.sh installed Cyclone DDS: here its interop test must run, not be skipped.
+export AQUAPATH_REQUIRE_INTEROP=1
 (cd "$here/build" && ctest --output-on-failure -j 2 --timeout 600)
 if [[ "${AQUAPATH_SANITIZERS:-1}" != 0 ]]; then
   "$here/deploy/fuzz.sh" --tests --fuzz "${AQUAPATH_FUZZ_SECONDS:-20}"

@@ -13,6 +13,10 @@ set(AQUAPATH_IDL_GENERATED
 # -replace: regenerate over the previous output when the IDL changes.
 # -t: a temporary directory per build tree, so that two build trees never share preprocessor files.
 # No -cs: identifiers stay case-insensitive as the IDL spec says, so other vendors' tools accept the file.
+# No -typeobject: with fastddsgen 2.3 and Fast DDS 2.9 the type objects crash the processes (a
+# participant that discovers another's endpoints with type objects segfaults building a dynamic
+# type from them), and the TypeInformation Fast DDS 2.9 announces makes Cyclone DDS 0.10 drop
+# every endpoint: docs/dds.md, "Type information".
 add_custom_command(
   OUTPUT ${AQUAPATH_IDL_GENERATED}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${AQUAPATH_IDL_OUT} ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen_tmp
