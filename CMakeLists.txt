@@ -30,6 +30,8 @@ if(AQUAPATH_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)  # the install layout (cmake/install.cmake), also seen by the targets
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CGAL REQUIRED)
 find_package(spdlog REQUIRED)
@@ -61,3 +63,6 @@ if(AQUAPATH_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# cmake --install, find_package(aquapath), cpack -G DEB.
+include(cmake/install.cmake)

@@ -12,7 +12,9 @@
 
 # Points and distances in the vertical slice: the one thing every layer shares.
 add_library(aquapath_geometry INTERFACE)
-target_include_directories(aquapath_geometry INTERFACE ${PROJECT_SOURCE_DIR})
+# Installed (cmake/install.cmake): the headers under include/aquapath, as core/... there too.
+target_include_directories(aquapath_geometry INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                                       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/aquapath>)
 
 # The sensing model: water column, covariance, posterior error, objectives, layouts, Alg. 1/4.
 add_library(aquapath_model STATIC

@@ -133,10 +133,23 @@ int sweep_command(const SweepOptions& o) {
   return 0;
 }
 
+/// The experiments' folder when --experiments is not given: deploy/experiments of a source tree
+/// (the working folder), else the installed copy, <prefix>/share/aquapath/experiments, found from
+/// this executable's own path (<prefix>/bin/aquapath-sim), wherever the prefix is.
+std::string default_experiments() {
+  const std::string tree = "deploy/experiments";
+  if (std::filesystem::is_directory(tree)) return tree;
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return tree;
+  const std::filesystem::path installed = exe.parent_path().parent_path() / AQUAPATH_INSTALL_DATADIR / "experiments";
+  return std::filesystem::is_directory(installed) ? installed.string() : tree;  // the error names the tree's
+}
+
 /// The options of `reproduce`.
 struct ReproduceOptions {
   std::string out = "out/reproduce";
-  std::string experiments = "deploy/experiments";
+  std::string experiments = default_experiments();
   std::vector<std::string> only;
   int jobs = 1;
   int layouts = 0;
@@ -307,7 +320,8 @@ int main(int argc, char** argv) {
   reproduce->add_option("--only", rp.only, "run only these experiment ids")->take_all();
   reproduce->add_option("--jobs", rp.jobs, "worker threads (default 1)")->check(CLI::Range(1, 1024));
   reproduce->add_option("--experiments", rp.experiments,
-                        "folder of experiment definitions (default deploy/experiments)");
+                        "folder of experiment definitions (default deploy/experiments, or an installed "
+                        "aquapath's <prefix>/share/aquapath/experiments)");
   reproduce
       ->add_option("--layouts", rp.layouts,
                    "claims over at most this many random layouts (a quick check; default: as each experiment says)")

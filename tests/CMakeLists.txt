@@ -28,6 +28,11 @@ foreach(src run/test_runner.cpp run/test_network.cpp run/test_parallel_network.c
   aquapath_test(${src} aquapath_run aquapath_idl)
 endforeach()
 aquapath_test(idl/test_wire.cpp aquapath_idl)
+# Every IDL struct is explicitly @final (and idlc, where installed, agrees without a warning).
+find_program(IDLC idlc)
+add_test(NAME idl.extensibility
+         COMMAND ${CMAKE_COMMAND} -D IDL=${PROJECT_SOURCE_DIR}/idl/aquapath.idl -D OUT=${CMAKE_CURRENT_BINARY_DIR}/idlc_check
+                 -D IDLC=$<$<BOOL:${IDLC}>:${IDLC}> -P ${CMAKE_CURRENT_SOURCE_DIR}/idl/extensibility.cmake)
 foreach(src study/test_stats.cpp study/test_sweep.cpp study/test_experiments.cpp)
   aquapath_test(${src} aquapath_study)
 endforeach()
@@ -70,9 +75,21 @@ if(AQUAPATH_BUILD_PROCESSES)
     add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/lifecycle.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
     set_tests_properties(system.${case} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
   endforeach()
+  # Another vendor: Cyclone DDS reads a distributed run (tests/interop).
+  add_subdirectory(interop)
 endif()
 
 # libFuzzer targets: only in a clang build with -DAQUAPATH_FUZZ=ON (deploy/fuzz.sh).
 if(AQUAPATH_FUZZ)
   add_subdirectory(fuzz)
+endif()
+
+# cmake --install into a temporary prefix and the Debian package (tests/install/install.sh): in
+# the build that CI installs from (with the processes, no sanitizers: the consumer links plainly).
+if(AQUAPATH_BUILD_PROCESSES AND NOT AQUAPATH_SANITIZE)
+  foreach(case prefix deb)
+    add_test(NAME install.${case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(install.${case} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  endforeach()
 endif()

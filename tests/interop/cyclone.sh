@@ -39,11 +39,15 @@ fail() {
 }
 
 # Cyclone DDS on loopback: the interface named (it picks a non-loopback one otherwise), multicast
-# forced on (lo has no MULTICAST flag), and 127.0.0.1 as a unicast peer announced to every second:
+# forced on (lo has no MULTICAST flag), and 127.0.0.1 as a unicast peer announced to every 200 ms:
 # aquapath's participants send no multicast and announce themselves only to participant ids
 # 0 .. participants of the run, so Cyclone must find them (the discovery ports of ids 0 .. 31 on
-# 127.0.0.1) and take none of those ids itself (ParticipantIndex none: a port of its own).
-export CYCLONEDDS_URI='<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface name="lo" multicast="true"/></Interfaces></General><Discovery><Peers><Peer Address="127.0.0.1"/></Peers><ParticipantIndex>none</ParticipantIndex><MaxAutoParticipantIndex>31</MaxAutoParticipantIndex><SPDPInterval>1s</SPDPInterval></Discovery></Domain></CycloneDDS>'
+# 127.0.0.1) and take none of those ids itself (ParticipantIndex none: a port of its own; with
+# "auto" the listeners took ids 0 and 1 and the run's own discovery failed: a sensor never got its
+# first step). A node's writers deliver their history to a reader that matches before they go;
+# --real-time 150 keeps the run's processes up for at least 583.4 s / 150 = 3.9 s (the same
+# results, ctest -R system.realtime), time enough for the listeners to find them all.
+export CYCLONEDDS_URI='<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface name="lo" multicast="true"/></Interfaces></General><Discovery><Peers><Peer Address="127.0.0.1"/></Peers><ParticipantIndex>none</ParticipantIndex><MaxAutoParticipantIndex>31</MaxAutoParticipantIndex><SPDPInterval>200ms</SPDPInterval></Discovery></Domain></CycloneDDS>'
 
 cat >"$work/small.yaml" <<'YAML'
 seed: 3
@@ -70,7 +74,7 @@ listen aquapath-cyclone-swapped swapped --timeout ${AQUAPATH_INTEROP_TIMEOUT:-12
 
 start=$(date +%s%N)
 AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/small.yaml" --algorithm adaptive --run "$run" \
-  --domain "$domain" --out "$work/dds" >/dev/null 2>"$work/run.err" || fail "run.sh exited $?"
+  --domain "$domain" --real-time 150 --out "$work/dds" >/dev/null 2>"$work/run.err" || fail "run.sh exited $?"
 echo "run.sh took $(( ($(date +%s%N) - start) / 1000000 )) ms"
 # The full reader ends by itself (bounded by its --timeout); the others are then told to.
 wait "$full" || fail "aquapath-cyclone listen exited $?"
