@@ -150,7 +150,7 @@ int reproduce_command(const ReproduceOptions& o, const std::string& command) {
   run.not_set_up = core::load_not_set_up(o.experiments);
   run.command = command;
   run.jobs = o.jobs;
-  core::ReproduceOptions options{o.jobs, o.layouts};
+  core::ReproduceOptions options{o.jobs, o.layouts, aquapath::wire::cdr_size};
   const auto start = std::chrono::steady_clock::now();
   auto since = [](std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();

@@ -29,7 +29,7 @@ foreach(src run/test_runner.cpp run/test_network.cpp run/test_parallel_network.c
 endforeach()
 aquapath_test(idl/test_wire.cpp aquapath_idl)
 foreach(src study/test_stats.cpp study/test_sweep.cpp study/test_experiments.cpp)
-  aquapath_test(${src} aquapath_study)
+  aquapath_test(${src} aquapath_study aquapath_idl)  # idl: network mode's frame sizes (wire::cdr_size)
 endforeach()
 
 # The layers' #include lines follow core/CMakeLists.txt's table.

@@ -12,6 +12,7 @@
 
 #include "core/io/figures.h"
 #include "core/model/posterior.h"
+#include "core/run/network_runner.h"
 #include "core/run/runner.h"
 #include "core/study/plots.h"
 
@@ -130,12 +131,16 @@ RunRecord layout_record(const Scenario& sc) {
   return rec;
 }
 
-Report run_row(const ExperimentRow& row, bool history) {
+/// A row's runs; `payload_bytes` set: in network mode (the protocols over the simulated channel).
+Report run_row(const ExperimentRow& row, bool history, const FrameSizer& payload_bytes) {
   Scenario sc = row.scenario;
   Report report;
   report.scenario = sc.source;
+  const AlgorithmRunner network = [&](Algorithm a, const Scenario& s, const std::vector<double>& xs) {
+    return run_network_one(s, a, xs, payload_bytes);
+  };
   if (row.prelude_depth) {
-    RunRecord depth = run_depth(sc, {}, RunOptions{history});
+    RunRecord depth = payload_bytes ? network(Algorithm::kDepth, sc, {}) : run_depth(sc, {}, RunOptions{history});
     sc.layout.sensors = depth.sensors;
     report.runs.push_back(std::move(depth));
   }
@@ -143,7 +148,9 @@ Report run_row(const ExperimentRow& row, bool history) {
     report.runs.push_back(layout_record(sc));
     return report;
   }
-  Report rest = run_reference(sc, parse_algorithm(row.algorithm, "algorithm"), {}, RunOptions{history});
+  const Algorithm algorithm = parse_algorithm(row.algorithm, "algorithm");
+  Report rest =
+      payload_bytes ? run_scenario(sc, algorithm, network) : run_reference(sc, algorithm, {}, RunOptions{history});
   for (RunRecord& r : rest.runs) report.runs.push_back(std::move(r));
   return report;
 }
@@ -324,25 +331,61 @@ CheckResult check_best(const Claim& c, const SweepResult& sweep) {
   return out;
 }
 
-/// The sequence a monotone claim walks: (x, per-layout values) of one algorithm.
-std::vector<std::pair<double, const SweepRun*>> walk(const Claim& c, const SweepResult& sweep,
-                                                     const std::string& algorithm) {
-  std::vector<std::pair<double, const SweepRun*>> out;
+/// The value of `key` in an assignment ("" when absent).
+std::string assigned(const std::vector<KeyOverride>& assignment, const std::string& key) {
+  for (const KeyOverride& o : assignment) {
+    if (o.path == key) return o.value;
+  }
+  return "";
+}
+
+/// The assignment without `keys`, as text (the group a point belongs to).
+std::string others(const std::vector<KeyOverride>& assignment, const std::vector<std::string>& keys) {
+  std::vector<KeyOverride> rest;
+  for (const KeyOverride& o : assignment) {
+    if (std::find(keys.begin(), keys.end(), o.path) == keys.end()) rest.push_back(o);
+  }
+  return rest.empty() ? "" : assignment_text(rest);
+}
+
+/// A sequence a monotone claim walks: (x, run) in x order, and the series it belongs to.
+struct Walk {
+  std::string series;  ///< the other keys' values (empty without them)
+  std::vector<std::pair<double, const SweepRun*>> steps;
+};
+
+/// The sequences of one algorithm: along V, one per grid point; along a key, one per run label
+/// and combination of the other keys.
+std::vector<Walk> walks(const Claim& c, const SweepResult& sweep, const std::string& algorithm) {
+  std::vector<Walk> out;
+  auto by_x = [](const auto& a, const auto& b) { return a.first < b.first; };
   if (c.along == "V") {
-    for (const SweepRun& r : sweep.points.front().runs) {
-      if (r.algorithm == algorithm) out.emplace_back(r.waypoints_per_gap, &r);
+    for (const SweepPoint& p : sweep.points) {
+      Walk w{p.assignment.empty() ? "" : assignment_text(p.assignment), {}};
+      for (const SweepRun& r : p.runs) {
+        if (r.algorithm == algorithm) w.steps.emplace_back(r.waypoints_per_gap, &r);
+      }
+      std::sort(w.steps.begin(), w.steps.end(), by_x);
+      out.push_back(std::move(w));
     }
-    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     return out;
   }
+  std::map<std::pair<std::string, std::string>, size_t> index;  // (rest, label) -> walk
   for (const SweepPoint& p : sweep.points) {
-    for (const KeyOverride& o : p.assignment) {
-      if (o.path != c.along) continue;
-      for (const SweepRun& r : p.runs) {
-        if (r.algorithm == algorithm) out.emplace_back(std::stod(o.value), &r);
+    const std::string x = assigned(p.assignment, c.along);
+    if (x.empty()) continue;
+    const std::string rest = others(p.assignment, {c.along});
+    for (const SweepRun& r : p.runs) {
+      if (r.algorithm != algorithm) continue;
+      const auto key = std::make_pair(rest, r.label);
+      if (!index.count(key)) {
+        index[key] = out.size();
+        out.push_back({rest, {}});
       }
+      out[index[key]].steps.emplace_back(std::stod(x), &r);
     }
   }
+  for (Walk& w : out) std::stable_sort(w.steps.begin(), w.steps.end(), by_x);
   return out;
 }
 
@@ -364,40 +407,249 @@ CheckResult check_monotone(const Claim& c, const SweepResult& sweep) {
   }
   out.table.push_back({"run", c.along, "mean [95 % CI]", "paired change from the previous [95 % CI]",
                        std::string("layouts where it ") + (sign > 0 ? "rose" : "fell")});
-  int steps = 0, steps_holding = 0, ends_holding = 0;
+  int steps = 0, steps_holding = 0, ends_holding = 0, sequences = 0;
   for (const std::string& a : algorithms) {
-    const auto seq = walk(c, sweep, a);
-    for (size_t i = 0; i < seq.size(); ++i) {
-      std::string change = "—", share = "—";
-      if (i > 0) {
-        const Summary s = paired(seq[i].second->values[m], seq[i - 1].second->values[m]);
-        ++steps;
-        steps_holding += sign * (sign > 0 ? s.ci_lo : s.ci_hi) > 0.0;
-        change = ci(s, d);
-        int moving = 0, n = 0;
-        for (size_t l = 0; l < seq[i].second->values[m].size(); ++l) {
-          const double x = seq[i].second->values[m][l] - seq[i - 1].second->values[m][l];
-          if (!std::isfinite(x)) continue;
-          ++n;
-          moving += sign * x > 0.0;
+    for (const Walk& w : walks(c, sweep, a)) {
+      const auto& seq = w.steps;
+      ++sequences;
+      for (size_t i = 0; i < seq.size(); ++i) {
+        std::string change = "—", share = "—";
+        if (i > 0) {
+          const Summary s = paired(seq[i].second->values[m], seq[i - 1].second->values[m]);
+          ++steps;
+          steps_holding += sign * (sign > 0 ? s.ci_lo : s.ci_hi) > 0.0;
+          change = ci(s, d);
+          int moving = 0, n = 0;
+          for (size_t l = 0; l < seq[i].second->values[m].size(); ++l) {
+            const double x = seq[i].second->values[m][l] - seq[i - 1].second->values[m][l];
+            if (!std::isfinite(x)) continue;
+            ++n;
+            moving += sign * x > 0.0;
+          }
+          share = std::to_string(moving) + " of " + std::to_string(n);
         }
-        share = std::to_string(moving) + " of " + std::to_string(n);
+        char x[32];
+        std::snprintf(x, sizeof x, "%g", seq[i].first);
+        out.table.push_back({seq[i].second->label + (w.series.empty() ? "" : " (" + w.series + ")"), x,
+                             ci(seq[i].second->summaries[m], d), change, share});
       }
-      char x[32];
-      std::snprintf(x, sizeof x, "%g", seq[i].first);
-      out.table.push_back({seq[i].second->label, x, ci(seq[i].second->summaries[m], d), change, share});
-    }
-    if (seq.size() >= 2) {
-      const Summary s = paired(seq.back().second->values[m], seq.front().second->values[m]);
-      ends_holding += sign * (sign > 0 ? s.ci_lo : s.ci_hi) > 0.0;
+      if (seq.size() >= 2) {
+        const Summary s = paired(seq.back().second->values[m], seq.front().second->values[m]);
+        ends_holding += sign * (sign > 0 ? s.ci_lo : s.ci_hi) > 0.0;
+      }
     }
   }
-  const bool all_ends = ends_holding == static_cast<int>(algorithms.size());
+  const bool all_ends = ends_holding == sequences;
   out.verdict = steps > 0 && steps_holding == steps ? kReproduced : (all_ends && steps > 0 ? kTrend : kDiffers);
   out.evidence = c.metric + " " + c.direction + " along " + c.along + ": " + std::to_string(steps_holding) + " of " +
                  std::to_string(steps) + " steps with the paired 95 % CI on the stated side of 0; first to last: " +
-                 std::to_string(ends_holding) + " of " + std::to_string(algorithms.size()) + " runs";
+                 std::to_string(ends_holding) + " of " + std::to_string(sequences) + " runs";
   return out;
+}
+
+/// The point with `key` = `value` (and `key2` = `value2`) in the group `rest` of the other keys.
+const SweepPoint* point_at(const SweepResult& sweep, const std::string& rest, const std::string& key,
+                           const std::string& value, const std::string& key2 = "", const std::string& value2 = "") {
+  for (const SweepPoint& p : sweep.points) {
+    if (assigned(p.assignment, key) != value) continue;
+    if (!key2.empty() && assigned(p.assignment, key2) != value2) continue;
+    std::vector<std::string> keys{key};
+    if (!key2.empty()) keys.push_back(key2);
+    if (others(p.assignment, keys) == rest) return &p;
+  }
+  return nullptr;
+}
+
+const SweepRun* run_labelled(const SweepPoint& p, const std::string& label) {
+  for (const SweepRun& r : p.runs) {
+    if (r.label == label) return &r;
+  }
+  return nullptr;
+}
+
+/// The runs a comparison of grid points reads: the claim's algorithm, or every run but Algorithm 1's.
+bool compared_run(const Claim& c, const SweepRun& r) {
+  return c.algorithm.empty() ? r.algorithm != "depth" : r.algorithm == c.algorithm;
+}
+
+CheckResult check_compare(const Claim& c, const SweepResult& sweep) {
+  CheckResult out;
+  out.text = c.text;
+  const size_t m = metric_index(c.metric);
+  const int d = decimals_for(c.metric);
+  const std::string a = c.along + "=" + c.value, b = c.along + "=" + c.than;
+  const bool within = c.kind == "within";
+  out.table.push_back({"point", "run", a + ": mean [95 % CI]", b + ": mean [95 % CI]", "difference, paired [95 % CI]",
+                       "ratio of the means", "layouts where lower"});
+  int pairs = 0, holding = 0;
+  for (const SweepPoint& p : sweep.points) {
+    if (assigned(p.assignment, c.along) != c.value) continue;
+    const std::string rest = others(p.assignment, {c.along});
+    const SweepPoint* q = point_at(sweep, rest, c.along, c.than);
+    if (!q) continue;
+    for (const SweepRun& r : p.runs) {
+      const SweepRun* t = compared_run(c, r) ? run_labelled(*q, r.label) : nullptr;
+      if (!t) continue;
+      std::vector<double> than = t->values[m];
+      if (c.factor) {
+        for (double& v : than) v *= *c.factor;
+      }
+      const Summary diff = paired(r.values[m], than);
+      const bool holds = within ? diff.n > 0 && diff.ci_lo >= -c.tolerance && diff.ci_hi <= c.tolerance
+                                : diff.n > 0 && diff.ci_hi < 0.0;
+      ++pairs;
+      holding += holds;
+      int lower = 0, n = 0;
+      for (size_t l = 0; l < r.values[m].size(); ++l) {
+        const double x = r.values[m][l] - t->values[m][l];
+        if (!std::isfinite(x)) continue;
+        ++n;
+        lower += x < 0.0;
+      }
+      const double ratio = r.summaries[m].mean / t->summaries[m].mean;
+      out.table.push_back({rest.empty() ? "(all)" : rest, r.label, ci(r.summaries[m], d), ci(t->summaries[m], d),
+                           (c.factor ? "a − " + fmt(*c.factor, 2) + "·b: " : std::string()) + ci(diff, d),
+                           fmt(ratio, 3), std::to_string(lower) + " of " + std::to_string(n)});
+    }
+  }
+  out.verdict = pairs > 0 && holding == pairs ? kReproduced : kDiffers;
+  const std::string rule = within ? "the paired 95 % CI of the difference inside ±" + fmt(c.tolerance, d)
+                           : c.factor
+                               ? "the paired 95 % CI of " + a + " − " + fmt(*c.factor, 2) + " × " + b + " below 0"
+                               : "the paired 95 % CI of " + a + " − " + b + " below 0";
+  out.evidence = c.metric + ": " + rule + " in " + std::to_string(holding) + " of " + std::to_string(pairs) +
+                 " comparisons (every combination of the other keys and every run)";
+  return out;
+}
+
+CheckResult check_growth(const Claim& c, const SweepResult& sweep) {
+  CheckResult out;
+  out.text = c.text;
+  const size_t m = metric_index(c.metric);
+  const int d = decimals_for(c.metric);
+  std::vector<double> xs;
+  for (const VaryAxis& axis : sweep.spec.vary) {
+    if (axis.key != c.along) continue;
+    for (const std::string& v : axis.values) xs.push_back(std::stod(v));
+  }
+  std::vector<std::string> names;
+  for (const VaryAxis& axis : sweep.spec.vary) {
+    if (axis.key != c.along) continue;
+    names = axis.values;
+  }
+  const size_t lo = static_cast<size_t>(std::min_element(xs.begin(), xs.end()) - xs.begin());
+  const size_t hi = static_cast<size_t>(std::max_element(xs.begin(), xs.end()) - xs.begin());
+  const double span = std::log(xs[hi] / xs[lo]);
+  const double limit = c.factor.value_or(1.0);
+  const std::string a = c.by + "=" + c.value, b = c.by + "=" + c.than;
+  out.table.push_back({"point", "run", a + ": mean [95 % CI]", b + ": mean [95 % CI]", "ratio of the means"});
+  int groups = 0, holding = 0;
+  std::string found;
+  for (const SweepPoint& p : sweep.points) {
+    if (assigned(p.assignment, c.along) != names[lo] || assigned(p.assignment, c.by) != c.value) continue;
+    const std::string rest = others(p.assignment, {c.along, c.by});
+    const SweepPoint* a_lo = &p;
+    const SweepPoint* a_hi = point_at(sweep, rest, c.along, names[hi], c.by, c.value);
+    const SweepPoint* b_lo = point_at(sweep, rest, c.along, names[lo], c.by, c.than);
+    const SweepPoint* b_hi = point_at(sweep, rest, c.along, names[hi], c.by, c.than);
+    if (!a_hi || !b_lo || !b_hi) continue;
+    for (const SweepRun& r : a_lo->runs) {
+      if (!compared_run(c, r)) continue;
+      const SweepRun* r_hi = run_labelled(*a_hi, r.label);
+      const SweepRun* t_lo = run_labelled(*b_lo, r.label);
+      const SweepRun* t_hi = run_labelled(*b_hi, r.label);
+      if (!r_hi || !t_lo || !t_hi) continue;
+      const std::string where = (rest.empty() ? "" : rest + ", ") + r.label;
+      for (size_t i = 0; i < names.size(); ++i) {
+        const SweepPoint* pa = point_at(sweep, rest, c.along, names[i], c.by, c.value);
+        const SweepPoint* pb = point_at(sweep, rest, c.along, names[i], c.by, c.than);
+        const SweepRun* ra = pa ? run_labelled(*pa, r.label) : nullptr;
+        const SweepRun* rb = pb ? run_labelled(*pb, r.label) : nullptr;
+        if (!ra || !rb) continue;
+        out.table.push_back({c.along + "=" + names[i] + (rest.empty() ? "" : ", " + rest), r.label,
+                             ci(ra->summaries[m], d), ci(rb->summaries[m], d),
+                             fmt(ra->summaries[m].mean / rb->summaries[m].mean, 3)});
+      }
+      // Per layout: log of each growth factor, and their difference.
+      std::vector<double> ga, gb, diff;
+      for (size_t l = 0; l < r.values[m].size(); ++l) {
+        const double x0 = r.values[m][l], x1 = r_hi->values[m][l], y0 = t_lo->values[m][l], y1 = t_hi->values[m][l];
+        if (!(x0 > 0 && x1 > 0 && y0 > 0 && y1 > 0) || !std::isfinite(x1 + y1)) continue;
+        ga.push_back(std::log(x1 / x0));
+        gb.push_back(std::log(y1 / y0));
+        diff.push_back(ga.back() - gb.back());
+      }
+      const Summary sa = summarize(ga), sb = summarize(gb), sd = summarize(diff);
+      const bool holds = sd.n > 0 && sd.ci_hi < std::log(limit);
+      ++groups;
+      holding += holds;
+      auto growth = [&](const Summary& s) {
+        return "×" + fmt(std::exp(s.mean), 2) + " [" + fmt(std::exp(s.ci_lo), 2) + ", " + fmt(std::exp(s.ci_hi), 2) +
+               "], exponent " + fmt(s.mean / span, 2);
+      };
+      const std::string step = c.along + " " + names[lo] + " → " + names[hi];
+      out.table.push_back({"growth " + step + " (geometric mean over " + std::to_string(sd.n) + " layouts)", r.label,
+                           growth(sa), growth(sb),
+                           "×" + fmt(std::exp(sd.mean), 3) + " [" + fmt(std::exp(sd.ci_lo), 3) + ", " +
+                               fmt(std::exp(sd.ci_hi), 3) + "]"});
+      found += (found.empty() ? "" : "; ") + where + ": ×" + fmt(std::exp(sa.mean), 2) + " against ×" +
+               fmt(std::exp(sb.mean), 2);
+    }
+  }
+  out.verdict = groups > 0 && holding == groups ? kReproduced : kDiffers;
+  out.evidence = c.metric + " from " + c.along + " " + names[lo] + " to " + names[hi] + " grows by (" + a +
+                 " against " + b + ") " + found + "; the paired 95 % CI of the ratio of the growth factors is below " +
+                 fmt(limit, 2) + " in " + std::to_string(holding) + " of " + std::to_string(groups) +
+                 " comparisons (exponent: b in " + c.metric + " ∝ " + c.along + "^b)";
+  return out;
+}
+
+const VaryAxis* vary_axis(const Experiment& e, const std::string& key) {
+  for (const VaryAxis& a : e.vary) {
+    if (a.key == key) return &a;
+  }
+  return nullptr;
+}
+
+/// The keys a claim of its kind needs, checked against the experiment's `vary`.
+void check_claim_keys(const Reader& r, const Experiment& e, const Claim& c, const std::string& at) {
+  auto axis = [&](const std::string& name, const std::string& key, bool numeric) {
+    if (key.empty()) r.fail(at + name, "missing: `" + c.kind + "` needs it");
+    const VaryAxis* a = vary_axis(e, key);
+    if (!a) r.fail(at + name, "'" + key + "' is not a key of `vary`");
+    if (numeric && (!numeric_axis(*a) || a->values.size() < 2)) {
+      r.fail(at + name, "'" + key + "' must be varied over at least two numbers");
+    }
+    return a;
+  };
+  auto value_of = [&](const VaryAxis* a, const std::string& name, const std::string& v) {
+    if (std::find(a->values.begin(), a->values.end(), v) == a->values.end()) {
+      std::string values;
+      for (const std::string& x : a->values) values += (values.empty() ? "" : ", ") + x;
+      r.fail(at + name, "'" + v + "' is not a value of " + a->key + " in `vary` (" + values + ")");
+    }
+  };
+  if (c.kind == "best" && c.algorithm.empty()) r.fail(at + "algorithm", "`best` needs the algorithm");
+  if (c.kind == "monotone") {
+    choice(r, c.direction, {"increasing", "decreasing"}, at + "direction");
+    if (c.along != "V" && !vary_axis(e, c.along))
+      r.fail(at + "along", "'" + c.along + "' must be V or a key of `vary`");
+    if (c.along != "V") axis("along", c.along, true);
+  }
+  if (c.kind == "lower" || c.kind == "within") {
+    const VaryAxis* a = axis("along", c.along, false);
+    value_of(a, "value", c.value);
+    value_of(a, "than", c.than);
+    if (c.value == c.than) r.fail(at + "than", "must differ from `value`");
+  }
+  if (c.kind == "slower_growth") {
+    axis("along", c.along, true);
+    const VaryAxis* b = axis("by", c.by, false);
+    if (c.by == c.along) r.fail(at + "by", "must differ from `along`");
+    value_of(b, "value", c.value);
+    value_of(b, "than", c.than);
+    if (c.value == c.than) r.fail(at + "than", "must differ from `value`");
+  }
 }
 
 std::string caption_of(const ExperimentRow& row, const RunRecord& r, Algorithm alg) {
@@ -419,9 +671,9 @@ Experiment load_experiment(const std::string& dir, const std::string& id) {
   } catch (const json::exception& ex) {
     throw ExperimentError(file + ": not valid JSON: " + ex.what());
   }
-  r.only_keys(j, {"id",     "title",    "section",        "tables",  "figures", "setup",  "ours",
-                  "reason", "scenario", "algorithm",      "prelude", "columns", "rows",   "grid",
-                  "trends", "plots",    "layout_figures", "layouts", "vary",    "random", "claims"},
+  r.only_keys(j, {"id",        "title", "section",        "tables",    "figures", "setup",   "ours",  "reason",
+                  "extension", "mode",  "scenario",       "algorithm", "prelude", "columns", "rows",  "grid",
+                  "trends",    "plots", "layout_figures", "layouts",   "vary",    "random",  "claims"},
               "");
   Experiment e;
   e.id = r.text(j, "id", "", true);
@@ -433,6 +685,11 @@ Experiment load_experiment(const std::string& dir, const std::string& id) {
   e.setup = r.text(j, "setup", "", true);
   e.ours = r.text(j, "ours", "");
   e.reason = r.text(j, "reason", "");
+  if (j.contains("extension")) {
+    if (!j["extension"].is_boolean()) r.fail("extension", "must be true (this project's experiment) or false");
+    e.extension = j["extension"].get<bool>();
+  }
+  if (j.contains("mode")) e.network = choice(r, r.text(j, "mode", ""), {"reference", "network"}, "mode") == "network";
   const std::string scenario = r.text(j, "scenario", "");
   e.scenario_path = (scenario.empty() ? base.string() + ".yaml" : (std::filesystem::path(dir) / scenario).string());
   try {
@@ -594,21 +851,35 @@ Experiment load_experiment(const std::string& dir, const std::string& id) {
     for (size_t i = 0; i < j["claims"].size(); ++i) {
       const json& c = j["claims"][i];
       const std::string at = "claims[" + std::to_string(i) + "].";
-      r.only_keys(c, {"text", "kind", "metric", "algorithm", "along", "direction"}, at);
-      Claim out{r.text(c, "text", at, true), r.text(c, "kind", at, true), r.text(c, "metric", at, true),
-                r.text(c, "algorithm", at),  r.text(c, "along", at),      r.text(c, "direction", at)};
-      choice(r, out.kind, {"best", "monotone"}, at + "kind");
+      r.only_keys(
+          c,
+          {"text", "kind", "metric", "algorithm", "along", "direction", "by", "value", "than", "factor", "tolerance"},
+          at);
+      Claim out{r.text(c, "text", at, true),
+                r.text(c, "kind", at, true),
+                r.text(c, "metric", at, true),
+                r.text(c, "algorithm", at),
+                r.text(c, "along", at),
+                r.text(c, "direction", at),
+                r.text(c, "by", at),
+                r.text(c, "value", at),
+                r.text(c, "than", at),
+                {},
+                0.0};
+      choice(r, out.kind, {"best", "monotone", "lower", "within", "slower_growth"}, at + "kind");
+      if (c.contains("factor")) {
+        if (!c["factor"].is_number() || !(c["factor"].get<double>() > 0)) r.fail(at + "factor", "must be a number > 0");
+        out.factor = c["factor"].get<double>();
+      }
+      if (c.contains("tolerance")) {
+        if (!c["tolerance"].is_number() || c["tolerance"].get<double>() < 0) r.fail(at + "tolerance", "must be >= 0");
+        out.tolerance = c["tolerance"].get<double>();
+      }
+      check_claim_keys(r, e, out, at);
       try {
         find_run_metric(out.metric, r.file() + ": " + at + "metric");
       } catch (const ScenarioError& ex) {
         throw ExperimentError(ex.what());
-      }
-      if (out.kind == "best" && out.algorithm.empty()) r.fail(at + "algorithm", "`best` needs the algorithm");
-      if (out.kind == "monotone") {
-        choice(r, out.direction, {"increasing", "decreasing"}, at + "direction");
-        bool varied = out.along == "V";
-        for (const VaryAxis& a : e.vary) varied = varied || a.key == out.along;
-        if (!varied) r.fail(at + "along", "'" + out.along + "' must be V or a key of `vary`");
       }
       e.claims.push_back(out);
     }
@@ -673,48 +944,98 @@ std::vector<NotSetUp> load_not_set_up(const std::string& dir) {
   return out;
 }
 
-ExperimentResult run_experiment(const Experiment& e, const ReproduceOptions& options, const SweepProgress& progress) {
+namespace {
+
+/// An extension has no thesis value to reproduce: its verdicts say whether its claim holds.
+std::string as_extension(const std::string& verdict) {
+  if (verdict == kReproduced) return kHolds;
+  if (verdict == kTrend) return kHoldsInPart;
+  if (verdict == kDiffers) return kDoesNotHold;
+  return verdict;
+}
+
+ExperimentResult run_rows(const Experiment& e, const ReproduceOptions& options, const SweepProgress& progress);
+
+ExperimentResult run_claims(const Experiment& e, const ReproduceOptions& options, const SweepProgress& progress) {
   ExperimentResult out;
   out.experiment = &e;
-  if (!e.claims.empty()) {
-    SweepSpec spec;
-    spec.scenario_path = e.scenario_path;
-    spec.scenario_text = e.scenario_text;
-    spec.layouts = options.max_layouts > 0 ? std::min(options.max_layouts, e.layouts) : e.layouts;
-    spec.vary = e.vary;
-    spec.jobs = options.jobs;
-    spec.algorithm = parse_algorithm(e.sweep_algorithm, "algorithm");
-    spec.random = e.random;
-    out.sweep = run_sweep(spec, progress);
-    out.layouts = spec.layouts;
-    for (const Claim& c : e.claims) {
-      out.claims.push_back(c.kind == "best" ? check_best(c, *out.sweep) : check_monotone(c, *out.sweep));
+  SweepSpec spec;
+  spec.scenario_path = e.scenario_path;
+  spec.scenario_text = e.scenario_text;
+  spec.layouts = options.max_layouts > 0 ? std::min(options.max_layouts, e.layouts) : e.layouts;
+  spec.vary = e.vary;
+  spec.jobs = options.jobs;
+  spec.algorithm = parse_algorithm(e.sweep_algorithm, "algorithm");
+  spec.random = e.random;
+  spec.network = e.network;
+  spec.payload_bytes = options.payload_bytes;
+  out.sweep = run_sweep(spec, progress);
+  out.layouts = spec.layouts;
+  for (const Claim& c : e.claims) {
+    if (c.kind == "best") {
+      out.claims.push_back(check_best(c, *out.sweep));
+    } else if (c.kind == "monotone") {
+      out.claims.push_back(check_monotone(c, *out.sweep));
+    } else if (c.kind == "slower_growth") {
+      out.claims.push_back(check_growth(c, *out.sweep));
+    } else {
+      out.claims.push_back(check_compare(c, *out.sweep));
     }
-    for (auto& [name, svg] : sweep_figures(*out.sweep)) {
-      const bool line = name.rfind("line_", 0) == 0;
-      if (e.vary.empty() ? line : !line) continue;
-      const std::string caption =
-          line ? "mean and 95 % CI against " + e.vary.front().key + " over " + std::to_string(spec.layouts) + " layouts"
-               : "distribution over " + std::to_string(spec.layouts) +
-                     " layouts (box: quartiles, line: median, whiskers: min and max, dot: mean)";
-      out.figures.push_back({e.id + "_" + name, caption, svg});
-    }
-    int reproduced = 0, trend = 0;
-    for (const CheckResult& c : out.claims) {
-      reproduced += c.verdict == kReproduced;
-      trend += c.verdict == kTrend;
-    }
-    const int n = static_cast<int>(out.claims.size());
-    out.verdict = reproduced == n ? kReproduced : reproduced + trend == n ? kTrend : kDiffers;
-    out.summary = std::to_string(reproduced) + " of " + std::to_string(n) + " claims hold over " +
-                  std::to_string(spec.layouts) + " random layouts";
-    return out;
   }
+  // No grid: the one point's boxes; along a numeric key: the line charts; over named values
+  // (a schedule): every point's boxes side by side.
+  const std::string wanted = e.vary.empty() ? "box_" : numeric_axis(e.vary.front()) ? "line_" : "boxes_";
+  for (auto& [name, svg] : sweep_figures(*out.sweep)) {
+    if (name.rfind(wanted, 0) != 0) continue;
+    const std::string caption =
+        wanted == "line_"
+            ? "mean and 95 % CI against " + e.vary.front().key + " over " + std::to_string(spec.layouts) + " layouts"
+            : "distribution over " + std::to_string(spec.layouts) +
+                  " layouts (box: quartiles, line: median, whiskers: min and max, dot: mean)";
+    out.figures.push_back({e.id + "_" + name, caption, svg});
+  }
+  int reproduced = 0, trend = 0;
+  for (const CheckResult& c : out.claims) {
+    reproduced += c.verdict == kReproduced;
+    trend += c.verdict == kTrend;
+  }
+  const int n = static_cast<int>(out.claims.size());
+  out.verdict = reproduced == n ? kReproduced : reproduced + trend == n ? kTrend : kDiffers;
+  out.summary = std::to_string(reproduced) + " of " + std::to_string(n) + " claims hold over " +
+                std::to_string(spec.layouts) + " random layouts" + (e.network ? " (network mode)" : "");
+  return out;
+}
 
+}  // namespace
+
+ExperimentResult run_experiment(const Experiment& e, const ReproduceOptions& options, const SweepProgress& progress) {
+  if (e.network && !options.payload_bytes) {
+    throw std::invalid_argument("run_experiment: " + e.id + " runs in network mode and needs payload_bytes");
+  }
+  ExperimentResult out = e.claims.empty() ? run_rows(e, options, progress) : run_claims(e, options, progress);
+  if (e.extension) {
+    out.verdict = as_extension(out.verdict);
+    for (auto* list : {&out.trends, &out.claims}) {
+      for (CheckResult& c : *list) c.verdict = as_extension(c.verdict);
+    }
+    for (RowResult& row : out.rows) {
+      row.verdict = as_extension(row.verdict);
+      for (CellResult& cell : row.cells) cell.verdict = as_extension(cell.verdict);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+ExperimentResult run_rows(const Experiment& e, const ReproduceOptions& options, const SweepProgress& progress) {
+  ExperimentResult out;
+  out.experiment = &e;
   const bool history = e.layout_figures;
+  const FrameSizer network = e.network ? options.payload_bytes : FrameSizer{};
   std::vector<Report> reports(e.rows.size());
   parallel_for(
-      e.rows.size(), options.jobs, [&](size_t i) { reports[i] = run_row(e.rows[i], history); }, progress);
+      e.rows.size(), options.jobs, [&](size_t i) { reports[i] = run_row(e.rows[i], history, network); }, progress);
   int judged = 0, within = 0;
   for (size_t i = 0; i < e.rows.size(); ++i) {
     const ExperimentRow& row = e.rows[i];
@@ -810,5 +1131,7 @@ ExperimentResult run_experiment(const Experiment& e, const ReproduceOptions& opt
                           : std::string());
   return out;
 }
+
+}  // namespace
 
 }  // namespace aquapath::core

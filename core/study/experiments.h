@@ -52,8 +52,15 @@ struct Trend {
   std::string column;     ///< rows: compare with the thesis' ranking of this column instead
 };
 
-/// A claim over random layouts: `best` (the algorithm has the lowest metric in every group, paired
-/// CIs below 0) or `monotone` (the metric moves in `direction` along `along`, paired CIs).
+/// A claim over random layouts, judged on paired 95 % CIs over the same layouts:
+/// - `best`: the algorithm has the lowest metric in every group (same V);
+/// - `monotone`: the metric moves in `direction` along `along` (V or a numeric key of `vary`);
+/// - `lower`: at `along` = `value` the metric is lower than at `along` = `than` (a key of `vary`),
+///   at every combination of the other keys and for every run; with `factor` f, lower than f times it;
+/// - `within`: … it differs from it by at most `tolerance` (the CI inside ±tolerance);
+/// - `slower_growth`: from the smallest to the largest `along` (a numeric key of `vary`), the metric
+///   grows by a smaller factor at `by` = `value` than at `by` = `than` (the per-layout ratio of the
+///   two growth factors below `factor`, default 1).
 struct Claim {
   std::string text;
   std::string kind;
@@ -61,6 +68,11 @@ struct Claim {
   std::string algorithm;
   std::string along;
   std::string direction;
+  std::string by;
+  std::string value;
+  std::string than;
+  std::optional<double> factor;
+  double tolerance = 0.0;
 };
 
 /// A line chart of a row or grid experiment: `metric` against `x`, one series per value of the
@@ -77,9 +89,11 @@ struct Experiment {
   std::string section;
   std::vector<std::string> tables;
   std::vector<std::string> figures;
-  std::string setup;   ///< what the thesis did
-  std::string ours;    ///< how we set it up, where it differs
-  std::string reason;  ///< the documented reason where the numbers differ
+  std::string setup;       ///< what the thesis did (an extension: what it sets out to show)
+  bool extension = false;  ///< this project's own experiment, not a thesis claim (verdicts: holds / does not hold)
+  bool network = false;    ///< `mode: network`: the protocols over the simulated channel (bytes, air time)
+  std::string ours;        ///< how we set it up, where it differs
+  std::string reason;      ///< the documented reason where the numbers differ
   std::string scenario_path;
   std::string scenario_text;
   std::vector<ExperimentColumn> columns;
@@ -116,6 +130,11 @@ inline constexpr const char* kReproduced = "reproduced";
 inline constexpr const char* kTrend = "trend reproduced";
 inline constexpr const char* kDiffers = "differs";
 inline constexpr const char* kShown = "shown";  ///< no thesis value to judge against
+/// An extension's verdicts (it has no thesis value to reproduce): the claim holds, holds first
+/// to last only (a monotone claim's trend), or does not hold.
+inline constexpr const char* kHolds = "holds";
+inline constexpr const char* kHoldsInPart = "holds in part";
+inline constexpr const char* kDoesNotHold = "does not hold";
 
 /// One table cell.
 struct CellResult {
@@ -164,10 +183,11 @@ struct ExperimentResult {
 /// How reproduce runs.
 struct ReproduceOptions {
   int jobs = 1;
-  int max_layouts = 0;  ///< > 0: claims over at most this many layouts (a quick check, CI)
+  int max_layouts = 0;       ///< > 0: claims over at most this many layouts (a quick check, CI)
+  FrameSizer payload_bytes;  ///< network experiments: the IDL size of a frame (idl/wire.h's cdr_size)
 };
 
-/// Runs one experiment (reference mode).
+/// Runs one experiment, in its mode (network experiments need options.payload_bytes).
 ExperimentResult run_experiment(const Experiment& experiment, const ReproduceOptions& options,
                                 const SweepProgress& progress = {});
 

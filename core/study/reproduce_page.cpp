@@ -30,16 +30,16 @@ int decimals_of(const std::string& metric) {
 json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 std::string refs(const Experiment& e) {
-  std::string out = "§" + e.section;
+  std::string out = (e.extension ? "this project's extension, not a thesis claim; cf. §" : "§") + e.section;
   for (const std::string& t : e.tables) out += ", Table " + t;
   for (const std::string& f : e.figures) out += ", Fig. " + f;
   return out;
 }
 
 std::string verdict_class(const std::string& v) {
-  if (v == kReproduced) return "ok";
-  if (v == kTrend) return "trend";
-  if (v == kDiffers) return "differs";
+  if (v == kReproduced || v == kHolds) return "ok";
+  if (v == kTrend || v == kHoldsInPart) return "trend";
+  if (v == kDiffers || v == kDoesNotHold) return "differs";
   return "shown";
 }
 
@@ -114,6 +114,8 @@ json reproduce_json(const ReproduceRun& run) {
     json item = {{"id", e.id},
                  {"title", e.title},
                  {"thesis", {{"section", e.section}, {"tables", e.tables}, {"figures", e.figures}}},
+                 {"extension", e.extension},
+                 {"mode", e.network ? "network" : "reference"},
                  {"thesis_setup", e.setup},
                  {"our_setup", e.ours},
                  {"reason", e.reason},
@@ -156,7 +158,8 @@ std::string reproduce_markdown(const ReproduceRun& run) {
     const Experiment& e = *r.experiment;
     out << "\n## " << e.id << ": " << e.title << "\n\n"
         << "*" << refs(e) << "* — verdict: **" << r.verdict << "** (" << r.summary << ")\n\n"
-        << "**The thesis:** " << e.setup << "\n\n";
+        << (e.extension ? "**The question (this project's, not the thesis'):** " : "**The thesis:** ") << e.setup
+        << "\n\n";
     if (!e.ours.empty()) out << "**Here:** " << e.ours << " Scenario: `" << e.scenario_path << "`.\n\n";
     if (!e.reason.empty()) out << "**Where it differs, and why:** " << e.reason << "\n\n";
     if (!r.rows.empty() && !e.columns.empty()) {
@@ -231,7 +234,9 @@ std::string reproduce_html(const ReproduceRun& run) {
     out << "<section class=\"experiment\" id=\"" << esc(e.id) << "\" data-verdict=\"" << esc(r.verdict)
         << "\" data-figures=\"" << r.figures.size() << "\">\n<h2>" << esc(e.id) << ": " << esc(e.title)
         << "</h2>\n<p><b>" << esc(refs(e)) << "</b> — <span class=\"verdict " << verdict_class(r.verdict) << "\">"
-        << esc(r.verdict) << "</span> " << esc(r.summary) << "</p>\n<p><b>The thesis:</b> " << esc(e.setup) << "</p>\n";
+        << esc(r.verdict) << "</span> " << esc(r.summary) << "</p>\n<p><b>"
+        << (e.extension ? "The question (this project's, not the thesis'):" : "The thesis:") << "</b> " << esc(e.setup)
+        << "</p>\n";
     if (!e.ours.empty()) {
       out << "<p><b>Here:</b> " << esc(e.ours) << " Scenario: <code>" << esc(e.scenario_path) << "</code>.</p>\n";
     }

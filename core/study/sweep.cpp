@@ -270,6 +270,10 @@ const std::vector<RunMetric>& run_metrics() {
       {"bytes_sent", "bytes sent", [](const RunRecord& r) { return static_cast<double>(r.ledger.bytes_sent); }},
       {"frames_sent", "frames sent", [](const RunRecord& r) { return static_cast<double>(r.ledger.frames_sent); }},
       {"sim_time_s", "simulated time (s)", [](const RunRecord& r) { return r.sim_time_s; }},
+      {"sim_time_converged_s", "simulated time to converge (s)",
+       [](const RunRecord& r) { return r.sim_time_converged_s; }},
+      {"frames_collided", "frames collided",
+       [](const RunRecord& r) { return static_cast<double>(r.ledger.frames_collided); }},
   };
   return metrics;
 }
@@ -288,6 +292,19 @@ const RunMetric& find_run_metric(const std::string& name, const std::string& key
   std::string names;
   for (const RunMetric& m : run_metrics()) names += (names.empty() ? "" : " | ") + m.name;
   throw ScenarioError(key + ": '" + name + "' is not a metric: " + names);
+}
+
+const std::vector<std::string>& network_metrics() {
+  static const std::vector<std::string> names = {"bytes_sent", "frames_collided", "sim_time_s", "sim_time_converged_s"};
+  return names;
+}
+
+bool numeric_axis(const VaryAxis& axis) {
+  if (axis.values.empty()) return false;
+  for (const std::string& v : axis.values) {
+    if (!strict_number(v)) return false;
+  }
+  return true;
 }
 
 std::string assignment_text(const std::vector<KeyOverride>& assignment) {
@@ -457,7 +474,8 @@ nlohmann::json sweep_json(const SweepResult& result) {
   nlohmann::json vary = nlohmann::json::array();
   for (const VaryAxis& a : spec.vary) vary.push_back({{"key", a.key}, {"values", a.values}});
   nlohmann::json points = nlohmann::json::array();
-  const std::vector<std::string> sampled = {"posterior_final", "sensing_path_length_m", "iterations"};
+  std::vector<std::string> sampled = {"posterior_final", "sensing_path_length_m", "iterations"};
+  if (spec.network) sampled.insert(sampled.end(), network_metrics().begin(), network_metrics().end());
   for (const SweepPoint& p : result.points) {
     nlohmann::json runs = nlohmann::json::array();
     for (const SweepRun& r : p.runs) {
@@ -513,12 +531,21 @@ std::string sweep_markdown(const SweepResult& result) {
   for (const SweepPoint& p : result.points) {
     out << "## " << assignment_text(p.assignment) << "\n\n"
         << "| run | n | posterior error | path through sensing points (m) | path length (m) | iterations | converged | "
-           "bytes sent | posterior wins | path wins |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+           "bytes sent |"
+        << (spec.network ? " frames collided | simulated time (s) | simulated time to converge (s) |" : "")
+        << " posterior wins | path wins |\n|---|---:|---:|---:|---:|---:|---:|---:|"
+        << (spec.network ? "---:|---:|---:|" : "") << "---:|---:|\n";
     for (const SweepRun& r : p.runs) {
       out << "| " << r.label << " | " << r.summaries[post].n << " | " << with_ci(r.summaries[post], true) << " | "
           << with_ci(r.summaries[path], false) << " | " << with_ci(r.summaries[length], false) << " | "
           << with_ci(r.summaries[iters], false) << " | " << f2(r.summaries[conv].mean) << " | "
-          << with_ci(r.summaries[bytes], false) << " | " << r.wins_posterior << " | " << r.wins_path << " |\n";
+          << with_ci(r.summaries[bytes], false) << " | ";
+      if (spec.network) {
+        for (const char* name : {"frames_collided", "sim_time_s", "sim_time_converged_s"}) {
+          out << with_ci(r.summaries[metric_index(name)], false) << " | ";
+        }
+      }
+      out << r.wins_posterior << " | " << r.wins_path << " |\n";
     }
     if (!p.paired.empty()) {
       out << "\nPaired differences (a − b over the same layouts):\n\n| a | b | metric | mean [95 % CI] | a lower |\n"
@@ -535,7 +562,8 @@ std::string sweep_markdown(const SweepResult& result) {
 
 std::vector<std::pair<std::string, std::string>> sweep_figures(const SweepResult& result) {
   std::vector<std::pair<std::string, std::string>> out;
-  const std::vector<std::string> boxed = {"posterior_final", "sensing_path_length_m"};
+  std::vector<std::string> boxed = {"posterior_final", "sensing_path_length_m"};
+  if (result.spec.network) boxed.insert(boxed.end(), {"bytes_sent", "sim_time_converged_s"});
   for (size_t p = 0; p < result.points.size(); ++p) {
     const SweepPoint& point = result.points[p];
     for (const std::string& name : boxed) {
@@ -554,18 +582,40 @@ std::vector<std::pair<std::string, std::string>> sweep_figures(const SweepResult
                                     run_metrics()[m].label, boxes));
     }
   }
-  // Along the first varied axis, when its values are numbers: one series per run (and per value
-  // of the other axes).
   if (result.spec.vary.empty()) return out;
   const VaryAxis& axis = result.spec.vary.front();
-  std::vector<double> xs;
-  for (const std::string& v : axis.values) {
-    const auto x = strict_number(v);
-    if (!x) return out;
-    xs.push_back(*x);
+  if (!numeric_axis(axis)) {
+    // Named values (a schedule, a codec): every point's runs side by side, one chart per metric.
+    for (const std::string& name : boxed) {
+      const size_t m = metric_index(name);
+      std::vector<Box> boxes;
+      for (const SweepPoint& point : result.points) {
+        std::string values;
+        for (const KeyOverride& o : point.assignment) values += (values.empty() ? "" : ", ") + o.value;
+        for (const SweepRun& r : point.runs) {
+          if (r.algorithm == "depth" && name == "sensing_path_length_m") continue;
+          const Summary& s = r.summaries[m];
+          if (s.n == 0) continue;
+          boxes.push_back(
+              {point.runs.size() > 1 ? values + ": " + r.label : values, s.min, s.q1, s.median, s.q3, s.max, s.mean});
+        }
+      }
+      std::string keys;
+      for (const VaryAxis& a : result.spec.vary) keys += (keys.empty() ? "" : " × ") + a.key;
+      out.emplace_back("boxes_" + name + ".svg", box_plot_svg(run_metrics()[m].label + " by " + keys + " (" +
+                                                                  std::to_string(result.spec.layouts) + " layouts)",
+                                                              run_metrics()[m].label, boxes));
+    }
+    return out;
   }
+  // Along the first varied axis, when its values are numbers: one series per run (and per value
+  // of the other axes).
+  std::vector<double> xs;
+  for (const std::string& v : axis.values) xs.push_back(*strict_number(v));
   const size_t stride = result.points.size() / axis.values.size();
-  for (const char* name : {"posterior_final", "sensing_path_length_m", "path_length_m", "iterations"}) {
+  std::vector<std::string> lined = {"posterior_final", "sensing_path_length_m", "path_length_m", "iterations"};
+  if (result.spec.network) lined.insert(lined.end(), network_metrics().begin(), network_metrics().end());
+  for (const std::string& name : lined) {
     const size_t m = metric_index(name);
     std::vector<Series> series;
     for (size_t rest = 0; rest < stride; ++rest) {
@@ -587,7 +637,7 @@ std::vector<std::pair<std::string, std::string>> sweep_figures(const SweepResult
         series.push_back(std::move(s));
       }
     }
-    out.emplace_back(std::string("line_") + name + ".svg",
+    out.emplace_back("line_" + name + ".svg",
                      line_plot_svg(run_metrics()[m].label + " against " + axis.key + " (mean, 95 % CI)", axis.key,
                                    run_metrics()[m].label, series));
   }

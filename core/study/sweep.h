@@ -123,6 +123,13 @@ std::vector<std::pair<std::string, std::string>> sweep_figures(const SweepResult
 /// Writes sweep.json, sweep.md and the figures into `out_dir` (each atomically); returns sweep.md.
 std::string write_sweep(const SweepResult& result, const std::string& out_dir);
 
+/// Whether every value of the axis is a number (a line chart can run along it).
+bool numeric_axis(const VaryAxis& axis);
+
+/// The metrics a network-mode sweep adds to its tables, samples and figures: bytes on air, frames
+/// collided, simulated time and simulated time to converge.
+const std::vector<std::string>& network_metrics();
+
 /// The point's assignment as text: "adaptive.alpha=0.1, robot_waypoints.per_gap=3".
 std::string assignment_text(const std::vector<KeyOverride>& assignment);
 

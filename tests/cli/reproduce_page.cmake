@@ -1,8 +1,9 @@
-# Runs a small `aquapath-sim reproduce` (a few experiments, 20 layouts for the claims) and opens
-# its page in headless Chromium: every experiment and every figure must be in the rendered DOM.
+# Runs a small `aquapath-sim reproduce` (a few experiments, one of them in network mode, 20 layouts
+# for the claims) and opens its page in headless Chromium: every experiment and every figure must
+# be in the rendered DOM.
 # -D SIM=path -D SRC=source dir -D OUT=scratch dir. Prints "SKIP: …" (ctest skips) without chromium.
 file(REMOVE_RECURSE ${OUT})
-set(ids table-5-1 table-5-7 fig-5-5 fig-5-33 claim-5-10)
+set(ids table-5-1 table-5-7 fig-5-5 fig-5-33 claim-5-10 ext-schedules-default)
 execute_process(COMMAND ${SIM} reproduce --experiments ${SRC}/deploy/experiments --out ${OUT} --jobs 2 --layouts 20
                         --only ${ids}
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -21,6 +22,13 @@ string(JSON verdict GET "${json}" experiments 0 rows 0 verdict)
 string(JSON initial GET "${json}" experiments 1 rows 0 cells 2 verdict)
 if(NOT verdict STREQUAL "reproduced" OR NOT initial STREQUAL "reproduced")
   message(FATAL_ERROR "reproduce.json: Table 5.1 row 1 '${verdict}', Table 5.7 initial posterior '${initial}'")
+endif()
+# The extension runs in network mode: its rows carry bytes on air, and the page marks it as not
+# a thesis claim.
+string(JSON mode GET "${json}" experiments 5 mode)
+string(JSON bytes GET "${json}" experiments 5 rows 3 cells 1 ours)
+if(NOT mode STREQUAL "network" OR NOT bytes GREATER 0)
+  message(FATAL_ERROR "reproduce.json: ext-schedules-default mode '${mode}', bytes '${bytes}'")
 endif()
 
 find_program(CHROMIUM NAMES chromium chromium-browser google-chrome)
@@ -54,4 +62,7 @@ foreach(id ${ids})
     message(FATAL_ERROR "rendered page: no section for ${id}")
   endif()
 endforeach()
+if(NOT dom MATCHES "this project(&apos;|')s extension, not a thesis claim")
+  message(FATAL_ERROR "rendered page: the extension is not marked as such")
+endif()
 message(STATUS "rendered page: ${sections} experiments, ${figure_elements} figures, ${shapes} shapes")

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/study/sweep.h"
+#include "idl/wire.h"
 
 namespace aquapath::core {
 namespace {
@@ -116,6 +117,49 @@ TEST(Sweep, NetworkSizeByCount) {
   const SweepResult r = run_sweep(spec);
   EXPECT_EQ(r.points[0].scenario.layout.sensors.size(), 2u);
   EXPECT_EQ(r.points[1].scenario.layout.sensors.size(), 6u);
+}
+
+// Network mode: bytes and simulated time per run, in the tables, samples and figures; the outputs
+// do not depend on the number of threads either (each run has its own simulator and channel seed).
+TEST(Sweep, NetworkModeBytesAndTimeAcrossJobs) {
+  auto spec = [](int jobs) {
+    SweepSpec s = small_spec(jobs);
+    s.network = true;
+    s.payload_bytes = wire::cdr_size;
+    s.algorithm = Algorithm::kAdaptive;
+    s.layouts = 3;
+    s.vary = {parse_vary("adaptive.schedule=sequential,parallel")};
+    return s;
+  };
+  const SweepResult one = run_sweep(spec(1));
+  const SweepResult two = run_sweep(spec(2));
+  EXPECT_EQ(sweep_json(one).dump(), sweep_json(two).dump());
+  EXPECT_EQ(sweep_markdown(one), sweep_markdown(two));
+  ASSERT_EQ(one.points.size(), 2u);
+  for (const SweepPoint& p : one.points) {
+    ASSERT_EQ(p.runs.size(), 1u);
+    for (const char* m : {"bytes_sent", "sim_time_s", "sim_time_converged_s"}) {
+      const Summary& s = p.runs[0].summaries[metric_index(m)];
+      EXPECT_EQ(s.n, 3) << m;
+      EXPECT_GT(s.min, 0.0) << m;
+    }
+  }
+  const nlohmann::json j = sweep_json(one);
+  EXPECT_EQ(j["mode"], "network");
+  EXPECT_EQ(j["points"][1]["runs"][0]["samples"]["bytes_sent"].size(), 3u);
+  EXPECT_NE(sweep_markdown(one).find("simulated time to converge (s)"), std::string::npos);
+  // Named values: one box chart per metric with both schedules side by side.
+  bool boxes = false;
+  for (const auto& f : sweep_figures(one)) {
+    if (f.first == "boxes_bytes_sent.svg") {
+      boxes = f.second.find("data-name=\"sequential\"") != std::string::npos &&
+              f.second.find("data-name=\"parallel\"") != std::string::npos;
+    }
+  }
+  EXPECT_TRUE(boxes);
+  SweepSpec no_sizer = spec(1);
+  no_sizer.payload_bytes = nullptr;
+  EXPECT_THROW(run_sweep(no_sizer), std::invalid_argument);
 }
 
 }  // namespace
