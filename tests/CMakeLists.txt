@@ -34,7 +34,7 @@ add_test(NAME idl.extensibility
          COMMAND ${CMAKE_COMMAND} -D IDL=${PROJECT_SOURCE_DIR}/idl/aquapath.idl -D OUT=${CMAKE_CURRENT_BINARY_DIR}/idlc_check
                  -D IDLC=$<$<BOOL:${IDLC}>:${IDLC}> -P ${CMAKE_CURRENT_SOURCE_DIR}/idl/extensibility.cmake)
 foreach(src study/test_stats.cpp study/test_sweep.cpp study/test_experiments.cpp)
-  aquapath_test(${src} aquapath_study)
+  aquapath_test(${src} aquapath_study aquapath_idl)  # idl: network mode's frame sizes (wire::cdr_size)
 endforeach()
 
 # The layers' #include lines follow core/CMakeLists.txt's table.
