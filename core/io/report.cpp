@@ -74,6 +74,11 @@ json run_json(const RunRecord& r) {
       {"history", history},
   };
   if (!r.message.empty()) j["message"] = r.message;
+  if (!r.lost_sensors.empty()) {
+    nlohmann::json lost = nlohmann::json::array();
+    for (const auto& l : r.lost_sensors) lost.push_back({{"id", l.first}, {"lost_at_s", finite(l.second, "lost at")}});
+    j["lost_sensors"] = lost;
+  }
   if (!r.schedule.empty()) {
     j["schedule"] = r.schedule;
     j["rounds_to_quiet"] = r.rounds_to_quiet;

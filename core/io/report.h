@@ -43,6 +43,9 @@ struct RunRecord {
   double sim_time_dive_s = 0.0;       ///< when the robot set off
   double sim_time_end_s = 0.0;        ///< when the last node fell silent (retries included)
   long long frames_rejected = 0;      ///< malformed or foreign frames the agents refused
+  /// Sensors lost during the run (faults: crashed, or their process killed), with the simulated
+  /// time; non-empty makes an otherwise ok run `degraded` (not in the JSON when empty).
+  std::vector<std::pair<int, double>> lost_sensors;
   // the parallel schedule only (not in the JSON otherwise)
   std::string schedule;                     ///< "parallel", or empty for the token schedules
   int rounds_to_quiet = 0;                  ///< rounds until every sensor was Final

@@ -429,6 +429,45 @@ const std::vector<Entry>& entries() {
           .to(into(&S::channel, &ChannelConfig::codec))
           .doc("on-air encoding: air time of the CDR sample, or bit-packed fields (core/net/codec.h) that the "
                "receivers decode; see network.md"),
+      key("faults", K::kMappingList)
+          .shown_default("none")
+          .accepting("at most 1000 entries")
+          .doc("what goes wrong in a network run (docs/faults.md): sensors that crash or fall silent, loss bursts"),
+      key("faults[].kind", K::kChoice)
+          .choices({"crash", "silent", "restart", "loss_burst"})
+          .shown_default("required")
+          .doc("crash: radio and agent stop at at_s; silent: radio off over [from_s, to_s), state kept; "
+               "loss_burst: every reception also lost with probability over [from_s, to_s); restart: refused "
+               "for now (see docs/faults.md)"),
+      key("faults[].sensor", K::kInteger)
+          .range(I::closed(1, lim::kMaxSensors))
+          .shown_default("—")
+          .accepting("a present sensor's id (crash, silent)")
+          .doc("the sensor the fault hits"),
+      key("faults[].node", K::kChoice)
+          .choices({"robot"})
+          .shown_default("—")
+          .doc("instead of sensor: the robot (crash, silent)"),
+      key("faults[].at_s", K::kNumber)
+          .range(I::closed(0.0, 1e7))
+          .unit("s")
+          .shown_default("required (crash)")
+          .doc("simulated time of the crash (0: the sensor never starts)"),
+      key("faults[].from_s", K::kNumber)
+          .range(I::closed(0.0, 1e7))
+          .unit("s")
+          .shown_default("required (silent, loss_burst)")
+          .doc("start of the window"),
+      key("faults[].to_s", K::kNumber)
+          .range(I::closed(0.0, 1e7))
+          .unit("s")
+          .shown_default("required (silent, loss_burst)")
+          .accepting("> from_s, in [0, 1e7]")
+          .doc("end of the window (excluded)"),
+      key("faults[].probability", K::kNumber)
+          .range(I::closed(0.0, 1.0))
+          .shown_default("required (loss_burst)")
+          .doc("loss probability added over the window, drawn from its own seeded stream"),
       key("comparison.per_gap", K::kIntegerList)
           .range(I::closed(1, 1000))
           .shown_default("none")
@@ -768,6 +807,67 @@ void set_layout(const Values& v, const std::vector<Point>& all, Scenario& sc) {
   sc.layout.waypoints = waypoints;
 }
 
+/// `faults`: each entry's kind, what it hits and its times, checked together.
+void read_faults(const Values& v, Scenario& sc) {
+  const size_t count = v.size("faults");
+  if (count > 1000) v.fail("faults", std::to_string(count) + " entries: at most 1000");
+  for (size_t i = 0; i < count; ++i) {
+    const std::string f = "faults[" + std::to_string(i) + "]";
+    const std::string p = f + ".";
+    if (!v.present(p + "kind")) v.fail(p + "kind", "missing: every fault needs a kind (crash | silent | loss_burst)");
+    const std::string kind = kFaultKinds[static_cast<int>(v.at(p + "kind", 0.0))];
+    const auto need = [&](const char* k) {
+      if (!v.present(p + k)) v.fail(p + k, std::string("missing: a ") + kind + " fault needs " + k);
+    };
+    const auto refuse = [&](const char* k) {
+      if (v.present(p + k)) v.fail(p + k, std::string("does not apply to a ") + kind + " fault");
+    };
+    NodeFault out;
+    if (kind == "restart") {
+      v.fail(p + "kind", "restart is not supported yet: a crashed sensor stays lost (docs/faults.md)");
+    }
+    if (kind == "loss_burst") {
+      refuse("sensor");
+      refuse("node");
+      refuse("at_s");
+      need("probability");
+      out.kind = NodeFault::Kind::kLossBurst;
+      out.probability = v.at(p + "probability", 0.0);
+    } else {
+      refuse("probability");
+      if (v.present(p + "sensor") == v.present(p + "node")) {
+        v.fail(f, "give exactly one of sensor (an id) or node (robot)");
+      }
+      if (v.present(p + "sensor")) {
+        const int id = static_cast<int>(v.at(p + "sensor", 0.0));
+        if (std::find(sc.layout.sensor_ids.begin(), sc.layout.sensor_ids.end(), id) == sc.layout.sensor_ids.end()) {
+          v.fail(p + "sensor", std::to_string(id) + " is not a present sensor (ids 1 … " +
+                                   std::to_string(sc.deployment_x_m.size()) + ", sensors.missing excluded)");
+        }
+        out.node = static_cast<NodeId>(id);
+      } else {
+        out.node = kRobotId;
+      }
+      out.kind = kind == "crash" ? NodeFault::Kind::kCrash : NodeFault::Kind::kSilent;
+    }
+    if (kind == "crash") {
+      need("at_s");
+      refuse("from_s");
+      refuse("to_s");
+      out.from_s = v.at(p + "at_s", 0.0);
+      out.to_s = out.from_s;
+    } else {
+      refuse("at_s");
+      need("from_s");
+      need("to_s");
+      out.from_s = v.at(p + "from_s", 0.0);
+      out.to_s = v.at(p + "to_s", 0.0);
+      if (!(out.to_s > out.from_s)) v.fail(p + "to_s", show(out.to_s) + " is out of range: must be > from_s");
+    }
+    sc.faults.push_back(out);
+  }
+}
+
 /// The posterior's memory budget (PosteriorError::kMaxDoubles) for the layout with V waypoints per
 /// gap, V the scenario's own and every one of comparison.per_gap, before any run allocates it.
 void check_posterior_budget(const Values& v, const Scenario& sc) {
@@ -1040,6 +1140,7 @@ Scenario parse_root(const YAML::Node& root, const std::string& source) {
   check_posterior_budget(values, sc);
   set_robot_ends(values, sc);
   validate_components(values, sc);
+  read_faults(values, sc);
   if (sc.voronoi.spacing_m > 0.0 && sc.voronoi.spacing_m < 0.01) {
     values.fail("voronoi.spacing_m", show(sc.voronoi.spacing_m) + " is out of range: must be 0 (off) or at least 0.01");
   }

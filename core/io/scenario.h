@@ -14,6 +14,7 @@
 #include "core/model/robot.h"
 #include "core/model/water_column.h"
 #include "core/net/channel.h"
+#include "core/net/netsim.h"
 #include "core/planners/tanbug_path.h"
 #include "core/planners/voronoi_path.h"
 
@@ -57,7 +58,12 @@ struct Scenario {
   std::vector<int> comparison_per_gap;   ///< `comparison.per_gap`: the V values of the §5.10 sweep
   std::vector<double> deployment_x_m;    ///< x of every deployed sensor, missing ones included
   double waypoint_start_depth_m = 10.0;  ///< the single start depth of the waypoints (when one was given)
+  /// `faults`: what goes wrong during a network run (docs/faults.md), in the simulator's terms.
+  std::vector<NodeFault> faults;
 };
+
+/// The kinds `faults[].kind` names, in the key's order.
+inline constexpr const char* kFaultKinds[] = {"crash", "silent", "restart", "loss_burst"};
 
 /// The scenario with V waypoints per gap at `waypoint_start_depth_m` (the §5.10 sweep).
 Scenario with_waypoints_per_gap(const Scenario& scenario, int per_gap);

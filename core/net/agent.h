@@ -5,11 +5,19 @@
 
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 #include "core/net/messages.h"
 
 namespace aquapath::core {
+
+/// Thrown by an agent whose host is gone (a node process killed or silent past the step timeout):
+/// the simulator treats the node as crashed at the time of the event it did not answer.
+class NodeGone : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// Seconds of simulated time.
 using SimTime = double;

@@ -18,7 +18,7 @@ namespace aquapath::core {
 
 namespace {
 
-enum class EventKind : std::uint8_t { kTxEnd, kRxEnd, kTimer, kSurface };
+enum class EventKind : std::uint8_t { kTxEnd, kRxEnd, kTimer, kSurface, kCrash };
 
 struct Event {
   SimTime time_s = 0.0;
@@ -177,6 +177,7 @@ struct NetworkSimulator::Impl {
     std::deque<Queued> queue;
     std::map<std::uint32_t, std::uint64_t> timers;  ///< id → seq of its live event
     std::vector<std::uint64_t> receiving;           ///< receptions not yet ended
+    bool crashed = false;                           ///< a crash fault took effect (final)
   };
 
   Impl(AcousticChannel ch, FrameSizer sizer, SimOptions opts)
@@ -205,6 +206,73 @@ struct NetworkSimulator::Impl {
   /// Where the nodes are (none for the ideal channel, where every node hears every frame).
   std::optional<RangeIndex> index;
   std::vector<std::size_t> candidates;  ///< scratch of start_transmission, reused
+  std::uint64_t fault_rng = 0;          ///< the loss bursts' stream
+  SimResult result;
+
+  /// SplitMix64 (the loss bursts' draws; the same on every platform).
+  double fault_uniform() {
+    std::uint64_t z = (fault_rng += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-53;
+  }
+
+  std::size_t crashed_count = 0;  ///< nodes crashed so far
+
+  /// Some fault is declared or some node crashed (else the run is exactly as without faults).
+  bool faulty() const { return crashed_count != 0 || !options.faults.empty(); }
+
+  /// Node i's radio is off at t (crashed, or in a silent window).
+  bool radio_off(std::size_t i, SimTime t) const {
+    if (nodes[i].crashed) return true;
+    if (options.faults.empty()) return false;
+    const NodeId id = nodes[i].agent->id();
+    for (const NodeFault& f : options.faults) {
+      if (f.kind == NodeFault::Kind::kSilent && f.node == id && f.from_s <= t && t < f.to_s) return true;
+    }
+    return false;
+  }
+
+  /// A loss burst takes this reception (draws once per burst whose window holds now).
+  bool burst_loss() {
+    bool lost = false;
+    for (const NodeFault& f : options.faults) {
+      if (f.kind != NodeFault::Kind::kLossBurst || !(f.from_s <= now_s && now_s < f.to_s)) continue;
+      if (fault_uniform() < f.probability) lost = true;
+    }
+    return lost;
+  }
+
+  /// Node i stops for good: radio and agent (a kCrash fault, or its host is gone).
+  void crash(std::size_t i) {
+    Node& n = nodes[i];
+    if (n.crashed) return;
+    n.crashed = true;
+    ++crashed_count;
+    n.timers.clear();
+    queued -= n.queue.size();
+    n.queue.clear();
+    if (!n.done) {
+      n.done = true;
+      ++done_count;
+    }
+    result.crashed.emplace_back(n.agent->id(), now_s);
+    if (options.on_crash) options.on_crash(n.agent->id(), now_s);
+  }
+
+  /// Runs one callback of node i; a NodeGone from it crashes the node at now.
+  template <class F>
+  bool callback(std::size_t i, F&& f) {
+    try {
+      f();
+    } catch (const NodeGone&) {
+      crash(i);
+      return false;
+    }
+    note_callback(i);
+    return true;
+  }
 
   Agent& add(Agent* agent, std::unique_ptr<Agent> owned) {
     if (agent == nullptr) throw std::invalid_argument("NetworkSimulator::add_agent: null agent");
@@ -226,6 +294,7 @@ struct NetworkSimulator::Impl {
   /// re-bucket it and update the done counter.
   void note_callback(std::size_t i) {
     Node& n = nodes[i];
+    if (n.crashed) return;
     if (index) index->place(i, n.agent->motion());
     const bool done = n.agent->done();
     if (done != n.done) {
@@ -247,6 +316,7 @@ struct NetworkSimulator::Impl {
 
   void send(std::size_t node, const Frame& frame, Phase phase) {
     Node& n = nodes[node];
+    if (radio_off(node, now_s)) return;  // the radio is off: nothing goes on air
     Queued q{frame, phase};
     q.frame.src = n.agent->id();
     if (!n.transmitting && n.queue.empty()) {
@@ -303,7 +373,7 @@ struct NetworkSimulator::Impl {
       const NodeId rid = r.agent->id();
       if (frame.dst == rid) dst_visited = true;
       const double d_m = distance_m(from, r.agent->position(now_s));
-      if (!channel.in_range(d_m)) {
+      if (!channel.in_range(d_m) || (faulty() && radio_off(j, now_s))) {
         if (frame.dst == rid) ledger.record_reception(rid, shared->type, q.phase, RxOutcome::kLost);
         continue;
       }
@@ -368,11 +438,13 @@ struct NetworkSimulator::Impl {
       case EventKind::kTxEnd:
         n.transmitting = false;
         --transmitting;
-        if (!n.queue.empty()) {
+        while (!n.queue.empty()) {
           Queued next = std::move(n.queue.front());
           n.queue.pop_front();
           --queued;
+          if (radio_off(ev.node, now_s)) continue;  // silent: dropped before the air
           start_transmission(ev.node, std::move(next));
+          break;
         }
         return true;
       case EventKind::kRxEnd: {
@@ -390,12 +462,15 @@ struct NetworkSimulator::Impl {
         const Transmission& tx = *rx.tx;
         if (rx.collided) {
           ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kCollided);
+        } else if (faulty() && (radio_off(ev.node, now_s) || burst_loss())) {
+          ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kLost);
         } else if (channel.lose(rx.loss_probability)) {
           ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kLost);
         } else {
-          ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kDelivered);
-          n.agent->on_frame(tx.frame, *n.context);
-          note_callback(ev.node);
+          // A node whose host is gone did not take the frame: it crashed before it (a crash
+          // entry at this time loses it the same way).
+          const bool taken = callback(ev.node, [&] { n.agent->on_frame(tx.frame, *n.context); });
+          ledger.record_reception(rid, tx.type, tx.phase, taken ? RxOutcome::kDelivered : RxOutcome::kLost);
         }
         return true;
       }
@@ -403,14 +478,16 @@ struct NetworkSimulator::Impl {
         const auto it = n.timers.find(static_cast<std::uint32_t>(ev.key));
         if (it == n.timers.end() || it->second != ev.seq) return false;
         n.timers.erase(it);
-        n.agent->on_timer(static_cast<std::uint32_t>(ev.key), *n.context);
-        note_callback(ev.node);
+        callback(ev.node, [&] { n.agent->on_timer(static_cast<std::uint32_t>(ev.key), *n.context); });
         return true;
       }
       case EventKind::kSurface:
         --surface_pending;
-        n.agent->on_frame(*ev.frame, *n.context);
-        note_callback(ev.node);
+        if (n.crashed) return true;
+        callback(ev.node, [&] { n.agent->on_frame(*ev.frame, *n.context); });
+        return true;
+      case EventKind::kCrash:
+        crash(ev.node);
         return true;
     }
     return true;
@@ -430,11 +507,23 @@ struct NetworkSimulator::Impl {
     if (index) {
       for (std::size_t i = 0; i < nodes.size(); ++i) index->place(i, nodes[i].agent->motion());
     }
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      nodes[i].agent->on_start(*nodes[i].context);
-      note_callback(i);
+    fault_rng = options.fault_seed * 0x2545F4914F6CDD1Dull + 0x6A09E667F3BCC909ull;
+    // Crashes are the first events of their time (pushed before any other): a node crashed at t
+    // handles nothing at t. A crash at 0 takes the node before its start.
+    for (const NodeFault& f : options.faults) {
+      if (f.kind != NodeFault::Kind::kCrash) continue;
+      const auto it = index_of.find(f.node);
+      if (it == index_of.end()) continue;
+      if (f.from_s <= 0.0) {
+        crash(it->second);
+      } else {
+        push(f.from_s, EventKind::kCrash, it->second, 0);
+      }
     }
-    SimResult result;
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      if (nodes[i].crashed) continue;
+      callback(i, [&] { nodes[i].agent->on_start(*nodes[i].context); });
+    }
     while (true) {
       if (agents_done() && !frames_in_flight()) {
         result.reason = kEndAllDone;
@@ -457,7 +546,7 @@ struct NetworkSimulator::Impl {
     }
     result.end_time_s = now_s;
     result.all_done = agents_done();
-    return result;
+    return std::move(result);
   }
 };
 

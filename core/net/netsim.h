@@ -49,6 +49,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/net/agent.h"
 #include "core/net/channel.h"
@@ -60,6 +62,25 @@ namespace aquapath::core {
 /// Payload bytes of a frame (the CDR size of its IDL sample); the simulator adds the overhead.
 using FrameSizer = std::function<std::size_t(const Frame&)>;
 
+/// A fault the simulator enacts on the channel (docs/faults.md). The node's agent never learns
+/// of it: its peers find out by what they stop hearing.
+/// - kCrash at from_s: the node's radio and agent stop for good (its pending timers, queued frames
+///   and later receptions are dropped; a frame already on air finishes); it counts as done. At
+///   from_s = 0 the agent does not even start.
+/// - kSilent over [from_s, to_s): the radio is off (nothing sent or received, the agent's state
+///   and timers kept): frames it sends are dropped before the air, frames to it count as lost.
+/// - kLossBurst over [from_s, to_s) (any node): every intended reception that survived collisions
+///   is also lost with `probability`, drawn from the simulator's own fault stream (seeded by
+///   SimOptions::fault_seed, one draw per reception and burst, in event order).
+struct NodeFault {
+  enum class Kind : std::uint8_t { kCrash, kSilent, kLossBurst };
+  Kind kind = Kind::kCrash;
+  NodeId node = 0;           ///< kCrash, kSilent
+  SimTime from_s = 0.0;      ///< kCrash: when; else the window's start
+  SimTime to_s = 0.0;        ///< the window's end (excluded)
+  double probability = 0.0;  ///< kLossBurst
+};
+
 /// Limits of a run.
 struct SimOptions {
   double max_sim_time_s = 1e7;  ///< events later than this are not processed
@@ -69,6 +90,12 @@ struct SimOptions {
   /// What the receivers of a frame get (the on-air codec's decode(encode(frame)), core/net/codec.h);
   /// empty: the frame as sent.
   std::function<Frame(const Frame&)> on_air;
+  /// Faults to enact (empty: none, and the run is exactly as without this field).
+  std::vector<NodeFault> faults;
+  std::uint64_t fault_seed = 1;  ///< the loss bursts' stream
+  /// Called when a node crashes (a kCrash fault, or a NodeGone thrown by its agent), with the
+  /// simulated time: the emulator kills the node's process.
+  std::function<void(NodeId, SimTime)> on_crash;
 };
 
 /// Why a run ended (SimResult::reason).
@@ -82,6 +109,8 @@ struct SimResult {
   bool all_done = false;               ///< every agent reported done() at the end
   std::uint64_t events_processed = 0;  ///< frame, timer and surface events handled
   std::string reason;                  ///< kEndAllDone, kEndQueueEmpty or kEndMaxSimTime
+  /// Nodes that crashed, in order, with the simulated time (faults, and agents that threw NodeGone).
+  std::vector<std::pair<NodeId, SimTime>> crashed;
 };
 
 /// Runs agents over an AcousticChannel on a simulated clock; implements AgentContext for each.

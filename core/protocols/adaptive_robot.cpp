@@ -37,11 +37,15 @@ bool AdaptiveRobot::hears(const Point& at, size_t s) const {
 
 void AdaptiveRobot::on_handoff(size_t s, const WaypointHandoff& h, AgentContext& ctx) {
   if (handed_[s]) return;
-  if (ask_ ? s != *ask_ : s != 0) return;  // not the sensor we are waiting for
+  // Not the sensor we are waiting for; a later one says the sensors between are gone (it hands
+  // over unasked only when it is the first live sensor).
+  const size_t expected = ask_ ? *ask_ : any_handed_ ? plan_.sensor_count() : poll_;
+  if (s < expected || (s > expected && ask_)) return;
+  for (size_t t = expected; t < s; ++t) note_lost(plan_.sensor_id(t), ctx.now());
+  const bool first = !any_handed_;
   handed_[s] = true;
-  if (std::none_of(handed_.begin(), handed_.begin() + static_cast<std::ptrdiff_t>(s), [](bool b) { return !b; })) {
-    if (travelled_.size() == 1 && queue_.empty()) dive_time_ = ctx.now();
-  }
+  any_handed_ = true;
+  if (first && queue_.empty() && (travelled_.size() == 1 || s > 0)) dive_time_ = ctx.now();
   // x is the deployment plan's (the waypoints never move sideways); z is what the sensor sent.
   for (size_t i = 0; i < h.indices.size(); ++i) {
     if (h.indices[i] >= plan_.initial.waypoints.size()) {
@@ -76,15 +80,48 @@ void AdaptiveRobot::on_ack(size_t s, const Ack&, AgentContext& ctx) {
 }
 
 void AdaptiveRobot::on_protocol_timer(std::uint32_t timer, AgentContext& ctx) {
-  if (timer == kPollTimer && !handed_[0] && !failed()) {
+  if (timer == kPollTimer && !any_handed_ && !failed()) {
     // Waiting at the start for the first sensor's hand-off: ask now and then (it answers once the
-    // network has converged), in case the unsolicited one was lost.
-    transmit(Frame{kRobotId, plan_.sensor_id(0), seq_++, RobotQuery{kWantWaypoints, to_wire(from_)}}, Phase::kTraversal,
-             ctx);
+    // network has converged), in case the unsolicited one was lost. While the chain works the
+    // robot hears a sensor at least every n + 1 give-ups (see SensorAgent::arm_watchdog); silent
+    // longer, the one it polls is gone, and the robot heads on towards the next one.
+    double give_up_s = 0.0;
+    for (int r = 0; r <= plan_.max_retries; ++r) give_up_s += 2.0 * plan_.timeout_s * (1 << std::min(r, 4));
+    const double silent_s = static_cast<double>(plan_.sensor_count() + 1) * (give_up_s + plan_.timeout_s);
+    if (ctx.now() - poll_heard_s_ > silent_s && poll_ + 1 < plan_.sensor_count() && state_ == State::kStill &&
+        queue_.empty()) {
+      note_lost(plan_.sensor_id(poll_), ctx.now());
+      queue_.push_back({plan_.initial.sensors[poll_].x_m, from_.z_m});
+      ++poll_;
+      poll_heard_s_ = ctx.now();
+      go(ctx);
+    }
+    transmit(Frame{kRobotId, plan_.sensor_id(poll_), seq_++, RobotQuery{kWantWaypoints, to_wire(from_)}},
+             Phase::kTraversal, ctx);
     ctx.set_timer(kPollTimer, 10.0 * plan_.timeout_s);
   } else if (timer == kQueryTimer && waiting_reply_) {
     retry_query(kWantWaypoints, ctx);
   }
+}
+
+void AdaptiveRobot::on_heard(size_t, AgentContext& ctx) { poll_heard_s_ = ctx.now(); }
+
+void AdaptiveRobot::on_query_exhausted(AgentContext& ctx) {
+  // The sensor it asks is gone: its waypoints are lost with it, unless a neighbour adopted them
+  // (then they come in the neighbour's hand-off). Go on past it.
+  const size_t gone = *ask_;
+  note_lost(plan_.sensor_id(gone), ctx.now());
+  waiting_reply_ = false;
+  ctx.cancel_timer(kQueryTimer);
+  skip_to(gone + 1, ctx);
+}
+
+void AdaptiveRobot::skip_to(size_t s, AgentContext& ctx) {
+  const size_t gone = s - 1;
+  queue_.push_back({plan_.initial.sensors[gone].x_m, from_.z_m});
+  ask_ = s < plan_.sensor_count() ? std::optional<size_t>(s) : std::nullopt;
+  if (!ask_) queue_.push_back(end_);
+  go(ctx);
 }
 
 }  // namespace aquapath::core

@@ -172,6 +172,43 @@ std::vector<DepthEntry> NetworkPlan::depth_entries(size_t s, const std::function
   return out;
 }
 
+NetworkPlan NetworkPlan::relinked(const std::vector<bool>& lost) const {
+  NetworkPlan p = *this;
+  const size_t n = sensor_count();
+  Layout live;
+  std::vector<size_t> full;  // live index -> index in this plan
+  for (size_t s = 0; s < n; ++s) {
+    if (s < lost.size() && lost[s]) continue;
+    live.sensors.push_back(initial.sensors[s]);
+    live.sensor_ids.push_back(initial.sensor_ids[s]);
+    full.push_back(s);
+  }
+  live.waypoints = initial.waypoints;
+  for (size_t s = 0; s < n; ++s) {
+    if (s < lost.size() && lost[s]) p.shares[s] = {initial.sensors[s].x_m, initial.sensors[s].x_m, {}};
+  }
+  if (live.sensors.empty()) return p;
+  const size_t nl = live.sensors.size();
+  const double x_lo = objective->column().x_min_m, x_hi = objective->column().x_max_m;
+  const auto to_full = [&](size_t k) { return k < nl ? full[k] : n + (k - nl); };
+  const auto map_hood = [&](Neighbourhood h) {
+    for (size_t& k : h.known) k = to_full(k);
+    return h;
+  };
+  const std::vector<Neighbourhood> hoods = make_neighbourhoods(live, params.hops, x_lo, x_hi);
+  const std::vector<SensorShare> shares = make_shares(live, x_lo, x_hi);
+  const std::vector<size_t> owners = waypoint_owners(live);
+  for (size_t l = 0; l < nl; ++l) {
+    p.hoods[full[l]] = map_hood(hoods[l]);
+    p.shares[full[l]] = shares[l];
+  }
+  for (size_t w = 0; w < initial.waypoints.size(); ++w) {
+    p.hoods[n + w] = map_hood(hoods[nl + w]);
+    p.owners[w] = full[owners[w]];
+  }
+  return p;
+}
+
 std::optional<size_t> NetworkPlan::sensor_index(NodeId id) const {
   const auto& ids = initial.sensor_ids;
   const auto it = std::lower_bound(ids.begin(), ids.end(), static_cast<int>(id));

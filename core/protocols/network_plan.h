@@ -95,6 +95,11 @@ struct NetworkPlan {
   std::vector<DepthEntry> depth_entries(size_t s, const std::function<double(size_t)>& depth_of) const;
   /// Index of a sensor id, or nullopt.
   std::optional<size_t> sensor_index(NodeId id) const;
+  /// The plan with the chain re-linked around the sensors `lost` marks (docs/faults.md): the
+  /// neighbourhoods, slabs and waypoint owners of the live sensors as if the lost ones had never
+  /// been deployed (their neighbours become neighbours, their waypoints go to the nearest live
+  /// sensor), node indices unchanged; a lost sensor owns nothing and its slab is empty.
+  NetworkPlan relinked(const std::vector<bool>& lost) const;
 };
 
 }  // namespace aquapath::core

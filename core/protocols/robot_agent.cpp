@@ -1,5 +1,6 @@
 #include "core/protocols/robot_agent.h"
 
+#include <sstream>
 #include <tuple>
 
 #include "core/protocols/retry.h"
@@ -18,9 +19,14 @@ RobotAgent::RobotAgent(const NetworkPlan& plan) : plan_(plan), rng_(detail::back
   travelled_.push_back(start_);
 }
 
-const std::string& RobotAgent::message() const {
-  static const std::string none;
-  return failure_ ? *failure_ : none;
+const std::string& RobotAgent::message() const { return failure_ ? *failure_ : notes_; }
+
+void RobotAgent::note_lost(NodeId id, SimTime at) {
+  lost_at_.emplace_back(id, at);
+  std::ostringstream t;
+  t << at;
+  notes_ += (notes_.empty() ? "went on without " : ", ") + std::string("sensor ") + std::to_string(id) + " (at " +
+            t.str() + " s)";
 }
 
 Motion RobotAgent::motion() const {
@@ -49,6 +55,7 @@ void RobotAgent::arrive(AgentContext& ctx) {
 }
 
 void RobotAgent::on_frame(const Frame& frame, AgentContext& ctx) {
+  if (const auto s = plan_.sensor_index(frame.src)) on_heard(*s, ctx);
   if (frame.dst != kRobotId) return;
   if (const auto* h = std::get_if<WaypointHandoff>(&frame.payload)) {
     if (frame.src == kPlannerId) return on_plan(*h, ctx);  // its indices are the path's order
@@ -117,13 +124,17 @@ void RobotAgent::query(std::uint8_t want, AgentContext& ctx) {
 
 void RobotAgent::retry_query(std::uint8_t want, AgentContext& ctx) {
   // ask_ is set while a query is outstanding: the answers reset waiting_reply_ before ask_.
-  if (++retries_ > plan_.max_retries) return fail("no answer from sensor " + std::to_string(plan_.sensor_id(*ask_)));
+  if (++retries_ > plan_.max_retries) return on_query_exhausted(ctx);
   send_query(want, ctx);
   // The resend arms the timer as a fresh query does (retry 0), then at once for this retry. The
   // first arm is overridden but kept: it draws from the back-off stream, and every later retry
   // time of this robot depends on that stream.
   arm_query_timer(0, ctx);
   arm_query_timer(retries_, ctx);
+}
+
+void RobotAgent::on_query_exhausted(AgentContext&) {
+  fail("no answer from sensor " + std::to_string(plan_.sensor_id(*ask_)));
 }
 
 std::unique_ptr<RobotAgent> make_robot(const NetworkPlan& plan) {

@@ -58,12 +58,14 @@ class RobotAgent : public Agent {
   State state() const { return state_; }
   const std::vector<Point>& travelled() const { return travelled_; }
   bool failed() const { return failure_.has_value(); }
-  /// Why it failed (empty when it did not).
+  /// Why it failed; when it did not, the sensors it went on without (empty when none).
   const std::string& message() const;
   SimTime dive_time() const { return dive_time_; }
   /// When it reached the end of its route.
   SimTime arrived_at() const { return arrived_at_; }
   int rejected() const { return rejected_; }
+  /// Sensors it found lost (no answer to its queries, or skipped by the chain), and when.
+  const std::vector<std::pair<NodeId, SimTime>>& lost() const { return lost_at_; }
 
  protected:
   /// The protocol's start (the base is Still by then).
@@ -76,12 +78,17 @@ class RobotAgent : public Agent {
   virtual void on_handoff(size_t /*s*/, const WaypointHandoff&, AgentContext&) {}
   /// A sensor named the next one; only TANBUG asks.
   virtual void on_next_sensor(const Frame&, const NextSensor&, AgentContext&) {}
+  /// Any frame it hears from sensor s (broadcasts too), before the robot's own handling.
+  virtual void on_heard(size_t /*s*/, AgentContext&) {}
   /// A sensor acknowledged a query without answering it yet (the parallel schedule: not final).
   virtual void on_ack(size_t /*s*/, const Ack&, AgentContext&) {}
   /// Reached the point it was heading for (before going on).
   virtual void on_reached_point(AgentContext&) {}
   /// A timer other than the arrive timer.
   virtual void on_protocol_timer(std::uint32_t, AgentContext&) {}
+  /// The sensor it asked never answered (max_retries resends): fail, unless the protocol can go
+  /// on without it.
+  virtual void on_query_exhausted(AgentContext&);
 
   /// Heads for the next queued point, or lets the protocol decide when there is none.
   void go(AgentContext& ctx);
@@ -110,6 +117,10 @@ class RobotAgent : public Agent {
   std::uint16_t seq_ = 1;
   int rejected_ = 0;
   std::uint64_t rng_;
+  std::vector<std::pair<NodeId, SimTime>> lost_at_;
+  std::string notes_;  // what message() says of lost_at_
+  /// Sensor `id` is gone (found at `at`): noted for lost() and message().
+  void note_lost(NodeId id, SimTime at);
 
  private:
   void send_query(std::uint8_t want, AgentContext& ctx);

@@ -54,11 +54,19 @@ class AdaptiveRobot : public RobotAgent {
   void on_reached_point(AgentContext& ctx) override;
   void on_protocol_timer(std::uint32_t timer, AgentContext& ctx) override;
   void on_ack(size_t s, const Ack& ack, AgentContext& ctx) override;
+  void on_query_exhausted(AgentContext& ctx) override;
+  void on_heard(size_t s, AgentContext& ctx) override;
 
  private:
+  /// Sensors s0 … s-1 are gone: note them, and head for the last one's anchored x (from where the
+  /// next is in range) to ask sensor s (none: the end).
+  void skip_to(size_t s, AgentContext& ctx);
   /// The robot at `at` can reach sensor s (see adaptive_robot.cpp).
   bool hears(const Point& at, size_t s) const;
   std::vector<bool> handed_;  // sensors that handed over their waypoints
+  bool any_handed_ = false;
+  size_t poll_ = 0;             // the sensor it polls at the start (the first it believes live)
+  SimTime poll_heard_s_ = 0.0;  // when it last heard that sensor (or started polling it)
 };
 
 }  // namespace aquapath::core

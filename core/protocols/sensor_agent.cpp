@@ -12,6 +12,7 @@ constexpr std::uint32_t kTokenTimer = 1;
 constexpr std::uint32_t kReportTimer = 2;
 constexpr std::uint32_t kMotionTimer = 3;
 constexpr std::uint32_t kSelfTimer = 4;
+constexpr std::uint32_t kIdleTimer = 5;
 
 std::uint8_t wire(TokenPhase p) { return static_cast<std::uint8_t>(p); }
 bool is_stop(TokenPhase p) { return p == TokenPhase::kConverged || p == TokenPhase::kStopped; }
@@ -21,7 +22,9 @@ using detail::backoff;
 using detail::newer;
 
 SensorAgent::SensorAgent(const NetworkPlan& plan, size_t index)
-    : plan_(plan),
+    : base_(plan),
+      plan_(&plan),
+      lost_(plan.sensor_count(), false),
       index_(index),
       rule_(plan.params),
       rng_(detail::backoff_seed(plan.config.seed, plan.sensor_id(index))) {
@@ -31,13 +34,13 @@ SensorAgent::SensorAgent(const NetworkPlan& plan, size_t index)
 }
 
 Motion SensorAgent::motion() const {
-  const double x = plan_.initial.sensors[index_].x_m;
-  return {t_cmd_, {x, z_from_}, t_cmd_ + std::abs(z_to_ - z_from_) / plan_.sensor_speed_mps, {x, z_to_}};
+  const double x = plan_->initial.sensors[index_].x_m;
+  return {t_cmd_, {x, z_from_}, t_cmd_ + std::abs(z_to_ - z_from_) / plan_->sensor_speed_mps, {x, z_to_}};
 }
 
 double SensorAgent::view(size_t k) const {
   const Known& e = table_[k];
-  return plan_.params.schedule == Schedule::kSynchronous && e.cur_iter == iteration_ ? e.prev : e.cur;
+  return plan_->params.schedule == Schedule::kSynchronous && e.cur_iter == iteration_ ? e.prev : e.cur;
 }
 
 void SensorAgent::set_own(size_t k, double z, SimTime now) {
@@ -56,27 +59,27 @@ void SensorAgent::set_own(size_t k, double z, SimTime now) {
 }
 
 std::vector<DepthEntry> SensorAgent::entries() const {
-  return plan_.depth_entries(index_, [this](size_t k) { return table_[k].cur; });
+  return plan_->depth_entries(index_, [this](size_t k) { return table_[k].cur; });
 }
 
 bool SensorAgent::valid(const Frame& f) const {
-  const bool known_src = f.src == kRobotId || f.src == kPlannerId || plan_.sensor_index(f.src).has_value();
+  const bool known_src = f.src == kRobotId || f.src == kPlannerId || plan_->sensor_index(f.src).has_value();
   if (!known_src) return false;
-  const auto max_cm = depth_to_wire(plan_.objective->column().depth_m);
+  const auto max_cm = depth_to_wire(plan_->objective->column().depth_m);
   if (const auto* u = std::get_if<DepthUpdate>(&f.payload)) {
     if (!std::isfinite(u->objective_partial) || u->phase > wire(TokenPhase::kStopped)) return false;
     for (const DepthEntry& e : u->entries) {
       if (e.depth_cm > max_cm) return false;
       if (e.node & kWaypointFlag) {
-        if ((e.node & ~kWaypointFlag) >= plan_.initial.waypoints.size()) return false;
-      } else if (!plan_.sensor_index(e.node)) {
+        if ((e.node & ~kWaypointFlag) >= plan_->initial.waypoints.size()) return false;
+      } else if (!plan_->sensor_index(e.node)) {
         return false;
       }
     }
   } else if (const auto* r = std::get_if<PositionReport>(&f.payload)) {
-    if (r->ids.size() != r->positions.size() || r->ids.size() > plan_.sensor_count()) return false;
+    if (r->ids.size() != r->positions.size() || r->ids.size() > plan_->sensor_count()) return false;
     for (size_t i = 0; i < r->ids.size(); ++i) {
-      if (!plan_.sensor_index(r->ids[i]) || r->positions[i].z_cm > max_cm) return false;
+      if (!plan_->sensor_index(r->ids[i]) || r->positions[i].z_cm > max_cm) return false;
     }
   } else if (const auto* q = std::get_if<RobotQuery>(&f.payload)) {
     if (q->want > 1) return false;
@@ -85,15 +88,15 @@ bool SensorAgent::valid(const Frame& f) const {
 }
 
 void SensorAgent::learn(const Frame& frame, const DepthUpdate& update) {
-  const auto sender = plan_.sensor_index(frame.src);
+  const auto sender = plan_->sensor_index(frame.src);
   if (!sender) return;
-  const size_t n = plan_.sensor_count();
+  const size_t n = plan_->sensor_count();
   for (const DepthEntry& e : update.entries) {
-    const size_t k = (e.node & kWaypointFlag) ? n + (e.node & ~kWaypointFlag) : *plan_.sensor_index(e.node);
-    const bool mine = k == index_ || (k >= n && plan_.owners[k - n] == index_);
+    const size_t k = (e.node & kWaypointFlag) ? n + (e.node & ~kWaypointFlag) : *plan_->sensor_index(e.node);
+    const bool mine = k == index_ || (k >= n && plan_->owners[k - n] == index_);
     if (mine) continue;
     // First-hand news (the sender's own nodes) always wins over relayed news.
-    const bool direct = k == *sender || (k >= n && plan_.owners[k - n] == *sender);
+    const bool direct = k == *sender || (k >= n && plan_->owners[k - n] == *sender);
     Known& known = table_[k];
     if (!direct && known.direct) continue;
     if (update.iteration > known.cur_iter) {
@@ -116,14 +119,14 @@ void SensorAgent::pass_token(size_t to, TokenPhase phase, float partial, AgentCo
   DepthUpdate u;
   u.iteration = static_cast<std::uint16_t>(iteration_);
   u.phase = wire(phase);
-  u.token_to = plan_.sensor_id(to);
+  u.token_to = plan_->sensor_id(to);
   u.objective_partial = partial;
   u.entries = entries();
   f.payload = u;
   ctx.send(f, Phase::kSetup);
   token_ = {f, u.token_to, 0};
   state_ = controller_finished() ? State::kStopping : State::kPassing;
-  ctx.set_timer(kTokenTimer, backoff(plan_.timeout_s, token_.retries, rng_));
+  ctx.set_timer(kTokenTimer, backoff(plan_->timeout_s, token_.retries, rng_));
 }
 
 void SensorAgent::broadcast_state(TokenPhase phase, AgentContext& ctx) {
@@ -141,20 +144,20 @@ void SensorAgent::broadcast_state(TokenPhase phase, AgentContext& ctx) {
 
 void SensorAgent::move_node(size_t k, AgentContext& ctx) {
   // One step of Alg. 1 / Alg. 4 for node k, from what this sensor knows of its neighbourhood.
-  const size_t n = plan_.sensor_count();
-  const SensingObjective& obj = *plan_.objective;
-  const Neighbourhood& nb = plan_.hoods[k];
+  const size_t n = plan_->sensor_count();
+  const SensingObjective& obj = *plan_->objective;
+  const Neighbourhood& nb = plan_->hoods[k];
   std::vector<Point> known, chain;
-  for (size_t j : nb.known) known.push_back({plan_.initial.node(j).x_m, view(j)});
-  for (size_t w : nb.chain_prev_next) chain.push_back({plan_.initial.waypoints[w].x_m, view(n + w)});
+  for (size_t j : nb.known) known.push_back({plan_->initial.node(j).x_m, view(j)});
+  for (size_t w : nb.chain_prev_next) chain.push_back({plan_->initial.waypoints[w].x_m, view(n + w)});
   const double step =
-      depth_step(obj, plan_.params, plan_.norm, known, nb.self_position, nb.x_lo_m, nb.x_hi_m, k >= n, chain);
+      depth_step(obj, plan_->params, plan_->norm, known, nb.self_position, nb.x_lo_m, nb.x_hi_m, k >= n, chain);
   set_own(k, quantize_depth(obj.column().clamp_depth(view(k) + step)), ctx.now());
 }
 
 void SensorAgent::move_self(AgentContext& ctx) {
   move_node(index_, ctx);
-  if (moving_) ctx.set_timer(kMotionTimer, std::abs(z_to_ - z_from_) / plan_.sensor_speed_mps);
+  if (moving_) ctx.set_timer(kMotionTimer, std::abs(z_to_ - z_from_) / plan_->sensor_speed_mps);
 }
 
 void SensorAgent::take_turn(TokenPhase phase, float partial, AgentContext& ctx) {
@@ -166,7 +169,7 @@ void SensorAgent::take_turn(TokenPhase phase, float partial, AgentContext& ctx) 
       return stop(phase, ctx);
     case TokenPhase::kSensorsMove:
       move_self(ctx);
-      if (index_ + 1 < plan_.sensor_count()) return pass_token(index_ + 1, TokenPhase::kSensorsMove, 0.0f, ctx);
+      if (const auto next = live_after(index_)) return pass_token(*next, TokenPhase::kSensorsMove, 0.0f, ctx);
       return turn_back(0.0f, ctx);  // the last sensor turns the token round
     default:
       return turn_back(partial, ctx);  // kWaypointsMove (and the unused 2, which valid() lets through)
@@ -174,61 +177,62 @@ void SensorAgent::take_turn(TokenPhase phase, float partial, AgentContext& ctx) 
 }
 
 void SensorAgent::turn_back(float partial, AgentContext& ctx) {
-  const size_t n = plan_.sensor_count();
-  const auto& owned = plan_.shares[index_].owned;
+  const size_t n = plan_->sensor_count();
+  const auto& owned = plan_->shares[index_].owned;
   for (auto w = owned.rbegin(); w != owned.rend(); ++w) move_node(n + *w, ctx);
   // This sensor's term of the sweep objective, from what it knows now.
   std::vector<Point> known;
-  for (size_t j : plan_.hoods[index_].known) known.push_back({plan_.initial.node(j).x_m, table_[j].cur});
+  for (size_t j : plan_->hoods[index_].known) known.push_back({plan_->initial.node(j).x_m, table_[j].cur});
   std::vector<std::pair<Point, Point>> pairs;
   for (size_t w : owned) {
-    if (w + 1 < plan_.initial.waypoints.size()) {
-      pairs.emplace_back(Point{plan_.initial.waypoints[w].x_m, table_[n + w].cur},
-                         Point{plan_.initial.waypoints[w + 1].x_m, table_[n + w + 1].cur});
+    if (w + 1 < plan_->initial.waypoints.size()) {
+      pairs.emplace_back(Point{plan_->initial.waypoints[w].x_m, table_[n + w].cur},
+                         Point{plan_->initial.waypoints[w + 1].x_m, table_[n + w + 1].cur});
     }
   }
-  const SensorShare& share = plan_.shares[index_];
-  partial = accumulate_objective(partial, local_objective(*plan_.objective, plan_.params, plan_.norm, known,
+  const SensorShare& share = plan_->shares[index_];
+  partial = accumulate_objective(partial, local_objective(*plan_->objective, plan_->params, plan_->norm, known,
                                                           share.slab_lo_m, share.slab_hi_m, pairs));
-  if (index_ > 0) return pass_token(index_ - 1, TokenPhase::kWaypointsMove, partial, ctx);
+  if (const auto prev = live_before(index_)) return pass_token(*prev, TokenPhase::kWaypointsMove, partial, ctx);
   close_sweep(partial, ctx);
 }
 
 void SensorAgent::close_sweep(float partial, AgentContext& ctx) {
-  // The first sensor holds the whole sum and decides for the network.
-  const size_t n = plan_.sensor_count();
-  const double objective = finish_objective(partial, plan_.params, plan_.norm);
+  // The first (live) sensor holds the whole sum and decides for the network.
+  const auto next = live_after(index_);
+  const double objective = finish_objective(partial, plan_->params, plan_->norm);
   objectives_.push_back(objective);
   const bool converged = rule_.update(iteration_, objective);
-  if (converged || iteration_ >= plan_.params.max_iterations) {
+  if (converged || iteration_ >= plan_->params.max_iterations) {
     converged_at_ = ctx.now();
     return stop(converged ? TokenPhase::kConverged : TokenPhase::kStopped, ctx);
   }
-  if (n > 1) broadcast_state(TokenPhase::kWaypointsMove, ctx);  // its waypoints' new depths, in this iteration
+  if (next) broadcast_state(TokenPhase::kWaypointsMove, ctx);  // its waypoints' new depths, in this iteration
   ++iteration_;
-  if (n == 1) {
+  if (!next) {
     state_ = State::kNextTurn;  // its next turn runs from on_timer: events stay short and flat
     ctx.set_timer(kSelfTimer, 0.0);
     return;
   }
   move_self(ctx);  // the next sweep's first turn
-  pass_token(1, TokenPhase::kSensorsMove, 0.0f, ctx);
+  pass_token(*next, TokenPhase::kSensorsMove, 0.0f, ctx);
 }
 
 void SensorAgent::stop(TokenPhase phase, AgentContext& ctx) {
+  ctx.cancel_timer(kIdleTimer);
   state_ = awaiting_answer() ? State::kStopping : State::kStopped;
   converged_ = phase == TokenPhase::kConverged;
-  if (index_ + 1 < plan_.sensor_count()) {
-    pass_token(index_ + 1, phase, 0.0f, ctx);
-  } else if (index_ > 0) {
-    ctx.send(Frame{id(), plan_.sensor_id(index_ - 1), turn_seq_, Ack{turn_seq_}}, Phase::kSetup);
+  if (const auto next = live_after(index_)) {
+    pass_token(*next, phase, 0.0f, ctx);
+  } else if (const auto prev = live_before(index_)) {
+    ctx.send(Frame{id(), plan_->sensor_id(*prev), turn_seq_, Ack{turn_seq_}}, Phase::kSetup);
   }
   after_stop(ctx);
 }
 
 void SensorAgent::after_stop(AgentContext& ctx) {
-  if (plan_.protocol == Protocol::kAdaptive && index_ == 0) handoff(kRobotId, ctx);
-  if (plan_.protocol == Protocol::kVoronoi && index_ + 1 == plan_.sensor_count()) send_report(ctx);
+  if (plan_->protocol == Protocol::kAdaptive && !live_before(index_)) handoff(kRobotId, ctx);
+  if (plan_->protocol == Protocol::kVoronoi && !live_after(index_)) send_report(ctx);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -236,25 +240,26 @@ void SensorAgent::after_stop(AgentContext& ctx) {
 
 void SensorAgent::send_report(AgentContext& ctx) {
   // Convergecast towards the planner: append our own position and pass it one hop shorewards.
-  const Point me{plan_.initial.sensors[index_].x_m, table_[index_].cur};
+  const Point me{plan_->initial.sensors[index_].x_m, table_[index_].cur};
   report_ids_.push_back(id());
   report_points_.push_back(to_wire(me));
   PositionReport r;
-  r.relay_to = index_ == 0 ? kPlannerId : plan_.sensor_id(index_ - 1);
+  const auto prev = live_before(index_);
+  r.relay_to = prev ? plan_->sensor_id(*prev) : kPlannerId;
   r.ids = report_ids_;
   r.positions = report_points_;
   Frame f{id(), r.relay_to, next_seq_++, r};
   ctx.send(f, Phase::kSetup);
   report_ = Outstanding{f, f.dst, 0};
-  ctx.set_timer(kReportTimer, backoff(plan_.timeout_s, report_->retries, rng_));
+  ctx.set_timer(kReportTimer, backoff(plan_->timeout_s, report_->retries, rng_));
 }
 
 void SensorAgent::handoff(NodeId to, AgentContext& ctx) {
   WaypointHandoff h;
-  const size_t n = plan_.sensor_count();
-  for (size_t w : plan_.shares[index_].owned) {
+  const size_t n = plan_->sensor_count();
+  for (size_t w : plan_->shares[index_].owned) {
     h.indices.push_back(static_cast<std::uint16_t>(w));
-    h.waypoints.push_back(to_wire({plan_.initial.waypoints[w].x_m, table_[n + w].cur}));
+    h.waypoints.push_back(to_wire({plan_->initial.waypoints[w].x_m, table_[n + w].cur}));
   }
   // No Ack: a robot that misses it asks again (AdaptiveRobot polls the first sensor, queries the rest).
   ctx.send(Frame{id(), to, next_seq_++, h}, Phase::kTraversal);
@@ -264,7 +269,7 @@ void SensorAgent::handoff(NodeId to, AgentContext& ctx) {
 // Events
 
 void SensorAgent::on_start(AgentContext& ctx) {
-  if (!plan_.run_controller) {
+  if (!plan_->run_controller) {
     state_ = State::kStopped;
     converged_ = true;
     after_stop(ctx);
@@ -274,6 +279,66 @@ void SensorAgent::on_start(AgentContext& ctx) {
     iteration_ = 1;
     take_turn(TokenPhase::kSensorsMove, 0.0f, ctx);
   }
+  arm_watchdog(ctx);
+}
+
+void SensorAgent::arm_watchdog(AgentContext& ctx) {
+  // While the chain works, the token comes round within a sweep; each lost sensor can hold a
+  // sweep up for one give-up (give_up_s: its neighbour's resends, after which the token goes past
+  // it), so for at most n give-ups. The decider (the first live sensor) that has heard no sensor
+  // for n·(give_up_s + timeout) lost the token with a sensor that died holding it: it starts the
+  // next sweep. A sensor s that has heard none for (2n + s)·(give_up_s + timeout) has no live
+  // decider before it that can reach it: it becomes the decider of what is left of the chain
+  // (the term s staggers the sensors of a silent stretch: the first takes over, the others hear it).
+  double give_up_s = 0.0;
+  for (int r = 0; r <= plan_->max_retries; ++r) give_up_s += 2.0 * plan_->timeout_s * (1 << std::min(r, 4));
+  const double n = static_cast<double>(plan_->sensor_count());
+  const double waits = live_before(index_) ? 2.0 * n + static_cast<double>(index_) : n;
+  ctx.set_timer(kIdleTimer, waits * (give_up_s + plan_->timeout_s));
+}
+
+void SensorAgent::on_idle_watchdog(AgentContext& ctx) {
+  if (state_ != State::kIdle && state_ != State::kWaitingToken) {
+    if (state_ != State::kStopped) arm_watchdog(ctx);  // its own retries run; look again later
+    return;
+  }
+  if (!live_before(index_)) {
+    // The decider: the token died with a sensor. A fresh sweep, numbered past every token the
+    // old one can have carried (each hop adds one), so every sensor takes it as fresh.
+    if (state_ != State::kWaitingToken) return;
+    turn_seq_ = static_cast<std::uint16_t>(turn_seq_ + 4 * plan_->sensor_count());
+    iteration_ = std::min(iteration_ + 1, plan_->params.max_iterations);
+    take_turn(TokenPhase::kSensorsMove, 0.0f, ctx);
+    arm_watchdog(ctx);
+    return;
+  }
+  for (size_t s = 0; s < index_; ++s) mark_lost(s, ctx.now());
+  iteration_ = state_ == State::kIdle ? 1 : std::min(iteration_ + 1, plan_->params.max_iterations);
+  turn_seq_ = static_cast<std::uint16_t>(turn_seq_ + 4 * plan_->sensor_count());
+  take_turn(TokenPhase::kSensorsMove, 0.0f, ctx);
+  arm_watchdog(ctx);
+}
+
+std::optional<size_t> SensorAgent::live_after(size_t s) const {
+  for (size_t t = s + 1; t < lost_.size(); ++t) {
+    if (!lost_[t]) return t;
+  }
+  return std::nullopt;
+}
+
+std::optional<size_t> SensorAgent::live_before(size_t s) const {
+  for (size_t t = s; t-- > 0;) {
+    if (!lost_[t]) return t;
+  }
+  return std::nullopt;
+}
+
+void SensorAgent::mark_lost(size_t s, SimTime now) {
+  if (s >= lost_.size() || s == index_ || lost_[s]) return;
+  lost_[s] = true;
+  lost_at_.emplace_back(base_.sensor_id(s), now);
+  relinked_ = std::make_shared<const NetworkPlan>(base_.relinked(lost_));
+  plan_ = relinked_.get();
 }
 
 void SensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
@@ -282,6 +347,10 @@ void SensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
     return;
   }
   on_answer(frame, ctx);
+  if (plan_->run_controller && plan_->sensor_index(frame.src) && state_ != State::kStopped &&
+      state_ != State::kStopping) {
+    arm_watchdog(ctx);
+  }
   if (const auto* u = std::get_if<DepthUpdate>(&frame.payload)) return on_depth_update(frame, *u, ctx);
   if (frame.dst != id()) return;
   if (const auto* a = std::get_if<Ack>(&frame.payload)) {
@@ -318,8 +387,8 @@ void SensorAgent::on_answer(const Frame& frame, AgentContext& ctx) {
 
 void SensorAgent::on_depth_update(const Frame& frame, const DepthUpdate& u, AgentContext& ctx) {
   learn(frame, u);
-  if (u.token_to != id() || !plan_.run_controller) return;
-  if (!expected_token(frame, u)) {
+  if (u.token_to != id() || !plan_->run_controller) return;
+  if (!expected_token(frame, u, ctx.now())) {
     ++rejected_;
     return;
   }
@@ -331,16 +400,22 @@ void SensorAgent::on_depth_update(const Frame& frame, const DepthUpdate& u, Agen
   }
   turn_seq_ = frame.seq;
   const auto phase = static_cast<TokenPhase>(u.phase);
-  if (index_ != 0 || phase != TokenPhase::kWaypointsMove) iteration_ = u.iteration;  // the first sensor counts
+  // The first (live) sensor counts the iterations.
+  if (live_before(index_) || phase != TokenPhase::kWaypointsMove) iteration_ = u.iteration;
   take_turn(phase, u.objective_partial, ctx);
+  if (state_ == State::kStopped || state_ == State::kStopping) {
+    ctx.cancel_timer(kIdleTimer);
+  } else {
+    arm_watchdog(ctx);
+  }
 }
 
 void SensorAgent::on_robot_query(const Frame& frame, const RobotQuery& q, AgentContext& ctx) {
   if (q.want == 0) {
     NextSensor next;
-    if (index_ + 1 < plan_.sensor_count()) {
-      next.next_id = plan_.sensor_id(index_ + 1);
-      next.position = to_wire({plan_.initial.sensors[index_ + 1].x_m, table_[index_ + 1].cur});
+    if (const auto t = live_after(index_)) {
+      next.next_id = plan_->sensor_id(*t);
+      next.position = to_wire({plan_->initial.sensors[*t].x_m, table_[*t].cur});
     }
     ctx.send(Frame{id(), frame.src, frame.seq, next}, Phase::kTraversal);
   } else if (controller_finished()) {  // waypoints are final only once the network has stopped
@@ -353,7 +428,10 @@ void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
     moving_ = false;
   } else if (timer == kSelfTimer && state_ == State::kNextTurn) {
     take_turn(TokenPhase::kSensorsMove, 0.0f, ctx);
+  } else if (timer == kIdleTimer) {
+    on_idle_watchdog(ctx);
   } else if (timer == kTokenTimer && awaiting_answer()) {
+    if (token_.retries + 1 > plan_->max_retries && plan_->sensor_index(token_.awaited)) return route_around(ctx);
     retry(token_, kTokenTimer, ctx);
   } else if (timer == kReportTimer && report_) {
     retry(*report_, kReportTimer, ctx);
@@ -361,9 +439,33 @@ void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
 }
 
 void SensorAgent::retry(Outstanding& out, std::uint32_t timer, AgentContext& ctx) {
-  if (++out.retries > plan_.max_retries) return give_up(out.awaited);
+  if (++out.retries > plan_->max_retries) return give_up(out.awaited);
   ctx.send(out.frame, Phase::kSetup);  // tokens and reports are set-up traffic
-  ctx.set_timer(timer, backoff(plan_.timeout_s, out.retries, rng_));
+  ctx.set_timer(timer, backoff(plan_->timeout_s, out.retries, rng_));
+}
+
+void SensorAgent::route_around(AgentContext& ctx) {
+  // The receiver of the token is gone: re-link the chain and hand the token to the next live
+  // sensor the same way, or take the turn the end of the chain takes.
+  const size_t gone = *plan_->sensor_index(token_.awaited);
+  mark_lost(gone, ctx.now());
+  const auto* u = std::get_if<DepthUpdate>(&token_.frame.payload);
+  const auto phase = static_cast<TokenPhase>(u->phase);
+  const float partial = u->objective_partial;
+  state_ = state_ == State::kStopping ? State::kStopped : State::kWaitingToken;
+  if (is_stop(phase)) {
+    if (const auto next = live_after(index_)) pass_token(*next, phase, 0.0f, ctx);
+    if (state_ == State::kStopped && plan_->protocol == Protocol::kVoronoi && !live_after(index_)) send_report(ctx);
+    return;
+  }
+  if (gone > index_) {
+    // Outwards: it already moved itself; the last live sensor turns the token round.
+    if (const auto next = live_after(index_)) return pass_token(*next, phase, 0.0f, ctx);
+    return turn_back(0.0f, ctx);
+  }
+  // Back: its term is in the sum; the first live sensor closes the sweep.
+  if (const auto prev = live_before(index_)) return pass_token(*prev, phase, partial, ctx);
+  close_sweep(partial, ctx);
 }
 
 void SensorAgent::give_up(NodeId who) {
@@ -373,16 +475,21 @@ void SensorAgent::give_up(NodeId who) {
   report_.reset();
 }
 
-bool SensorAgent::expected_token(const Frame& frame, const DepthUpdate& u) const {
+bool SensorAgent::expected_token(const Frame& frame, const DepthUpdate& u, SimTime now) {
   // The token comes from a neighbour on the chain: outwards (moves, stops) from the previous
-  // sensor, back (waypoints) from the next one; the iteration and the sum are bounded.
-  const auto from = plan_.sensor_index(frame.src);
-  if (!from) return false;
+  // sensor, back (waypoints) from the next one; the iteration and the sum are bounded. A token
+  // from farther away says the sensors between are gone (the sender routed round them).
+  const auto from = plan_->sensor_index(frame.src);
+  if (!from || lost_[*from]) return false;
   const auto phase = static_cast<TokenPhase>(u.phase);
   const bool outwards = phase == TokenPhase::kSensorsMove || is_stop(phase);
-  const bool ok_sender = outwards ? index_ > 0 && *from == index_ - 1 : *from == index_ + 1;
-  return ok_sender && u.iteration >= 1 && u.iteration <= plan_.params.max_iterations &&
-         std::abs(u.objective_partial) < 1e30f;
+  const bool ok_sender = outwards ? *from < index_ : *from > index_;
+  const bool ok = ok_sender && u.iteration >= 1 && u.iteration <= plan_->params.max_iterations &&
+                  std::abs(u.objective_partial) < 1e30f;
+  if (!ok) return false;
+  const size_t lo = std::min(*from, index_), hi = std::max(*from, index_);
+  for (size_t s = lo + 1; s < hi; ++s) mark_lost(s, now);
+  return true;
 }
 
 bool SensorAgent::done() const { return failed() || (state_ == State::kStopped && !report_ && !moving_); }

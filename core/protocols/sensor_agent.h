@@ -32,6 +32,7 @@
 /// the sensor stays stopped. Beside the controller: the sensor's winch (moving until the motion
 /// timer), and in VORONOI the position report in flight (resent until its Ack).
 
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -54,7 +55,7 @@ class SensorAgent : public Agent {
   };
 
   SensorAgent(const NetworkPlan& plan, size_t index);
-  NodeId id() const override { return plan_.sensor_id(index_); }
+  NodeId id() const override { return plan_->sensor_id(index_); }
   Point position(SimTime t) const override { return motion().at(t); }
   Motion motion() const override;
   void on_start(AgentContext& ctx) override;
@@ -80,6 +81,11 @@ class SensorAgent : public Agent {
   int rejected() const { return rejected_; }
   /// The sweep objective per iteration (kept by the first sensor, which decides).
   const std::vector<double>& objectives() const { return objectives_; }
+  /// The plan as this sensor now knows it: re-linked around the sensors it found lost.
+  const NetworkPlan& plan() const { return *plan_; }
+  /// The sensors it found lost (a neighbour that never answered the token, or that the token
+  /// skipped), with the simulated time it found out.
+  const std::vector<std::pair<NodeId, SimTime>>& lost() const { return lost_at_; }
 
  private:
   struct Known {
@@ -117,9 +123,23 @@ class SensorAgent : public Agent {
   bool valid(const Frame& frame) const;
   void send_report(AgentContext& ctx);
   void handoff(NodeId to, AgentContext& ctx);
-  bool expected_token(const Frame& frame, const DepthUpdate& update) const;
+  bool expected_token(const Frame& frame, const DepthUpdate& update, SimTime now);
+  /// The nearest live sensor after / before s on the chain, as far as this sensor knows.
+  std::optional<size_t> live_after(size_t s) const;
+  std::optional<size_t> live_before(size_t s) const;
+  /// Sensor s is gone: re-link the chain around it (NetworkPlan::relinked).
+  void mark_lost(size_t s, SimTime now);
+  /// The token's receiver never answered: hand the token on past it.
+  void route_around(AgentContext& ctx);
+  /// No token came for so long that every sensor before this one must be gone.
+  void on_idle_watchdog(AgentContext& ctx);
+  void arm_watchdog(AgentContext& ctx);
 
-  const NetworkPlan& plan_;
+  const NetworkPlan& base_;
+  const NetworkPlan* plan_;  // base_, or relinked_ once a sensor was lost
+  std::shared_ptr<const NetworkPlan> relinked_;
+  std::vector<bool> lost_;
+  std::vector<std::pair<NodeId, SimTime>> lost_at_;
   size_t index_;
   std::vector<Known> table_;
   // the winch: from z_from_ at t_cmd_ towards z_to_; moving_ until the motion timer fires

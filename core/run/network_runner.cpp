@@ -1,5 +1,8 @@
 #include "core/run/network_runner.h"
 
+#include <algorithm>
+#include <sstream>
+
 #include "core/io/ledger_json.h"
 #include "core/model/path_sampling.h"
 #include "core/model/posterior.h"
@@ -25,7 +28,7 @@ SensorReport report_of(const SensorAgent& agent, const NetworkPlan& plan) {
   const auto s = *plan.sensor_index(agent.id());
   const size_t n = plan.sensor_count();
   r.depths.emplace_back(static_cast<std::uint32_t>(s), agent.known_depth(s));
-  for (size_t w : plan.shares[s].owned)
+  for (size_t w : agent.plan().shares[s].owned)  // with the waypoints it adopted from lost sensors
     r.depths.emplace_back(static_cast<std::uint32_t>(n + w), agent.known_depth(n + w));
   r.iterations = agent.iterations();
   r.converged = agent.converged();
@@ -34,6 +37,7 @@ SensorReport report_of(const SensorAgent& agent, const NetworkPlan& plan) {
   r.rejected = agent.rejected();
   r.failed = agent.failed();
   r.unanswered = agent.unanswered();
+  r.found_lost = agent.lost();
   return r;
 }
 
@@ -101,6 +105,9 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   const NetworkPlan plan = make_run_plan(scenario, objective, algorithm, sense_at_x, payload_bytes);
   SimOptions options;
   if (remote) options.before_event = remote->pace;
+  options.faults = scenario.faults;
+  options.fault_seed = scenario.seed;
+  if (remote && remote->crashed) options.on_crash = remote->crashed;
   if (plan.codec) options.on_air = [c = plan.codec](const Frame& f) { return c->carry(f); };
   NetworkSimulator sim(AcousticChannel(plan.config.channel, scenario.seed), plan.sizer(payload_bytes), options);
   std::vector<SensorReport> sensor_reports;
@@ -157,11 +164,15 @@ void judge(const NetworkPlan& plan, const std::vector<SensorReport>& sensors, co
            const std::optional<RobotReport>& robot, const std::optional<PlannerReport>& planner, const SimResult& res,
            RunRecord& rec) {
   for (size_t s = 0; s < reported.size(); ++s) {
-    if (!reported[s]) {
+    const int id = static_cast<int>(plan.sensor_id(s));
+    const bool lost = std::any_of(rec.lost_sensors.begin(), rec.lost_sensors.end(),
+                                  [id](const std::pair<int, double>& l) { return l.first == id; });
+    if (!reported[s] && !lost) {
       rec.status = "failed";
       rec.message = "sensor " + std::to_string(plan.sensor_id(s)) + " did not report (its process ended)";
     }
   }
+  std::string unreachable_by_robot;  // the robot went on without a sensor that never answered it
   for (const SensorReport& r : sensors) {
     if (r.failed) {
       const NodeId who = r.unanswered;
@@ -176,6 +187,8 @@ void judge(const NetworkPlan& plan, const std::vector<SensorReport>& sensors, co
   if (robot && robot->failed) {
     rec.status = "failed";
     rec.message = "robot: " + robot->message;
+  } else if (robot && !robot->message.empty()) {
+    unreachable_by_robot = "robot " + robot->message;
   }
   if (planner && !planner->message.empty()) {
     rec.status = "no_path";
@@ -189,6 +202,39 @@ void judge(const NetworkPlan& plan, const std::vector<SensorReport>& sensors, co
     rec.status = "failed";
     rec.message = std::string("the run ended (") + res.reason + ") before every node finished";
   }
+  // Sensors the others gave up on though they did not crash: out of range, or silent too long.
+  std::string unreachable;
+  for (const SensorReport& r : sensors) {
+    for (const auto& f : r.found_lost) {
+      const int id = static_cast<int>(f.first);
+      if (std::any_of(rec.lost_sensors.begin(), rec.lost_sensors.end(),
+                      [id](const std::pair<int, double>& l) { return l.first == id; }))
+        continue;
+      std::ostringstream at;
+      at << f.second;
+      unreachable += (unreachable.empty() ? "" : ", ") + std::string("sensor ") + std::to_string(r.id) +
+                     " re-linked past sensor " + std::to_string(id) + " at " + at.str() + " s";
+    }
+  }
+  if (rec.status == "ok" && !unreachable.empty()) {
+    rec.status = "degraded";
+    rec.message = unreachable + " (out of range or silent)";
+  }
+  if ((rec.status == "ok" || rec.status == "degraded") && !unreachable_by_robot.empty()) {
+    rec.status = "degraded";
+    rec.message += (rec.message.empty() ? "" : "; ") + unreachable_by_robot;
+  }
+  if ((rec.status == "ok" || rec.status == "degraded") && !rec.lost_sensors.empty()) {
+    rec.status = "degraded";
+    std::string lost;
+    for (const auto& l : rec.lost_sensors) {
+      std::ostringstream at;
+      at << l.second;
+      lost +=
+          (lost.empty() ? "lost " : ", ") + std::string("sensor ") + std::to_string(l.first) + " at " + at.str() + " s";
+    }
+    rec.message = rec.message.empty() ? lost : lost + "; " + rec.message;
+  }
 }
 
 /// The robot's route, timing and sensing points: ADAPTIVE senses at the final waypoints, VORONOI
@@ -201,6 +247,11 @@ void record_robot(const Scenario& scenario, const NetworkPlan& plan, const Layou
   switch (plan.protocol) {
     case Protocol::kAdaptive:
       rec.sensing_points = final_layout.waypoints;
+      if (!rec.lost_sensors.empty()) {
+        // Degraded: where the robot actually went (a lost sensor's waypoints may be skipped).
+        rec.sensing_points.assign(rec.robot_path.size() > 2 ? rec.robot_path.begin() + 1 : rec.robot_path.end(),
+                                  rec.robot_path.size() > 2 ? rec.robot_path.end() - 1 : rec.robot_path.end());
+      }
       break;
     case Protocol::kVoronoi:
       rec.sensing_points = planner ? planner->sensing_points : std::vector<Point>{};
@@ -217,13 +268,26 @@ void record_robot(const Scenario& scenario, const NetworkPlan& plan, const Layou
 }  // namespace
 
 RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, const NetworkPlan& plan,
-                              const std::vector<SensorReport>& sensors, const std::optional<RobotReport>& robot,
+                              const std::vector<SensorReport>& sensors_in, const std::optional<RobotReport>& robot,
                               const std::optional<PlannerReport>& planner, const SimResult& res, const Ledger& ledger) {
   const Protocol protocol = plan.protocol;
   const bool controller = plan.run_controller;
   RunRecord rec;
   rec.algorithm = to_string(algorithm);
   rec.mode = "network";
+  // Crashed sensors (faults, killed processes): their reports are not taken (a killed process
+  // sends none), so both modes judge the same.
+  for (const auto& c : res.crashed) {
+    if (plan.sensor_index(c.first)) rec.lost_sensors.emplace_back(static_cast<int>(c.first), c.second);
+  }
+  std::vector<SensorReport> live_reports;
+  for (const SensorReport& r : sensors_in) {
+    const int id = static_cast<int>(r.id);
+    if (std::none_of(rec.lost_sensors.begin(), rec.lost_sensors.end(),
+                     [id](const std::pair<int, double>& l) { return l.first == id; }))
+      live_reports.push_back(r);
+  }
+  const std::vector<SensorReport>& sensors = live_reports;
   rec.waypoints_per_gap = protocol == Protocol::kAdaptive || !plan.sense_at_x.empty() ? scenario.waypoints_per_gap : 0;
   rec.sensor_ids = plan.initial.sensor_ids;
   rec.sensors_initial = plan.initial.sensors;
@@ -274,9 +338,17 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
   const std::vector<Point> initial_points =
       protocol == Protocol::kAdaptive ? plan.initial.nodes() : plan.initial.sensors;
   rec.posterior_initial = posterior.mean(initial_points);
-  rec.posterior_final_without_robot = posterior.mean(final_layout.sensors);
+  // A lost sensor senses nothing.
+  std::vector<Point> live_sensors;
+  for (size_t s = 0; s < final_layout.sensors.size(); ++s) {
+    const int id = static_cast<int>(plan.sensor_id(s));
+    if (std::none_of(rec.lost_sensors.begin(), rec.lost_sensors.end(),
+                     [id](const std::pair<int, double>& l) { return l.first == id; }))
+      live_sensors.push_back(final_layout.sensors[s]);
+  }
+  rec.posterior_final_without_robot = posterior.mean(live_sensors);
   if (robot) record_robot(scenario, plan, final_layout, *robot, planner, rec);
-  std::vector<Point> all = final_layout.sensors;
+  std::vector<Point> all = live_sensors;
   all.insert(all.end(), rec.sensing_points.begin(), rec.sensing_points.end());
   rec.posterior_final = posterior.mean(all);
   if (protocol == Protocol::kDepth) rec.posterior_final = rec.posterior_final_without_robot;

@@ -27,6 +27,9 @@ struct SensorReport {
   long long rejected = 0;
   bool failed = false;
   NodeId unanswered = 0;
+  /// Sensors it found lost (and re-linked the chain around), with when; in-process runs only
+  /// (the node processes' SensorResult does not carry it yet).
+  std::vector<std::pair<NodeId, SimTime>> found_lost;
 };
 
 /// What the robot reports at the end of a run.
@@ -85,6 +88,9 @@ struct RemoteNodes {
   std::function<void(std::vector<SensorReport>&, std::optional<RobotReport>&, std::optional<PlannerReport>&)> reports;
   /// Optional: called before each event with its simulated time (real-time pacing).
   std::function<void(SimTime)> pace;
+  /// Optional: a node crashed at a simulated time (a `faults` crash, or its process is gone):
+  /// the emulator kills its process and collects no report from it.
+  std::function<void(NodeId, SimTime)> crashed;
 };
 
 /// Runs `algorithm` as protocols over the scenario's channel (SCENARIO.md's defaults when it has

@@ -1,5 +1,7 @@
 #include "core/run/runner.h"
 
+#include <algorithm>
+
 #include "core/model/parallel.h"
 #include "core/model/path_sampling.h"
 #include "core/model/posterior.h"
@@ -172,21 +174,64 @@ Report run_scenario(const Scenario& scenario, Algorithm algorithm, const Algorit
   return report;
 }
 
-Report run_reference(const Scenario& scenario, Algorithm algorithm, const ProgressFn& progress,
-                     const RunOptions& options) {
-  return run_scenario(scenario, algorithm, [&](Algorithm a, const Scenario& sc, const std::vector<double>& xs) {
-    const auto& l = sc.layout;
-    switch (a) {
-      case Algorithm::kDepth:
-        return run_depth(sc, progress, options);
-      case Algorithm::kVoronoi:
-        return run_voronoi(sc, l.sensors, l.sensor_ids, xs);
-      case Algorithm::kTanBug:
-        return run_tanbug(sc, l.sensors, l.sensor_ids, xs);
-      default:
-        return run_adaptive_path(sc, progress, options);
+namespace {
+
+/// Reference mode has no channel: of the faults, only a crash at 0 means something there, and it
+/// is the missing sensor of §5.9.5 (docs/faults.md). Anything else is refused, naming the entry.
+Scenario without_crashed(const Scenario& scenario) {
+  Scenario sc = scenario;
+  Layout live;
+  live.waypoints = scenario.layout.waypoints;
+  for (size_t i = 0; i < scenario.faults.size(); ++i) {
+    const NodeFault& f = scenario.faults[i];
+    if (f.kind != NodeFault::Kind::kCrash || f.from_s > 0.0 || f.node == kRobotId) {
+      throw ScenarioError(scenario.source + ": faults[" + std::to_string(i) +
+                          "]: only a sensor crash at_s 0 (a missing sensor) applies in reference mode; the other "
+                          "faults act on the channel: run with --mode network");
     }
-  });
+  }
+  for (size_t s = 0; s < scenario.layout.sensors.size(); ++s) {
+    const int id = scenario.layout.sensor_ids[s];
+    const bool crashed = std::any_of(scenario.faults.begin(), scenario.faults.end(),
+                                     [id](const NodeFault& f) { return static_cast<int>(f.node) == id; });
+    if (crashed) {
+      sc.missing.push_back(id);
+      continue;
+    }
+    live.sensors.push_back(scenario.layout.sensors[s]);
+    live.sensor_ids.push_back(id);
+  }
+  sc.layout = live;
+  sc.faults.clear();
+  return sc;
+}
+
+}  // namespace
+
+Report run_reference(const Scenario& scenario_in, Algorithm algorithm, const ProgressFn& progress,
+                     const RunOptions& options) {
+  const Scenario scenario = scenario_in.faults.empty() ? scenario_in : without_crashed(scenario_in);
+  std::vector<std::pair<int, double>> lost;
+  for (const NodeFault& f : scenario_in.faults) lost.emplace_back(static_cast<int>(f.node), 0.0);
+  Report report =
+      run_scenario(scenario, algorithm, [&](Algorithm a, const Scenario& sc, const std::vector<double>& xs) {
+        const auto& l = sc.layout;
+        switch (a) {
+          case Algorithm::kDepth:
+            return run_depth(sc, progress, options);
+          case Algorithm::kVoronoi:
+            return run_voronoi(sc, l.sensors, l.sensor_ids, xs);
+          case Algorithm::kTanBug:
+            return run_tanbug(sc, l.sensors, l.sensor_ids, xs);
+          default:
+            return run_adaptive_path(sc, progress, options);
+        }
+      });
+  for (RunRecord& r : report.runs) {
+    r.lost_sensors = lost;
+    if (!lost.empty() && r.status == "ok") r.status = "degraded";
+  }
+  return report;
 }
 
 }  // namespace aquapath::core

@@ -360,3 +360,42 @@ TEST(Scenario, APositionNeedsBothCoordinates) {
 
 }  // namespace
 }  // namespace aquapath::core
+
+namespace aquapath::core {
+namespace {
+
+TEST(Scenario, FaultsAreReadInTheSimulatorsTerms) {
+  const Scenario s = parse_scenario(kMinimal + R"(faults:
+  - {kind: crash, sensor: 2, at_s: 300}
+  - {kind: silent, sensor: 1, from_s: 100, to_s: 400}
+  - {kind: silent, node: robot, from_s: 5, to_s: 6}
+  - {kind: loss_burst, from_s: 100, to_s: 200, probability: 0.8}
+)",
+                                    "test");
+  ASSERT_EQ(s.faults.size(), 4u);
+  EXPECT_EQ(s.faults[0].kind, NodeFault::Kind::kCrash);
+  EXPECT_EQ(s.faults[0].node, 2u);
+  EXPECT_EQ(s.faults[0].from_s, 300.0);
+  EXPECT_EQ(s.faults[1].kind, NodeFault::Kind::kSilent);
+  EXPECT_EQ(s.faults[1].to_s, 400.0);
+  EXPECT_EQ(s.faults[2].node, kRobotId);
+  EXPECT_EQ(s.faults[3].kind, NodeFault::Kind::kLossBurst);
+  EXPECT_EQ(s.faults[3].probability, 0.8);
+}
+
+TEST(Scenario, BadFaultsAreRefusedNamingTheKey) {
+  expect_refused(kMinimal + "faults: [{kind: explode, sensor: 1, at_s: 1}]", "faults[0].kind", "explode");
+  expect_refused(kMinimal + "faults: [{sensor: 1, at_s: 1}]", "faults[0].kind");
+  expect_refused(kMinimal + "faults: [{kind: crash, sensor: 1}]", "faults[0].at_s");
+  expect_refused(kMinimal + "faults: [{kind: crash, sensor: 99, at_s: 1}]", "faults[0].sensor", "99");
+  expect_refused(kMinimal + "faults: [{kind: crash, at_s: 1}]", "faults[0]");
+  expect_refused(kMinimal + "faults: [{kind: silent, sensor: 1, from_s: 5, to_s: 5}]", "faults[0].to_s", "5");
+  expect_refused(kMinimal + "faults: [{kind: loss_burst, from_s: 1, to_s: 2, probability: 1.5}]",
+                 "faults[0].probability", "1.5");
+  expect_refused(kMinimal + "faults: [{kind: loss_burst, sensor: 1, from_s: 1, to_s: 2, probability: 0.5}]",
+                 "faults[0].sensor");
+  expect_refused(kMinimal + "faults: [{kind: restart, sensor: 1, at_s: 9}]", "faults[0].kind", "restart");
+}
+
+}  // namespace
+}  // namespace aquapath::core

@@ -613,3 +613,76 @@ TEST(NetSim, MovingNodesAreFoundAlongTheirMotionAndAfterItChanges) {
 
 }  // namespace
 }  // namespace aquapath::core
+
+namespace aquapath::core {
+namespace {
+
+ChannelConfig modem_config() {
+  ChannelConfig c;
+  c.bit_rate_bps = 300;
+  c.frame_overhead_bytes = 8;
+  c.sound_speed_mps = 1500;
+  c.range_m = 100;
+  return c;
+}
+
+/// Node 1 sends a frame to node 2 every 10 s from t = 0 to 90; node 2 counts what arrives.
+struct Beacon {
+  explicit Beacon(SimOptions options) : sim(make_sim(modem_config(), 1, std::move(options))) {
+    a.start = [](AgentContext& ctx) { ctx.set_timer(1, 0.0); };
+    a.timer_hook = [this](std::uint32_t, AgentContext& ctx) {
+      ctx.send(ack(2, static_cast<std::uint16_t>(++sent)), Phase::kSetup);
+      if (sent < 10) ctx.set_timer(1, 10.0);
+      a.is_done = sent == 10;
+    };
+    a.is_done = false;
+    sim.add_agent(&a);
+    sim.add_agent(&b);
+  }
+  ScriptAgent a{1, {0.0, 10.0}};
+  ScriptAgent b{2, {30.0, 10.0}};
+  NetworkSimulator sim;
+  int sent = 0;
+};
+
+TEST(NetSimFaults, ACrashStopsTheNodesTimersAndRadio) {
+  SimOptions o;
+  o.faults = {{NodeFault::Kind::kCrash, 1, 35.0, 35.0, 0.0}};
+  std::vector<std::pair<NodeId, SimTime>> seen;
+  o.on_crash = [&](NodeId id, SimTime t) { seen.emplace_back(id, t); };
+  Beacon run(o);
+  const SimResult r = run.sim.run();
+  EXPECT_EQ(run.sent, 4);  // t = 0, 10, 20, 30; the timer of t = 40 died with it
+  EXPECT_EQ(run.b.received.size(), 4u);
+  ASSERT_EQ(r.crashed.size(), 1u);
+  EXPECT_EQ(r.crashed[0], std::make_pair(NodeId{1}, 35.0));
+  EXPECT_EQ(seen, r.crashed);
+}
+
+TEST(NetSimFaults, ASilentRadioSendsAndHearsNothingInItsWindowOnly) {
+  SimOptions o;
+  o.faults = {{NodeFault::Kind::kSilent, 2, 25.0, 55.0, 0.0}};
+  Beacon run(o);
+  run.sim.run();
+  EXPECT_EQ(run.sent, 10);
+  // Receptions ending in [25, 55) are lost: the frames of t = 30, 40, 50 (air time ≈ 1 s).
+  EXPECT_EQ(run.b.received.size(), 7u);
+  EXPECT_EQ(run.sim.ledger().totals().frames_lost, 3u);
+}
+
+TEST(NetSimFaults, ALossBurstIsDrawnFromItsOwnStreamInItsWindow) {
+  SimOptions o;
+  o.faults = {{NodeFault::Kind::kLossBurst, 0, 15.0, 75.0, 1.0}};
+  Beacon certain(o);
+  certain.sim.run();
+  EXPECT_EQ(certain.b.received.size(), 4u);  // t = 0, 10, 80, 90 get through
+  o.faults[0].probability = 0.5;
+  Beacon half(o), again(o);
+  half.sim.run();
+  again.sim.run();
+  EXPECT_EQ(half.b.received.size(), again.b.received.size());  // the same stream, the same draws
+  EXPECT_GE(half.b.received.size(), 4u);
+}
+
+}  // namespace
+}  // namespace aquapath::core

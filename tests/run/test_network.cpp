@@ -123,8 +123,10 @@ TEST(Network, PositionsReachThePlannerOverSeveralHops) {
 
 TEST(Network, DisconnectedNetworkEndsWithAClearStatus) {
   // 10 m range with 15 m spacing: nobody hears anybody; the run must end, not hang or crash.
+  // Each sensor re-links past the ones it cannot reach (docs/faults.md) and says so.
   const RunRecord r = run_network_one(with_channel("channel: {range_m: 10}"), Algorithm::kDepth, {}, wire::cdr_size);
-  EXPECT_EQ(r.status, "failed");
+  EXPECT_EQ(r.status, "degraded");
+  EXPECT_NE(r.message.find("out of range or silent"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("sensor"), std::string::npos) << r.message;
 }
 

@@ -1,0 +1,191 @@
+// Faults the network survives (docs/faults.md): sensors that crash, fall silent or lose frames in
+// a burst, in both modes; a node whose host is gone is the crash entry at that time.
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "core/protocols/agents.h"
+#include "core/run/network_runner.h"
+#include "core/run/runner.h"
+#include "idl/wire.h"
+
+namespace aquapath::core {
+namespace {
+
+const char* kModem = "channel: {bit_rate_bps: 300, frame_overhead_bytes: 8, sound_speed_mps: 1500, range_m: 40}";
+
+/// The thesis' 10-sensor network of §5.9.5 (V = 3, k = 4000) over the modem, with `faults`.
+Scenario network(const std::string& faults, const std::string& extra = "") {
+  return parse_scenario(std::string(R"(
+seed: 1
+sensors: {spacing_m: 15, depths_m: [10, 10, 10, 10, 10, 10, 10, 10, 10, 10]}
+robot_waypoints: {per_gap: 3, depths_m: 10}
+adaptive: {alpha: 0.1, k: 4000, hops: 1, max_iterations: 100}
+robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 165, z_m: 10}}
+)") + kModem + "\n" + extra +
+                            (faults.empty() ? "" : "faults:\n" + faults),
+                        "test");
+}
+
+std::string json_of(const RunRecord& r) {
+  Report rep;
+  rep.runs = {r};
+  return to_json(rep);
+}
+
+TEST(Faults, AdaptiveSurvivesACrashedSensorAndSaysWhen) {
+  const RunRecord r =
+      run_network_one(network("  - {kind: crash, sensor: 4, at_s: 300}"), Algorithm::kAdaptive, {}, wire::cdr_size);
+  ASSERT_EQ(r.status, "degraded") << r.message;
+  ASSERT_EQ(r.lost_sensors.size(), 1u);
+  EXPECT_EQ(r.lost_sensors[0].first, 4);
+  EXPECT_EQ(r.lost_sensors[0].second, 300.0);
+  EXPECT_NE(r.message.find("sensor 4 at 300 s"), std::string::npos) << r.message;
+  // The robot reached the end and sensed past the lost sensor's x (60 m).
+  ASSERT_FALSE(r.robot_path.empty());
+  EXPECT_EQ(r.robot_path.back().x_m, 165.0);
+  EXPECT_GT(r.sim_time_s, 300.0);
+  // Nine live sensors and the robot: better than the initial layout (all ten at 10 m), and no
+  // worse than 0.70 (the fault-free run gives 0.677; the missing-sensor reference 0.6735).
+  EXPECT_LT(r.posterior_final, r.posterior_initial);
+  EXPECT_LT(r.posterior_final, 0.70);
+}
+
+TEST(Faults, DepthControllerReLinksTheChainAroundACrashedSensor) {
+  const RunRecord r =
+      run_network_one(network("  - {kind: crash, sensor: 5, at_s: 50}"), Algorithm::kDepth, {}, wire::cdr_size);
+  ASSERT_EQ(r.status, "degraded") << r.message;
+  ASSERT_EQ(r.lost_sensors.size(), 1u);
+  EXPECT_EQ(r.lost_sensors[0].first, 5);
+  EXPECT_TRUE(r.converged);
+  // Sensor 6 moved on after the loss (its neighbourhood now holds sensor 4, not 5).
+  const RunRecord clean = run_network_one(network(""), Algorithm::kDepth, {}, wire::cdr_size);
+  EXPECT_NE(r.sensors[5].z_m, clean.sensors[5].z_m);
+}
+
+TEST(Faults, TheFirstSensorLostAtTheStartIsReplacedByTheNext) {
+  // Sensor 1 decides and hands over first: sensor 2 takes over after its watchdog.
+  const RunRecord r =
+      run_network_one(network("  - {kind: crash, sensor: 1, at_s: 0}"), Algorithm::kAdaptive, {}, wire::cdr_size);
+  ASSERT_EQ(r.status, "degraded") << r.message;
+  EXPECT_EQ(r.robot_path.back().x_m, 165.0);
+  EXPECT_LT(r.posterior_final, r.posterior_initial);
+}
+
+TEST(Faults, TwoSensorsLostAtOnceStillComplete) {
+  const RunRecord r =
+      run_network_one(network("  - {kind: crash, sensor: 4, at_s: 300}\n  - {kind: crash, sensor: 9, at_s: 300}"),
+                      Algorithm::kAdaptive, {}, wire::cdr_size);
+  ASSERT_EQ(r.status, "degraded") << r.message;
+  EXPECT_EQ(r.lost_sensors.size(), 2u);
+  EXPECT_LT(r.posterior_final, r.posterior_initial);
+}
+
+TEST(Faults, SilentWindowAndLossBurstAreSurvivedAndDeterministic) {
+  const std::string faults =
+      "  - {kind: silent, sensor: 7, from_s: 100, to_s: 140}\n"
+      "  - {kind: loss_burst, from_s: 200, to_s: 260, probability: 0.8}";
+  const RunRecord a = run_network_one(network(faults), Algorithm::kAdaptive, {}, wire::cdr_size);
+  const RunRecord b = run_network_one(network(faults), Algorithm::kAdaptive, {}, wire::cdr_size);
+  const RunRecord clean = run_network_one(network(""), Algorithm::kAdaptive, {}, wire::cdr_size);
+  EXPECT_EQ(a.status, "ok") << a.message;  // a short silence is a few retries, nobody is lost
+  EXPECT_TRUE(a.lost_sensors.empty());
+  EXPECT_EQ(json_of(a), json_of(b));
+  EXPECT_GT(a.ledger.frames_lost, clean.ledger.frames_lost);
+}
+
+TEST(Faults, ReferenceCrashAtZeroIsTheMissingSensor) {
+  const std::string ref = R"(
+seed: 1
+sensors: {spacing_m: 15, depths_m: [10, 10, 10, 10, 10, 10, 10, 10, 10, 10])";
+  const std::string rest = R"(
+robot_waypoints: {per_gap: 3, depths_m: 10}
+adaptive: {alpha: 0.1, k: 4000, hops: 1, max_iterations: 100}
+robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 165, z_m: 10}}
+)";
+  const Scenario missing = parse_scenario(ref + ", missing: [4, 9]}" + rest, "missing");
+  const Scenario crashed = parse_scenario(
+      ref + "}" + rest + "faults:\n  - {kind: crash, sensor: 4, at_s: 0}\n  - {kind: crash, sensor: 9, at_s: 0}",
+      "crashed");
+  const Report a = run_reference(missing, Algorithm::kAdaptive);
+  const Report b = run_reference(crashed, Algorithm::kAdaptive);
+  ASSERT_EQ(b.runs.size(), 1u);
+  EXPECT_EQ(b.runs[0].status, "degraded");
+  EXPECT_EQ(b.runs[0].posterior_final, a.runs[0].posterior_final);
+  EXPECT_EQ(b.runs[0].iterations, a.runs[0].iterations);
+  ASSERT_EQ(b.runs[0].lost_sensors.size(), 2u);
+  EXPECT_EQ(b.runs[0].lost_sensors[1].first, 9);
+}
+
+TEST(Faults, ReferenceModeRefusesChannelFaultsNamingTheEntry) {
+  const Scenario s =
+      network("  - {kind: crash, sensor: 4, at_s: 0}\n  - {kind: silent, sensor: 2, from_s: 1, to_s: 2}");
+  try {
+    run_reference(s, Algorithm::kAdaptive);
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("faults[1]"), std::string::npos) << e.what();
+  }
+}
+
+/// A transport whose node's host is gone from the first step at or after `gone_at_s`.
+class DyingTransport : public StepTransport {
+ public:
+  DyingTransport(StepTransport& inner, SimTime gone_at_s) : inner_(inner), gone_at_s_(gone_at_s) {}
+  StepReply step(const StepRequest& r) override {
+    if (r.time_s >= gone_at_s_) throw NodeGone("sensor gone");
+    return inner_.step(r);
+  }
+
+ private:
+  StepTransport& inner_;
+  SimTime gone_at_s_;
+};
+
+TEST(Faults, ANodeWhoseHostIsGoneEqualsTheCrashEntryAtThatTime) {
+  // As a node process killed by hand: the emulator's proxy finds it gone at a step; the report
+  // says when, and the in-process run with that crash entry reproduces it to the bit.
+  const Scenario s = network("");
+  const SensingObjective objective(s.column, s.covariance);
+  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
+  NetworkNodes nodes = make_nodes(plan);
+  std::vector<std::unique_ptr<AgentHost>> hosts;
+  std::vector<std::unique_ptr<StepTransport>> transports;
+  std::map<NodeId, StepTransport*> by_id;
+  std::map<NodeId, Agent*> agents;
+  auto host = [&](Agent& a) {
+    hosts.push_back(std::make_unique<AgentHost>(a));
+    transports.push_back(std::make_unique<LoopbackTransport>(*hosts.back()));
+    if (a.id() == 6) transports.push_back(std::make_unique<DyingTransport>(*transports.back(), 400.0));
+    by_id[a.id()] = transports.back().get();
+    agents[a.id()] = &a;
+  };
+  for (auto& a : nodes.sensors) host(*a);
+  host(*nodes.robot);
+  std::vector<NodeId> crashed;
+  RemoteNodes remote;
+  remote.transport = [&](NodeId id) -> StepTransport& { return *by_id.at(id); };
+  remote.initial_motion = [&](NodeId id) { return agents.at(id)->motion(); };
+  remote.crashed = [&](NodeId id, SimTime) { crashed.push_back(id); };
+  remote.reports = [&](std::vector<SensorReport>& sr, std::optional<RobotReport>& rr, std::optional<PlannerReport>&) {
+    for (auto& a : nodes.sensors) {
+      if (a->id() != 6) sr.push_back(report_of(*a, plan));  // a killed process reports nothing
+    }
+    rr = report_of(*nodes.robot);
+  };
+  const RunRecord distributed = run_network_one(s, Algorithm::kAdaptive, {}, wire::cdr_size, &remote);
+  ASSERT_EQ(distributed.status, "degraded") << distributed.message;
+  ASSERT_EQ(distributed.lost_sensors.size(), 1u);
+  EXPECT_EQ(crashed, std::vector<NodeId>{6});
+  const double at = distributed.lost_sensors[0].second;
+  EXPECT_GE(at, 400.0);
+  std::ostringstream entry;
+  entry.precision(17);
+  entry << "  - {kind: crash, sensor: 6, at_s: " << at << "}";
+  const RunRecord local = run_network_one(network(entry.str()), Algorithm::kAdaptive, {}, wire::cdr_size);
+  EXPECT_EQ(json_of(distributed), json_of(local));
+}
+
+}  // namespace
+}  // namespace aquapath::core
