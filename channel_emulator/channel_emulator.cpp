@@ -1,10 +1,14 @@
 #include "channel_emulator/channel_emulator.h"
 
+#include <signal.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <thread>
 
 #include "aquapath.h"
@@ -37,10 +41,41 @@ core::RunRecord unfinished(core::Algorithm a, const core::Scenario& sc, const st
 }
 }  // namespace
 
+std::vector<core::NodeFault> kill_faults(const std::vector<std::string>& kills, const core::Scenario& scenario) {
+  std::vector<core::NodeFault> out;
+  for (const std::string& k : kills) {
+    const auto bad = [&](const std::string& why) { throw core::ScenarioError("--kill " + k + ": " + why); };
+    const size_t at = k.find('@');
+    if (at == std::string::npos) bad("must be NODE@T (a sensor id or robot, @ a simulated time in s)");
+    const std::string node = k.substr(0, at), time = k.substr(at + 1);
+    core::NodeFault f;
+    f.kind = core::NodeFault::Kind::kCrash;
+    if (node == "robot") {
+      f.node = core::kRobotId;
+    } else {
+      const bool digits =
+          !node.empty() && node.size() <= 5 && node.find_first_not_of("0123456789") == std::string::npos;
+      const int id = digits ? std::stoi(node) : -1;
+      const auto& ids = scenario.layout.sensor_ids;
+      if (std::find(ids.begin(), ids.end(), id) == ids.end()) bad("'" + node + "' is not a present sensor id or robot");
+      f.node = static_cast<core::NodeId>(id);
+    }
+    char* end = nullptr;
+    const double t = std::strtod(time.c_str(), &end);
+    if (time.empty() || end != time.c_str() + time.size() || !(t >= 0.0 && t <= 1e7)) {
+      bad("'" + time + "' is not a simulated time in [0, 1e7] s");
+    }
+    f.from_s = f.to_s = t;
+    out.push_back(f);
+  }
+  return out;
+}
+
 int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
   auto log = spdlog::stderr_color_mt("aquapath-channel");
   log->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
-  const core::Scenario scenario = core::load_scenario(config.scenario_path);
+  core::Scenario scenario = core::load_scenario(config.scenario_path);
+  for (const core::NodeFault& f : kill_faults(config.kills, scenario)) scenario.faults.push_back(f);
   const core::Algorithm alg =
       config.algorithm.empty() ? scenario.algorithm : core::parse_algorithm(config.algorithm, "--algorithm");
 
@@ -94,9 +129,23 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
                                                 std::chrono::duration<double>(t / config.real_time_scale)));
             };
           }
+          // A crash (a `faults` entry, --kill, or a node found gone): its process is killed, and
+          // no report is asked of it.
+          std::set<core::NodeId> gone;
+          remote.crashed = [&](core::NodeId id, core::SimTime t) {
+            gone.insert(id);
+            const auto pid = link.pids().find(id);
+            if (pid != link.pids().end() && pid->second > 0) ::kill(static_cast<pid_t>(pid->second), SIGKILL);
+            log->warn("{} crashed at simulated time {} s: its process is killed, the run goes on",
+                      std::string(core::to_string(core::role_of(id))) + " " + std::to_string(id), t);
+          };
           remote.reports = [&](std::vector<core::SensorReport>& s, std::optional<core::RobotReport>& r,
                                std::optional<core::PlannerReport>& p) {
-            link.collect(k, ids, s, r, p, ms(config.report_timeout_s));
+            std::vector<core::NodeId> live;
+            for (core::NodeId id : ids) {
+              if (!gone.count(id)) live.push_back(id);
+            }
+            link.collect(k, live, s, r, p, ms(config.report_timeout_s));
           };
           const long long rejected_before = link.rejected();
           rec = core::run_network_one(sc, a, xs, wire::cdr_size, &remote);
@@ -148,7 +197,7 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
     return dds::stopped_exit_code();
   }
   for (const auto& r : report.runs) {
-    if (r.status != "ok") return dds::exit_code::kRunFailed;
+    if (r.status != "ok" && r.status != "degraded") return dds::exit_code::kRunFailed;
   }
   return dds::exit_code::kOk;
 }

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <string>
+#include <vector>
 
 #include "core/io/scenario.h"
 
@@ -26,7 +27,14 @@ struct EmulatorConfig {
   double claim_window_s = 3.5;
   double real_time_scale =
       0.0;  ///< 0: virtual clock (as fast as the nodes answer); s > 0: s simulated seconds per wall second
+  /// `--kill NODE@T`: a sensor id (or `robot`) whose process is killed at simulated time T, as the
+  /// scenario entry {kind: crash, sensor: NODE, at_s: T} (docs/faults.md).
+  std::vector<std::string> kills;
 };
+
+/// The crash faults of `--kill NODE@T` options, checked against the scenario's nodes; throws
+/// core::ScenarioError naming the option.
+std::vector<core::NodeFault> kill_faults(const std::vector<std::string>& kills, const core::Scenario& scenario);
 
 /// Runs the scenario's algorithms over the node processes; returns the exit code
 /// (dds/exit_codes.h: 0 all ok, 3 a run failed, 128 + signal when `stop` was set, which ends the

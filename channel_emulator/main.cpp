@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   app.add_option("--real-time", config.real_time_scale,
                  "pace the virtual clock: this many simulated seconds per wall second (0: as fast as possible)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--kill", config.kills,
+                 "NODE@T: kill that node's process (a sensor id, or robot) at simulated time T s, as a crash fault");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "aquapathPubSubTypes.h"
+#include "core/run/roles.h"
 #include "dds/topics.h"
 #include "idl/registry.h"
 #include "idl/wire.h"
@@ -181,8 +182,11 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
     if (!reply) {
       link_.check_stop("interrupted while " + node_name(id_) + " took step " + std::to_string(req.step) +
                        " at simulated time " + std::to_string(req.time_s) + " s");
-      throw std::runtime_error(node_name(id_) + " did not answer step " + std::to_string(req.step) +
-                               " at simulated time " + std::to_string(req.time_s) + " s (its process stopped?)");
+      const std::string what = node_name(id_) + " did not answer step " + std::to_string(req.step) +
+                               " at simulated time " + std::to_string(req.time_s) + " s (its process stopped?)";
+      // A sensor is a fault the network survives (crashed at this step's time); the others end the run.
+      if (core::role_of(id_) == core::Role::kSensor) throw core::NodeGone(what);
+      throw std::runtime_error(what);
     }
     core::StepReply out;
     out.node = id_;

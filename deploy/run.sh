@@ -3,8 +3,11 @@
 # the robot and the sensor nodes; writes the same report as `aquapath-sim run --mode network`.
 #
 #   deploy/run.sh SCENARIO [--algorithm NAME] [--out DIR] [--per-process K] [--run NAME] [--domain D]
-#                 [--step-timeout S] [--real-time SCALE] [--discovery-server] [--secure]
+#                 [--step-timeout S] [--real-time SCALE] [--discovery-server] [--secure] [--kill NODE@T]...
 #
+# --kill NODE@T: kill that node's process (a sensor id, or robot) at simulated time T s; the run
+# goes on without it, as the scenario entry {kind: crash, sensor: NODE, at_s: T} (docs/faults.md).
+# A sensor process killed by hand is found gone after --step-timeout and taken as crashed then.
 # --secure: DDS Security (deploy/pki.sh makes the run's CA, identities, governance and
 # permissions in DIR/pki): every participant authenticates, may use only its own topics and
 # partitions, and payloads are encrypted.
@@ -25,9 +28,10 @@ bad() { echo "run.sh: $*" >&2; exit 2; }
 [[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
 scenario="$1"; shift
 algorithm="" out="$here/out" per_process=1 run="aq$$" domain=$(( $$ % 100 + 100 )) step_timeout=30 real_time=0 discovery_server=0 secure=0
+kills=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
-    --algorithm|--out|--per-process|--run|--domain|--step-timeout|--real-time)
+    --algorithm|--out|--per-process|--run|--domain|--step-timeout|--real-time|--kill)
       [[ $# -ge 2 && "$2" != --* ]] || bad "$1 needs a value"
       case "$1" in
         --algorithm) algorithm="$2" ;;
@@ -37,6 +41,7 @@ while [[ $# -gt 0 ]]; do
         --domain) domain="$2" ;;
         --step-timeout) step_timeout="$2" ;;
         --real-time) real_time="$2" ;;
+        --kill) kills+=(--kill "$2") ;;
       esac
       shift 2 ;;
     --discovery-server) discovery_server=1; shift ;;
@@ -48,8 +53,13 @@ done
 
 # Every option, before anything starts.
 number='^([0-9]+([.][0-9]*)?|[.][0-9]+)([eE][+-]?[0-9]+)?$'
+for ((k = 1; k < ${#kills[@]}; k += 2)); do
+  [[ "${kills[$k]}" =~ ^([0-9]+|robot)@([0-9]+([.][0-9]*)?|[.][0-9]+)([eE][+-]?[0-9]+)?$ ]] ||
+    bad "--kill must be NODE@T (a sensor id or robot, @ a simulated time in s), not '${kills[$k]}'"
+done
 [[ -f "$scenario" && -r "$scenario" ]] || bad "no readable scenario file '$scenario'"
 [[ "$per_process" =~ ^[1-9][0-9]{0,3}$ ]] || bad "--per-process must be a whole number from 1 to 9999, not '$per_process'"
+(( ${#kills[@]} == 0 || per_process == 1 )) || bad "--kill needs --per-process 1 (a process hosting several sensors would take them all)"
 [[ "$domain" =~ ^[0-9]{1,3}$ && $((10#$domain)) -le 232 ]] || bad "--domain must be a whole number from 0 to 232 (DDS over UDP), not '$domain'"
 domain=$((10#$domain))
 [[ "$run" =~ ^[A-Za-z0-9_.-]{1,64}$ ]] || bad "--run must be 1 to 64 letters, digits, '_', '.' or '-' (it prefixes the DDS partitions), not '$run'"
@@ -236,7 +246,7 @@ if [[ $secure -eq 1 ]]; then
 fi
 # The emulator's table goes to channel.out (printed at the end), its log to channel.log.
 AQUAPATH_SECURE_ID=channel "$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" \
-  --step-timeout "$step_timeout" --real-time "$real_time" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
+  --step-timeout "$step_timeout" --real-time "$real_time" "${kills[@]}" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
 channel=$!
 note "$channel" "aquapath-channel" "$out/logs/channel.log"
 # No node starts before the emulator has made sure that no other run of this name is on the domain.

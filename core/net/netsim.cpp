@@ -462,9 +462,14 @@ struct NetworkSimulator::Impl {
         const Transmission& tx = *rx.tx;
         if (rx.collided) {
           ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kCollided);
-        } else if (faulty() && (radio_off(ev.node, now_s) || burst_loss())) {
+          return true;
+        }
+        // The channel draws first, whatever the faults: a node found gone at this delivery and
+        // the crash entry at its time then leave the channel's stream in the same state.
+        const bool channel_lost = channel.lose(rx.loss_probability);
+        if (faulty() && (radio_off(ev.node, now_s) || burst_loss())) {
           ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kLost);
-        } else if (channel.lose(rx.loss_probability)) {
+        } else if (channel_lost) {
           ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kLost);
         } else {
           // A node whose host is gone did not take the frame: it crashed before it (a crash

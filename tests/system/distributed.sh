@@ -2,7 +2,9 @@
 # System tests of the distributed run (ctest -R system): deploy/run.sh starts the real processes.
 #   distributed.sh CASE BUILD_DIR SOURCE_DIR
 # equality: run.sh's report equals `aquapath-sim run --mode network` for all four algorithms
-# fault:    a node process killed mid-run ends the run with a clear status and a partial report
+# fault:    a node process killed by hand mid-run: the run goes on, degraded, and the crash entry
+#           at the time the report gives reproduces it
+# kill:     run.sh --kill 2@60 equals the in-process run with that crash entry
 # foreign:  malformed samples from a foreign participant are refused and counted; results unchanged
 # realtime: --real-time paces the virtual clock and changes no result
 # parallel: the parallel schedule with the packed codec, with loss: run.sh equals aquapath-sim
@@ -60,19 +62,38 @@ case "$case_name" in
     no_leftovers
     ;;
   fault)
-    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$src/deploy/scenarios/default.yaml" --algorithm adaptive --run "$run" \
+    # A node process killed by hand mid-run: the emulator finds it gone after the step timeout,
+    # takes it as crashed at that step's simulated time and carries on; the in-process run with
+    # that crash entry reproduces the report to the bit (docs/faults.md).
+    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/small.yaml" --algorithm adaptive --run "$run" \
       --domain "$domain" --step-timeout 3 --out "$work/dds" >/dev/null &
     runsh=$!
     for _ in $(seq 300); do grep -q "virtual clock starts" "$work/dds/logs/channel.log" 2>/dev/null && break; sleep 0.1; done
-    sleep 0.2  # mid-run: the adaptive run takes seconds from here
+    sleep 0.2  # mid-run
     victim=$(pgrep -f -- "aquapath-node .*--run $run .*--sensors 4$") || fail "no node process for sensor 4"
     kill -KILL $victim
     wait $runsh
     rc=$?
-    [[ $rc -eq 3 ]] || fail "run.sh exited $rc, expected 3 (a run failed)"
+    [[ $rc -eq 0 ]] || fail "run.sh exited $rc, expected 0 (the run goes on without sensor 4)"
     [[ -f "$work/dds/report.json" ]] || fail "no report written"
-    grep -q '"status": "failed"' "$work/dds/report.json" || fail "the report does not say failed"
-    grep -q 'sensor 4' "$work/dds/report.json" || fail "the report does not name sensor 4"
+    grep -q '"status": "degraded"' "$work/dds/report.json" || fail "the report does not say degraded"
+    at=$(python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['runs'][0]['lost_sensors'][0]; \
+assert r['id'] == 4; print(repr(r['lost_at_s']))" "$work/dds/report.json") || fail "the report does not list sensor 4 as lost"
+    { cat "$work/small.yaml"; echo "faults: [{kind: crash, sensor: 4, at_s: $at}]"; } >"$work/crash.yaml"
+    "$sim" run "$work/crash.yaml" --algorithm adaptive --mode network --quiet --out "$work/sim" >/dev/null
+    "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the crash entry does not reproduce it"
+    no_leftovers
+    ;;
+  kill)
+    # run.sh --kill: the emulator kills sensor 2's process at simulated time 60 s; the report
+    # equals the in-process run with the entry {kind: crash, sensor: 2, at_s: 60}.
+    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/small.yaml" --algorithm adaptive --run "$run" \
+      --domain "$domain" --kill 2@60 --out "$work/dds" >/dev/null || fail "run.sh exited $?"
+    { cat "$work/small.yaml"; echo "faults: [{kind: crash, sensor: 2, at_s: 60}]"; } >"$work/crash.yaml"
+    "$sim" run "$work/crash.yaml" --algorithm adaptive --mode network --quiet --out "$work/sim" >/dev/null
+    "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs"
+    grep -q '"status": "degraded"' "$work/dds/report.json" || fail "the report does not say degraded"
+    grep -q "sensor 2 crashed at simulated time 60" "$work/dds/logs/channel.log" || fail "the emulator did not kill sensor 2"
     no_leftovers
     ;;
   foreign)
