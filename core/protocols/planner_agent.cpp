@@ -26,14 +26,20 @@ void PlannerAgent::on_frame(const Frame& frame, AgentContext& ctx) {
       have_[*s] = true;
     }
   }
-  if (std::count(have_.begin(), have_.end(), true) == static_cast<std::ptrdiff_t>(n)) plan_path(frame.seq, ctx);
+  // Only the first live sensor relays to the planner, once it holds the whole convergecast: what
+  // it brings is every sensor that is left (a lost one's relay went past it, docs/faults.md).
+  if (std::count(have_.begin(), have_.end(), true) > 0) plan_path(frame.seq, ctx);
 }
 
 void PlannerAgent::plan_path(std::uint16_t seq, AgentContext& ctx) {
   VoronoiOptions opt = plan_.config.voronoi;
   opt.start = plan_.config.robot.start;
   opt.end = plan_.config.robot.end;
-  const VoronoiPathResult res = voronoi_path(positions_, plan_.objective->column(), opt);
+  std::vector<Point> present;
+  for (size_t s = 0; s < positions_.size(); ++s) {
+    if (have_[s]) present.push_back(positions_[s]);
+  }
+  const VoronoiPathResult res = voronoi_path(present, plan_.objective->column(), opt);
   state_ = State::kPlanned;
   if (!res.ok) {
     message_ = res.message;

@@ -36,8 +36,11 @@ class TanBugRobot : public RobotAgent {
   void at_queue_end(AgentContext& ctx) override;
   void on_next_sensor(const Frame& frame, const NextSensor& next, AgentContext& ctx) override;
   void on_protocol_timer(std::uint32_t timer, AgentContext& ctx) override;
+  void on_query_exhausted(AgentContext& ctx) override;
 
  private:
+  /// Plans and starts the leg towards the next sensor TanBugPlanner was given.
+  void next_leg(AgentContext& ctx);
   std::unique_ptr<TanBugPlanner> tanbug_;
 };
 

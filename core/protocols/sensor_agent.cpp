@@ -434,6 +434,18 @@ void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
     if (token_.retries + 1 > plan_->max_retries && plan_->sensor_index(token_.awaited)) return route_around(ctx);
     retry(token_, kTokenTimer, ctx);
   } else if (timer == kReportTimer && report_) {
+    if (report_->retries + 1 > plan_->max_retries && plan_->sensor_index(report_->awaited)) {
+      // The convergecast's next hop is gone: relay past it (to the planner from the first).
+      mark_lost(*plan_->sensor_index(report_->awaited), ctx.now());
+      auto r = std::get<PositionReport>(report_->frame.payload);
+      const auto prev = live_before(index_);
+      r.relay_to = prev ? plan_->sensor_id(*prev) : kPlannerId;
+      const Frame f{id(), r.relay_to, next_seq_++, r};
+      ctx.send(f, Phase::kSetup);
+      report_ = Outstanding{f, f.dst, 0};
+      ctx.set_timer(kReportTimer, backoff(plan_->timeout_s, report_->retries, rng_));
+      return;
+    }
     retry(*report_, kReportTimer, ctx);
   }
 }

@@ -51,6 +51,27 @@ void TanBugRobot::on_next_sensor(const Frame& frame, const NextSensor& next, Age
     tanbug_->set_next_sensor(Point{plan_.initial.sensors[*idx].x_m, z_m});
     ask_ = *idx;
   }
+  next_leg(ctx);
+}
+
+void TanBugRobot::on_query_exhausted(AgentContext& ctx) {
+  // The sensor it asks is gone: no one names the next, so the robot takes it from the deployment
+  // plan (the next sensor's anchored x at its planned depth) and goes on.
+  const size_t gone = *ask_;
+  note_lost(plan_.sensor_id(gone), ctx.now());
+  waiting_reply_ = false;
+  ctx.cancel_timer(kQueryTimer);
+  if (gone + 1 < plan_.sensor_count()) {
+    tanbug_->set_next_sensor(plan_.initial.sensors[gone + 1]);
+    ask_ = gone + 1;
+  } else {
+    tanbug_->set_next_sensor(std::nullopt);
+    ask_.reset();
+  }
+  next_leg(ctx);
+}
+
+void TanBugRobot::next_leg(AgentContext& ctx) {
   std::vector<Point> leg;
   const auto status = tanbug_->advance(leg);
   if (status == TanBugPlanner::Status::Failed) return fail(tanbug_->message());

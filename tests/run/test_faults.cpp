@@ -82,6 +82,26 @@ TEST(Faults, TwoSensorsLostAtOnceStillComplete) {
   EXPECT_LT(r.posterior_final, r.posterior_initial);
 }
 
+TEST(Faults, TanBugTakesTheNextSensorFromThePlanWhenTheNamedOneIsGone) {
+  // Sensor 3 names sensor 4 as the next; 4 never answers, so the robot heads for sensor 5's
+  // planned position and asks it.
+  const RunRecord r =
+      run_network_one(network("  - {kind: crash, sensor: 4, at_s: 0}"), Algorithm::kTanBug, {}, wire::cdr_size);
+  ASSERT_EQ(r.status, "degraded") << r.message;
+  EXPECT_NE(r.message.find("robot went on without sensor 4"), std::string::npos) << r.message;
+  EXPECT_EQ(r.robot_path.back().x_m, 165.0);
+}
+
+TEST(Faults, VoronoiConvergecastRelaysPastALostSensor) {
+  // Sensor 5's report to sensor 4 goes unanswered: it relays to sensor 3 instead, and the
+  // planner plans the path of the nine sensors left.
+  const RunRecord r =
+      run_network_one(network("  - {kind: crash, sensor: 4, at_s: 0}"), Algorithm::kVoronoi, {}, wire::cdr_size);
+  ASSERT_EQ(r.status, "degraded") << r.message;
+  EXPECT_EQ(r.robot_path.back().x_m, 165.0);
+  EXPECT_LT(r.posterior_final, r.posterior_final_without_robot);
+}
+
 TEST(Faults, SilentWindowAndLossBurstAreSurvivedAndDeterministic) {
   const std::string faults =
       "  - {kind: silent, sensor: 7, from_s: 100, to_s: 140}\n"
