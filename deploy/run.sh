@@ -5,7 +5,11 @@
 #   deploy/run.sh SCENARIO [--algorithm NAME] [--out DIR] [--per-process K] [--run NAME] [--domain D]
 #                 [--step-timeout S] [--real-time SCALE] [--discovery-server [HOST:PORT]] [--secure]
 #                 [--profiles FILE] [--interface ADDR] [--peers ADDR,...] [--hosts FILE] [--ros2]
+#                 [--kill NODE@T]...
 #
+# --kill NODE@T: kill that node's process (a sensor id, or robot) at simulated time T s; the run
+# goes on without it, as the scenario entry {kind: crash, sensor: NODE, at_s: T} (docs/faults.md).
+# A sensor process killed by hand is found gone after --step-timeout and taken as crashed then.
 # --secure: DDS Security (deploy/pki.sh makes the run's CA, identities, governance and
 # permissions in DIR/pki): every participant authenticates, may use only its own topics and
 # partitions, and payloads are encrypted.
@@ -35,9 +39,10 @@ bad() { echo "run.sh: $*" >&2; exit 2; }
 scenario="$1"; shift
 algorithm="" out="$here/out" per_process=1 run="aq$$" domain="" step_timeout=30 real_time=0 discovery_server=0 secure=0
 profiles="${FASTRTPS_DEFAULT_PROFILES_FILE:-$here/deploy/fastdds_profiles.xml}" interface="" peers="" ds_address="" hosts_file="" ros2=0
+kills=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
-    --algorithm|--out|--per-process|--run|--domain|--step-timeout|--real-time|--profiles|--interface|--peers|--hosts)
+    --algorithm|--out|--per-process|--run|--domain|--step-timeout|--real-time|--profiles|--interface|--peers|--hosts|--kill)
       [[ $# -ge 2 && "$2" != --* ]] || bad "$1 needs a value"
       case "$1" in
         --algorithm) algorithm="$2" ;;
@@ -51,6 +56,7 @@ while [[ $# -gt 0 ]]; do
         --interface) interface="$2" ;;
         --peers) peers="$2" ;;
         --hosts) hosts_file="$2" ;;
+        --kill) kills+=(--kill "$2") ;;
       esac
       shift 2 ;;
     --discovery-server)
@@ -65,6 +71,10 @@ done
 
 # Every option, before anything starts.
 number='^([0-9]+([.][0-9]*)?|[.][0-9]+)([eE][+-]?[0-9]+)?$'
+for ((k = 1; k < ${#kills[@]}; k += 2)); do
+  [[ "${kills[$k]}" =~ ^([0-9]+|robot)@([0-9]+([.][0-9]*)?|[.][0-9]+)([eE][+-]?[0-9]+)?$ ]] ||
+    bad "--kill must be NODE@T (a sensor id or robot, @ a simulated time in s), not '${kills[$k]}'"
+done
 [[ -f "$scenario" && -r "$scenario" ]] || bad "no readable scenario file '$scenario'"
 [[ "$per_process" =~ ^[1-9][0-9]{0,3}$ ]] || bad "--per-process must be a whole number from 1 to 9999, not '$per_process'"
 if [[ -z "$domain" && $ros2 -eq 1 && -n "${ROS_DOMAIN_ID:-}" ]]; then
@@ -73,6 +83,7 @@ if [[ -z "$domain" && $ros2 -eq 1 && -n "${ROS_DOMAIN_ID:-}" ]]; then
   domain="$ROS_DOMAIN_ID"
 fi
 [[ -n "$domain" ]] || domain=$(( $$ % 100 + 100 ))
+(( ${#kills[@]} == 0 || per_process == 1 )) || bad "--kill needs --per-process 1 (a process hosting several sensors would take them all)"
 [[ "$domain" =~ ^[0-9]{1,3}$ && $((10#$domain)) -le 232 ]] || bad "--domain must be a whole number from 0 to 232 (DDS over UDP), not '$domain'"
 domain=$((10#$domain))
 [[ "$run" =~ ^[A-Za-z0-9_.-]{1,64}$ ]] || bad "--run must be 1 to 64 letters, digits, '_', '.' or '-' (it prefixes the DDS partitions), not '$run'"
@@ -357,7 +368,7 @@ fi
 # On another host (an ssh launcher), the emulator writes the report into the same path there.
 [[ "$channel_host" -ge 0 && -n "${host_launchers[$channel_host]}" ]] && ${host_launchers[$channel_host]} mkdir -p "$out"
 on "$channel_host" channel "$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" \
-  --step-timeout "$step_timeout" --real-time "$real_time"
+  --step-timeout "$step_timeout" --real-time "$real_time" "${kills[@]}"
 "${cmd[@]}" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
 channel=$!
 note "$channel" "aquapath-channel$(at "$channel_host")" "$out/logs/channel.log"
