@@ -98,8 +98,17 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
                                std::optional<core::PlannerReport>& p) {
             link.collect(k, ids, s, r, p, ms(config.report_timeout_s));
           };
+          remote.lookahead = config.lookahead;
+          core::RemoteNodes::ClockStats clock;
+          remote.clock = &clock;
           const long long rejected_before = link.rejected();
           rec = core::run_network_one(sc, a, xs, wire::cdr_size, &remote);
+          const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+          if (clock.windows > 0) {
+            log->info("{}: {} steps in {} windows (mean occupancy {:.2f}), {:.0f} steps/s over {:.2f} s", rec.algorithm,
+                      clock.steps, clock.windows, static_cast<double>(clock.steps) / static_cast<double>(clock.windows),
+                      static_cast<double>(clock.steps) / std::max(wall_s, 1e-9), wall_s);
+          }
           rec.frames_rejected += link.rejected() - rejected_before;  // malformed samples on modem/tx
         } catch (const dds::Interrupted& e) {
           // SIGINT/SIGTERM: this sub-run ends here (and the later ones do not start).

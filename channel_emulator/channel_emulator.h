@@ -24,6 +24,8 @@ struct EmulatorConfig {
   /// How long discovery may take to show another emulator of the same run: more than Fast DDS'
   /// participant announcement period (3 s), after which every live participant has been heard.
   double claim_window_s = 3.5;
+  /// Step the nodes in lookahead windows (core/net/remote.h StepWindows); false: one at a time.
+  bool lookahead = true;
   double real_time_scale =
       0.0;  ///< 0: virtual clock (as fast as the nodes answer); s > 0: s simulated seconds per wall second
 };

@@ -28,12 +28,16 @@ int main(int argc, char** argv) {
   app.add_option("--real-time", config.real_time_scale,
                  "pace the virtual clock: this many simulated seconds per wall second (0: as fast as possible)")
       ->check(CLI::NonNegativeNumber);
+  bool one_at_a_time = false;
+  app.add_flag("--no-lookahead", one_at_a_time,
+               "step one node at a time instead of in lookahead windows (for comparison; same results)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help exits 0; a bad option exits 2 (exit_codes.h), not CLI11's own numbers.
     return app.exit(e) == 0 ? 0 : aquapath::dds::exit_code::kBadInput;
   }
+  config.lookahead = !one_at_a_time;
   namespace code = aquapath::dds::exit_code;
   const std::atomic<bool>& stop = aquapath::dds::install_stop_handlers();
   try {

@@ -88,7 +88,7 @@ void MediumWriter::write(const core::Frame& frame) {
   if (it == writers_.end()) {
     fdds::DataWriter* w = nullptr;
     wire::with_frame_type(t, [&](const auto& b) {
-      w = participant_.writer<typename std::decay_t<decltype(b)>::PubSubType>(b.topic, partition_);
+      w = participant_.writer<typename std::decay_t<decltype(b)>::PubSubType>(b.topic, partition_, depth_);
     });
     it = writers_.emplace(t, w).first;
   }
@@ -153,6 +153,12 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
   NodeTransport(EmulatorLink& link, std::uint32_t run, core::NodeId id) : link_(link), run_(run), id_(id) {}
 
   core::StepReply step(const core::StepRequest& req) override {
+    send(req);
+    return receive(req.step);
+  }
+
+  /// Writes the request (and the frame it delivers); the node answers while others step too.
+  void send(const core::StepRequest& req) override {
     aquapath::StepRequest s;
     s.node(id_);
     s.run(run_);
@@ -163,7 +169,7 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
     if (req.kind == core::StepKind::kFrame) {
       // The frame crosses to the node on its modem/rx partition; the step names it.
       auto& rx = link_.rx_[id_];
-      if (!rx) rx = std::make_unique<MediumWriter>(link_.participant_, modem_rx(link_.run_, id_));
+      if (!rx) rx = std::make_unique<MediumWriter>(link_.participant_, modem_rx(link_.run_, id_), kStepHistory);
       rx->write(req.frame);
       s.frame_type(static_cast<std::uint8_t>(req.frame.payload.index()));
       s.frame_src(req.frame.src);
@@ -171,22 +177,32 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
     }
     auto& steps = link_.steps_[id_];
     if (!steps)
-      steps =
-          link_.participant_.writer<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(link_.run_, id_));
+      steps = link_.participant_.writer<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(link_.run_, id_),
+                                                                         kStepHistory);
     steps->write(&s);
+    sent_at_[req.step] = req.time_s;
+  }
+
+  /// Waits (up to the step timeout) for the reply to step `step` and the frames it transmitted.
+  core::StepReply receive(std::uint32_t step) override {
+    const auto sent = sent_at_.find(step);
+    if (sent == sent_at_.end())
+      throw std::logic_error(node_name(id_) + ": step " + std::to_string(step) + " was not sent");
+    const double time_s = sent->second;
+    sent_at_.erase(sent);
     auto reply = wait_for(link_.signal_, link_.step_timeout_, link_.stop_, [&] {
       return link_.replies_.try_take(
-          [&](const aquapath::StepReply& r) { return r.node() == id_ && r.run() == run_ && r.step() == req.step; });
+          [&](const aquapath::StepReply& r) { return r.node() == id_ && r.run() == run_ && r.step() == step; });
     });
     if (!reply) {
-      link_.check_stop("interrupted while " + node_name(id_) + " took step " + std::to_string(req.step) +
-                       " at simulated time " + std::to_string(req.time_s) + " s");
-      throw std::runtime_error(node_name(id_) + " did not answer step " + std::to_string(req.step) +
-                               " at simulated time " + std::to_string(req.time_s) + " s (its process stopped?)");
+      link_.check_stop("interrupted while " + node_name(id_) + " took step " + std::to_string(step) +
+                       " at simulated time " + std::to_string(time_s) + " s");
+      throw std::runtime_error(node_name(id_) + " did not answer step " + std::to_string(step) + " at simulated time " +
+                               std::to_string(time_s) + " s (its process stopped?)");
     }
     core::StepReply out;
     out.node = id_;
-    out.step = req.step;
+    out.step = step;
     out.motion = from_idl(reply->motion());
     out.done = reply->done();
     for (const aquapath::StepAction& a : reply->actions()) {
@@ -220,6 +236,7 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
   EmulatorLink& link_;
   std::uint32_t run_;
   core::NodeId id_;
+  std::map<std::uint32_t, double> sent_at_;  ///< steps sent, not yet answered: their simulated times
 };
 
 /// Sees the RunOrder writers in <run>/ctl as discovery matches them.

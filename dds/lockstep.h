@@ -52,13 +52,15 @@ core::Motion from_idl(const aquapath::MotionSegment& m);
 /// Writers of the medium types (idl/registry.h) in one partition (created on first use).
 class MediumWriter {
  public:
-  MediumWriter(Participant& participant, std::string partition)
-      : participant_(participant), partition_(std::move(partition)) {}
+  /// Each writer keeps the last `depth` frames (participant.h).
+  MediumWriter(Participant& participant, std::string partition, int depth = kWriterHistory)
+      : participant_(participant), partition_(std::move(partition)), depth_(depth) {}
   void write(const core::Frame& frame);
 
  private:
   Participant& participant_;
   std::string partition_;
+  int depth_;
   std::map<std::size_t, fdds::DataWriter*> writers_;
 };
 

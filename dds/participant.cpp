@@ -125,7 +125,7 @@ fdds::Subscriber* Participant::subscriber(const std::string& partition) {
   return s;
 }
 
-fdds::DataWriterQos Participant::writer_qos() {
+fdds::DataWriterQos Participant::writer_qos(int depth) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   // Results and orders can exceed one UDP datagram: asynchronous mode fragments them.
@@ -134,9 +134,11 @@ fdds::DataWriterQos Participant::writer_qos() {
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
   // No data sharing: its segments in /dev/shm would outlive a killed process.
   q.data_sharing().off();
-  q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  // Bounded history (participant.h: kWriterHistory, kStepHistory): memory flat over a run.
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = depth;
   q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  q.resource_limits().max_samples = 0;  // 0: unlimited
+  q.resource_limits().max_samples = 0;  // 0: unlimited (the depth bounds each instance)
   q.resource_limits().max_instances = 0;
   q.resource_limits().max_samples_per_instance = 0;
   return q;

@@ -1,7 +1,10 @@
 #pragma once
 /// One DDS participant per process (RAII), with typed writers and inboxes. Every endpoint is
-/// RELIABLE, KEEP_ALL, TRANSIENT_LOCAL (a reader that matches late still gets every sample, so
-/// no order or frame is lost to discovery), unlimited resource limits; transport is
+/// RELIABLE and TRANSIENT_LOCAL (a reader that matches late still gets the writer's history, so
+/// no order or frame is lost to discovery). Writers keep the last kWriterHistory samples (or the
+/// depth their creator asks for: kStepHistory for the emulator's per-node writers), so that their
+/// memory does not grow with the run (issue 10 item 3); readers keep all until their inbox takes
+/// them (at once, in the listener); transport is
 /// UDPv4 on 127.0.0.1 only (no shared-memory segments to leave behind, no traffic off the host),
 /// discovery by unicast initial peers on loopback.
 
@@ -27,6 +30,18 @@
 #include <string>
 
 namespace aquapath::dds {
+
+/// Writer history depths (KEEP_LAST), the one place they are set. A reliable KEEP_LAST writer
+/// drops its oldest sample when full, acknowledged or not, so a depth must exceed what a writer
+/// can have unacknowledged, and what a late-matching reader must still find:
+/// - kWriterHistory, every writer by default: orders (a few per sub-run), hellos and results (one
+///   per hosted node per sub-run), replies and frames on modem/tx (at most one step per hosted
+///   node at a time, each with a few frames), link statistics (one per node per sub-run, a burst:
+///   a reader that falls further behind loses the oldest).
+/// - kStepHistory, the emulator's per-node step and modem/rx writers: a node has one step at a
+///   time (its next step waits for its reply), so one sample is ever unacknowledged.
+inline constexpr int kWriterHistory = 1024;
+inline constexpr int kStepHistory = 4;
 
 namespace fdds = eprosima::fastdds::dds;
 
@@ -140,11 +155,12 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  /// Registers type `PubSub` (once) and returns a writer on `topic` in `partition`.
+  /// Registers type `PubSub` (once) and returns a writer on `topic` in `partition` that keeps the
+  /// last `depth` samples.
   template <typename PubSub>
-  fdds::DataWriter* writer(const std::string& topic, const std::string& partition) {
+  fdds::DataWriter* writer(const std::string& topic, const std::string& partition, int depth = kWriterHistory) {
     fdds::Topic* t = topic_for<PubSub>(topic);
-    fdds::DataWriter* w = publisher(partition)->create_datawriter(t, writer_qos());
+    fdds::DataWriter* w = publisher(partition)->create_datawriter(t, writer_qos(depth));
     if (!w) throw std::runtime_error("cannot create a writer on " + topic + " in " + partition);
     return w;
   }
@@ -173,7 +189,7 @@ class Participant {
   }
   fdds::Publisher* publisher(const std::string& partition);
   fdds::Subscriber* subscriber(const std::string& partition);
-  static fdds::DataWriterQos writer_qos();
+  static fdds::DataWriterQos writer_qos(int depth);
   static fdds::DataReaderQos reader_qos();
 
   fdds::DomainParticipant* participant_ = nullptr;

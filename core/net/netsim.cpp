@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <map>
 #include <optional>
-#include <queue>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -29,11 +31,12 @@ struct Event {
   std::shared_ptr<const Frame> frame;  ///< surface frames
 };
 
-/// Min-heap order: earlier time first, then earlier insertion.
-struct Later {
+/// The events' order: earlier time first, then earlier insertion (a strict total order; kept in a
+/// sorted set rather than a heap so that settle() can walk the events ahead in order).
+struct Earlier {
   bool operator()(const Event& a, const Event& b) const {
-    if (a.time_s != b.time_s) return a.time_s > b.time_s;
-    return a.seq > b.seq;
+    if (a.time_s != b.time_s) return a.time_s < b.time_s;
+    return a.seq < b.seq;
   }
 };
 
@@ -58,6 +61,7 @@ struct Reception {
   bool intended = false;
   bool collided = false;
   double loss_probability = 0.0;
+  bool settled = false;  ///< settle() proved that `collided` can no longer change
 };
 
 bool overlap(SimTime a0, SimTime a1, SimTime b0, SimTime b1) { return a0 < b1 && b0 < a1; }
@@ -192,7 +196,7 @@ struct NetworkSimulator::Impl {
   bool started = false;
   std::vector<Node> nodes;
   std::map<NodeId, std::size_t> index_of;
-  std::priority_queue<Event, std::vector<Event>, Later> events;
+  std::set<Event, Earlier> events;
   std::uint64_t next_seq = 0;
   std::map<std::uint64_t, Reception> receptions;
   std::uint64_t next_reception = 0;
@@ -205,6 +209,17 @@ struct NetworkSimulator::Impl {
   /// Where the nodes are (none for the ideal channel, where every node hears every frame).
   std::optional<RangeIndex> index;
   std::vector<std::size_t> candidates;  ///< scratch of start_transmission, reused
+
+  // Lookahead (LookaheadOptions; only when max_x_speed_mps is given).
+  static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  bool lookahead = false;
+  std::vector<double> max_vx;                  ///< per node
+  std::vector<char> surface_sender;            ///< per node
+  std::vector<Motion> seen;                    ///< per node: its motion after its last callback
+  std::vector<char> outstanding;               ///< per node: a released callback not yet made
+  std::unordered_set<std::uint64_t> released;  ///< seqs of released events not yet handled
+  std::size_t current = kNone;                 ///< the node whose callback runs
+  bool starting = false;                       ///< in the on_start calls
 
   Agent& add(Agent* agent, std::unique_ptr<Agent> owned) {
     if (agent == nullptr) throw std::invalid_argument("NetworkSimulator::add_agent: null agent");
@@ -226,6 +241,8 @@ struct NetworkSimulator::Impl {
   /// re-bucket it and update the done counter.
   void note_callback(std::size_t i) {
     Node& n = nodes[i];
+    current = kNone;
+    if (lookahead) check_motion(i);
     if (index) index->place(i, n.agent->motion());
     const bool done = n.agent->done();
     if (done != n.done) {
@@ -238,10 +255,150 @@ struct NetworkSimulator::Impl {
     }
   }
 
+  /// The lookahead's bound on x motion (LookaheadOptions): continuous in x, no faster than max_vx.
+  void check_motion(std::size_t i) {
+    const Motion m = nodes[i].agent->motion();
+    const double v = max_vx[i];
+    const double jump_m = std::abs(m.at(now_s).x_m - seen[i].at(now_s).x_m);
+    const double dx_m = std::abs(m.p1.x_m - m.p0.x_m);
+    bool ok = false;
+    if (v == 0.0) {
+      ok = jump_m == 0.0 && dx_m == 0.0;
+    } else {
+      const double allowed_m = m.t1 > m.t0 ? v * (1.0 + 1e-6) * (m.t1 - m.t0) + 1e-9 : 1e-9;
+      ok = jump_m <= 1e-9 && dx_m <= allowed_m;
+    }
+    if (!ok) {
+      throw std::logic_error("lookahead: node " + std::to_string(nodes[i].agent->id()) + " at t = " +
+                             std::to_string(now_s) + " s moves in x beyond its bound of " + std::to_string(v) +
+                             " m/s (or jumps): its released neighbours' callbacks may no longer be exact");
+    }
+    seen[i] = m;
+  }
+
+  /// A lower bound, for any time in [now_s, e], of the propagation delay between nodes c and b
+  /// (their x distance at now_s less what their x speeds can close by e); +inf when out of range.
+  double delay_bound_s(std::size_t c, std::size_t b, SimTime e) const {
+    const double dx_m = std::abs(nodes[c].agent->position(now_s).x_m - nodes[b].agent->position(now_s).x_m);
+    const double vc = max_vx[c];
+    const double vb = max_vx[b];
+    const double slack_m = (vc + vb) * (1.0 + 1e-6) * (e - now_s) + (vc > 0.0 ? 1e-6 : 0.0) + (vb > 0.0 ? 1e-6 : 0.0);
+    const double d_m = std::max(0.0, dx_m * (1.0 - 1e-15) - slack_m);
+    if (!channel.config().ideal && d_m > channel.config().range_m) return std::numeric_limits<double>::infinity();
+    return channel.delay_s(d_m);
+  }
+
+  std::vector<SettledCallback> settle() {
+    std::vector<SettledCallback> out;
+    if (!lookahead || current == kNone) return out;
+    if (starting) {
+      // on_start depends on nothing but the node itself: every later one is settled.
+      for (std::size_t j = current + 1; j < nodes.size(); ++j) {
+        if (outstanding[j]) continue;
+        outstanding[j] = 1;
+        SettledCallback c;
+        c.node = nodes[j].agent->id();
+        c.kind = SettledCallback::Kind::kStart;
+        out.push_back(c);
+      }
+      return out;
+    }
+    if (surface_sender[current]) return out;  // its surface frames come at now_s: it closes the window
+    const SimTime T = now_s;
+    // A frame not yet on air ends its reception no earlier than this.
+    const SimTime horizon_s = T + channel.airtime_s(static_cast<std::size_t>(channel.config().frame_overhead_bytes));
+    // The nodes that may start a transmission before a given time, with the earliest such time.
+    std::vector<std::pair<std::size_t, SimTime>> may_send{{current, T}};
+    std::unordered_set<std::size_t> senders{current};
+    auto note_sender = [&](std::size_t j, SimTime t) {
+      if (senders.insert(j).second) may_send.emplace_back(j, t);
+    };
+    std::unordered_set<std::size_t> blocked;  // nodes with an earlier callback not released now
+    std::optional<AcousticChannel> shadow;    // the loss draws ahead, on a copy of the generator
+    bool draws_known = true;
+    for (const Event& ev : events) {
+      if (ev.time_s > horizon_s || ev.time_s > options.max_sim_time_s) break;
+      const std::size_t b = ev.node;
+      switch (ev.kind) {
+        case EventKind::kTxEnd:
+          if (!nodes[b].queue.empty()) note_sender(b, ev.time_s);
+          continue;
+        case EventKind::kTimer: {
+          const auto t = nodes[b].timers.find(static_cast<std::uint32_t>(ev.key));
+          if (t == nodes[b].timers.end() || t->second != ev.seq) continue;  // stale: never called
+          break;
+        }
+        case EventKind::kSurface:
+          break;
+        case EventKind::kRxEnd: {
+          Reception& rx = receptions.at(ev.key);
+          if (!rx.intended) continue;
+          const double p = rx.loss_probability;
+          const bool may_draw = p > 0.0 && p < 1.0;
+          if (!rx.settled) {
+            rx.settled = true;
+            for (const auto& [c, t_c] : may_send) {
+              if (c == b ? t_c < ev.time_s : t_c + delay_bound_s(c, b, ev.time_s) < ev.time_s) {
+                rx.settled = false;
+                break;
+              }
+            }
+          }
+          if (!rx.settled || (may_draw && !rx.collided && !draws_known)) {
+            if (!rx.settled && may_draw) draws_known = false;
+            note_sender(b, ev.time_s);
+            blocked.insert(b);
+            continue;
+          }
+          if (rx.collided) continue;
+          if (may_draw) {
+            if (!shadow) shadow.emplace(channel);
+            if (shadow->lose(p)) continue;
+          } else if (p >= 1.0) {
+            continue;
+          }
+          break;
+        }
+      }
+      // A callback of node b at ev.time_s.
+      note_sender(b, ev.time_s);
+      const bool free = !released.count(ev.seq) && !outstanding[b] && b != current && !blocked.count(b) &&
+                        !nodes[b].done;  // a done node's callback might never come (the run may end first)
+      if (free) {
+        SettledCallback c;
+        c.node = nodes[b].agent->id();
+        c.time_s = ev.time_s;
+        if (ev.kind == EventKind::kTimer) {
+          c.kind = SettledCallback::Kind::kTimer;
+          c.timer_id = static_cast<std::uint32_t>(ev.key);
+        } else {
+          c.kind = SettledCallback::Kind::kFrame;
+          c.frame = ev.kind == EventKind::kSurface ? *ev.frame : receptions.at(ev.key).tx->frame;
+        }
+        out.push_back(std::move(c));
+        released.insert(ev.seq);
+        outstanding[b] = 1;
+      }
+      blocked.insert(b);
+      if (surface_sender[b]) break;  // its surface frames would come before anything later
+    }
+    return out;
+  }
+
+  /// The released callback of `ev` (if it was) comes now: it must come as released.
+  void take_released(const Event& ev, bool called) {
+    if (released.erase(ev.seq) == 0) return;
+    outstanding[ev.node] = 0;
+    if (!called) {
+      throw std::logic_error("lookahead: the released callback of node " + std::to_string(nodes[ev.node].agent->id()) +
+                             " at t = " + std::to_string(ev.time_s) + " s did not happen");
+    }
+  }
+
   std::uint64_t push(SimTime time_s, EventKind kind, std::size_t node, std::uint64_t key,
                      std::shared_ptr<const Frame> frame = nullptr) {
     const std::uint64_t seq = next_seq++;
-    events.push(Event{time_s, seq, kind, node, key, std::move(frame)});
+    events.insert(Event{time_s, seq, kind, node, key, std::move(frame)});
     return seq;
   }
 
@@ -347,6 +504,16 @@ struct NetworkSimulator::Impl {
   void send_surface(std::size_t node, const Frame& frame) {
     auto f = std::make_shared<Frame>(frame);
     f->src = nodes[node].agent->id();
+    if (lookahead && !surface_sender[node]) {
+      for (std::size_t j = 0; j < nodes.size(); ++j) {
+        const bool reaches = f->dst == kBroadcast ? j != node : nodes[j].agent->id() == f->dst;
+        if (reaches && outstanding[j]) {
+          throw std::logic_error("lookahead: node " + std::to_string(f->src) + " sent a surface frame to node " +
+                                 std::to_string(nodes[j].agent->id()) +
+                                 " after a later callback of it was released; it must be a surface sender");
+        }
+      }
+    }
     if (f->dst == kBroadcast) {
       for (std::size_t j = 0; j < nodes.size(); ++j) {
         if (j == node) continue;
@@ -390,10 +557,14 @@ struct NetworkSimulator::Impl {
         const Transmission& tx = *rx.tx;
         if (rx.collided) {
           ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kCollided);
+          take_released(ev, false);
         } else if (channel.lose(rx.loss_probability)) {
           ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kLost);
+          take_released(ev, false);
         } else {
           ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kDelivered);
+          take_released(ev, true);
+          current = ev.node;
           n.agent->on_frame(tx.frame, *n.context);
           note_callback(ev.node);
         }
@@ -401,14 +572,21 @@ struct NetworkSimulator::Impl {
       }
       case EventKind::kTimer: {
         const auto it = n.timers.find(static_cast<std::uint32_t>(ev.key));
-        if (it == n.timers.end() || it->second != ev.seq) return false;
+        if (it == n.timers.end() || it->second != ev.seq) {
+          take_released(ev, false);
+          return false;
+        }
         n.timers.erase(it);
+        take_released(ev, true);
+        current = ev.node;
         n.agent->on_timer(static_cast<std::uint32_t>(ev.key), *n.context);
         note_callback(ev.node);
         return true;
       }
       case EventKind::kSurface:
         --surface_pending;
+        take_released(ev, true);
+        current = ev.node;
         n.agent->on_frame(*ev.frame, *n.context);
         note_callback(ev.node);
         return true;
@@ -430,10 +608,29 @@ struct NetworkSimulator::Impl {
     if (index) {
       for (std::size_t i = 0; i < nodes.size(); ++i) index->place(i, nodes[i].agent->motion());
     }
+    lookahead = static_cast<bool>(options.lookahead.max_x_speed_mps);
+    if (lookahead) {
+      for (const Node& n : nodes) {
+        const double v = options.lookahead.max_x_speed_mps(n.agent->id());
+        if (!(v >= 0.0) || !std::isfinite(v)) {
+          throw std::invalid_argument("lookahead: max_x_speed_mps of node " + std::to_string(n.agent->id()) + " = " +
+                                      std::to_string(v) + ": must be finite and >= 0");
+        }
+        max_vx.push_back(v);
+        const auto& ss = options.lookahead.surface_senders;
+        surface_sender.push_back(std::find(ss.begin(), ss.end(), n.agent->id()) != ss.end());
+        seen.push_back(n.agent->motion());
+      }
+      outstanding.assign(nodes.size(), 0);
+    }
+    starting = true;
     for (std::size_t i = 0; i < nodes.size(); ++i) {
+      if (lookahead) outstanding[i] = 0;
+      current = i;
       nodes[i].agent->on_start(*nodes[i].context);
       note_callback(i);
     }
+    starting = false;
     SimResult result;
     while (true) {
       if (agents_done() && !frames_in_flight()) {
@@ -444,13 +641,13 @@ struct NetworkSimulator::Impl {
         result.reason = kEndQueueEmpty;
         break;
       }
-      if (events.top().time_s > options.max_sim_time_s) {
+      if (events.begin()->time_s > options.max_sim_time_s) {
         now_s = options.max_sim_time_s;
         result.reason = kEndMaxSimTime;
         break;
       }
-      const Event ev = events.top();
-      events.pop();
+      const Event ev = *events.begin();
+      events.erase(events.begin());
       if (options.before_event) options.before_event(ev.time_s);
       now_s = ev.time_s;
       if (handle(ev)) ++result.events_processed;
@@ -482,6 +679,7 @@ Agent& NetworkSimulator::add_agent(std::unique_ptr<Agent> agent) {
 Agent& NetworkSimulator::add_agent(Agent* agent) { return impl_->add(agent, nullptr); }
 
 SimResult NetworkSimulator::run() { return impl_->run(); }
+std::vector<SettledCallback> NetworkSimulator::settle() { return impl_->settle(); }
 SimTime NetworkSimulator::now() const { return impl_->now_s; }
 const Ledger& NetworkSimulator::ledger() const { return impl_->ledger; }
 const AcousticChannel& NetworkSimulator::channel() const { return impl_->channel; }

@@ -57,6 +57,43 @@
 
 namespace aquapath::core {
 
+/// Lookahead (issue 10 item 2): what lets the simulator tell, during a callback, which later
+/// callbacks nothing pending can change any more, so that a host (the channel emulator) may hand
+/// them to their agents at once. The simulator's events, their order and its results do not
+/// change; it only checks, as each released callback comes, that it comes exactly as released.
+///
+/// A callback of node B at time e (after the current one, at T) is settled when:
+/// - no new frame can reach B before it: a frame not yet on air ends its reception no earlier
+///   than T + the shortest air time (the overhead alone), so e ≤ fl(T + airtime(overhead));
+/// - no earlier callback of B is still unapplied (B's events stay in order: one per node at a
+///   time), so no timer of B's own can come before it or cancel it;
+/// - for a frame, its reception cannot collide any more: every node C that may start a
+///   transmission before e (it has a callback, a queued frame or the current callback before e)
+///   reaches B no earlier than e, with C's and B's distance bounded below by their x distance at T
+///   less what max_x_speed_mps lets them close; and the loss draws before it are all known
+///   (the channel's generator is replayed on a copy, in event order);
+/// - no surface frame can come first: a callback of a `surface_senders` node closes the window
+///   (it may be released, nothing after it is).
+/// The bounds are checked: a callback that leaves a node's x discontinuous or faster than its
+/// max_x_speed_mps, or a surface frame from a node not in surface_senders to a node with a
+/// released callback, throws std::logic_error naming the node (results would no longer be exact).
+struct LookaheadOptions {
+  /// Fastest x motion of each node (m/s; 0: its x never changes); empty: no lookahead.
+  std::function<double(NodeId)> max_x_speed_mps;
+  /// Nodes whose callbacks may call send_surface (the planner).
+  std::vector<NodeId> surface_senders;
+};
+
+/// A callback the simulator will make later and that nothing pending can change (see above).
+struct SettledCallback {
+  enum class Kind : std::uint8_t { kStart, kFrame, kTimer };
+  NodeId node = 0;
+  Kind kind = Kind::kStart;
+  SimTime time_s = 0.0;
+  std::uint32_t timer_id = 0;  ///< kTimer
+  Frame frame;                 ///< kFrame
+};
+
 /// Payload bytes of a frame (the CDR size of its IDL sample); the simulator adds the overhead.
 using FrameSizer = std::function<std::size_t(const Frame&)>;
 
@@ -69,6 +106,8 @@ struct SimOptions {
   /// What the receivers of a frame get (the on-air codec's decode(encode(frame)), core/net/codec.h);
   /// empty: the frame as sent.
   std::function<Frame(const Frame&)> on_air;
+  /// See LookaheadOptions; without it settle() returns nothing.
+  LookaheadOptions lookahead;
 };
 
 /// Why a run ended (SimResult::reason).
@@ -102,6 +141,13 @@ class NetworkSimulator {
 
   /// Runs to the end (see the header comment); once per simulator (std::logic_error otherwise).
   SimResult run();
+
+  /// Called during a callback: the later callbacks that are settled now (LookaheadOptions) and
+  /// were not returned before, in the simulator's order, at most one per node and none of the
+  /// current callback's node. During the on_start calls: the on_start of every node not yet
+  /// started or returned. The simulator checks each one when it comes (std::logic_error if it
+  /// does not come exactly so).
+  std::vector<SettledCallback> settle();
 
   /// The simulated time of the event being handled (or of the end of the run).
   SimTime now() const;

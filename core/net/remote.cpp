@@ -65,6 +65,71 @@ StepReply AgentHost::handle(const StepRequest& request) {
   return reply;
 }
 
+StepReply StepTransport::receive(std::uint32_t step) {
+  for (auto it = sent_.begin(); it != sent_.end(); ++it) {
+    if (it->step == step) {
+      StepReply r = std::move(*it);
+      sent_.erase(it);
+      return r;
+    }
+  }
+  throw std::logic_error("StepTransport::receive: step " + std::to_string(step) + " was not sent");
+}
+
+namespace {
+bool same_frame(const Frame& a, const Frame& b) {
+  return a.src == b.src && a.dst == b.dst && a.seq == b.seq && a.payload.index() == b.payload.index();
+}
+
+StepRequest request_of(const SettledCallback& c, std::uint32_t step) {
+  StepRequest r;
+  r.node = c.node;
+  r.step = step;
+  r.time_s = c.time_s;
+  switch (c.kind) {
+    case SettledCallback::Kind::kStart:
+      r.kind = StepKind::kStart;
+      break;
+    case SettledCallback::Kind::kFrame:
+      r.kind = StepKind::kFrame;
+      r.frame = c.frame;
+      break;
+    case SettledCallback::Kind::kTimer:
+      r.kind = StepKind::kTimer;
+      r.timer_id = c.timer_id;
+      break;
+  }
+  return r;
+}
+}  // namespace
+
+StepReply StepWindows::step(const StepRequest& req) {
+  const auto it = released_.find(req.node);
+  if (it != released_.end()) {
+    const StepRequest& r = it->second;
+    if (r.step != req.step || r.kind != req.kind || r.time_s != req.time_s || r.timer_id != req.timer_id ||
+        (req.kind == StepKind::kFrame && !same_frame(r.frame, req.frame))) {
+      throw std::logic_error("lookahead: node " + std::to_string(req.node) + " step " + std::to_string(req.step) +
+                             " at t = " + std::to_string(req.time_s) + " s is not the step released");
+    }
+    released_.erase(it);
+    return transport_(req.node).receive(req.step);
+  }
+  // A new window: this step, then every settled callback, all sent before any reply is awaited.
+  ++windows_;
+  last_step_[req.node] = req.step;
+  StepTransport& own = transport_(req.node);
+  own.send(req);
+  ++steps_;
+  for (const SettledCallback& c : sim_.settle()) {
+    const StepRequest r = request_of(c, ++last_step_[c.node]);
+    transport_(c.node).send(r);
+    ++steps_;
+    released_.emplace(c.node, r);
+  }
+  return own.receive(req.step);
+}
+
 void RemoteAgent::step(StepKind kind, std::uint32_t timer_id, const Frame* frame, AgentContext& ctx) {
   StepRequest req;
   req.node = id_;
@@ -73,7 +138,7 @@ void RemoteAgent::step(StepKind kind, std::uint32_t timer_id, const Frame* frame
   req.time_s = ctx.now();
   req.timer_id = timer_id;
   if (frame) req.frame = *frame;
-  const StepReply reply = transport_.step(req);
+  const StepReply reply = windows_ ? windows_->step(req) : transport_.step(req);
   if (reply.node != id_ || reply.step != req.step) {
     throw std::runtime_error("node " + std::to_string(id_) + " answered step " + std::to_string(reply.step) +
                              " of node " + std::to_string(reply.node) + " instead of step " + std::to_string(req.step));

@@ -8,9 +8,12 @@
 /// processes, a direct call in tests.
 
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <vector>
 
 #include "core/net/agent.h"
+#include "core/net/netsim.h"
 
 namespace aquapath::core {
 
@@ -64,6 +67,14 @@ class StepTransport {
   virtual ~StepTransport() = default;
   /// Sends the request and returns the reply; throws std::runtime_error when the node is gone.
   virtual StepReply step(const StepRequest& request) = 0;
+  /// Sends the request without waiting (the lookahead's windows: several nodes step at once);
+  /// receive() returns its reply. By default the step is taken at send time.
+  virtual void send(const StepRequest& request) { sent_.push_back(step(request)); }
+  /// The reply to the request sent with `step` number; throws std::logic_error if none was sent.
+  virtual StepReply receive(std::uint32_t step);
+
+ private:
+  std::vector<StepReply> sent_;
 };
 
 /// A transport that calls the host directly (tests, and one process hosting several agents).
@@ -76,10 +87,36 @@ class LoopbackTransport : public StepTransport {
   AgentHost& host_;
 };
 
+/// The distributed clock with lookahead (issue 10 item 2): when a proxy must step its node and the
+/// step was not released yet, the window opens: that step and every callback the simulator calls
+/// settled (NetworkSimulator::settle) are sent at once, so the nodes step in parallel; the
+/// simulator then takes the replies in its own order. A released step is checked against the
+/// request the simulator makes when it comes (std::logic_error if they differ).
+class StepWindows {
+ public:
+  StepWindows(NetworkSimulator& sim, std::function<StepTransport&(NodeId)> transport)
+      : sim_(sim), transport_(std::move(transport)) {}
+  StepReply step(const StepRequest& request);
+  std::uint64_t windows() const { return windows_; }  ///< windows opened
+  std::uint64_t steps() const { return steps_; }      ///< steps sent in them
+  /// Mean steps per window (0 before the first).
+  double occupancy() const { return windows_ ? static_cast<double>(steps_) / static_cast<double>(windows_) : 0.0; }
+
+ private:
+  NetworkSimulator& sim_;
+  std::function<StepTransport&(NodeId)> transport_;
+  std::map<NodeId, StepRequest> released_;
+  std::map<NodeId, std::uint32_t> last_step_;
+  std::uint64_t windows_ = 0;
+  std::uint64_t steps_ = 0;
+};
+
 /// The emulator side: an Agent whose behaviour lives elsewhere.
 class RemoteAgent : public Agent {
  public:
-  RemoteAgent(NodeId id, Motion initial, StepTransport& transport) : id_(id), motion_(initial), transport_(transport) {}
+  /// `windows`: steps go through the lookahead's windows (else one at a time over `transport`).
+  RemoteAgent(NodeId id, Motion initial, StepTransport& transport, StepWindows* windows = nullptr)
+      : id_(id), motion_(initial), transport_(transport), windows_(windows) {}
   NodeId id() const override { return id_; }
   Point position(SimTime t) const override { return motion_.at(t); }
   Motion motion() const override { return motion_; }
@@ -95,6 +132,7 @@ class RemoteAgent : public Agent {
   NodeId id_;
   Motion motion_;
   StepTransport& transport_;
+  StepWindows* windows_;
   bool done_ = false;
   std::uint32_t step_ = 0;
 };

@@ -101,6 +101,14 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   const NetworkPlan plan = make_run_plan(scenario, objective, algorithm, sense_at_x, payload_bytes);
   SimOptions options;
   if (remote) options.before_event = remote->pace;
+  const bool windows = remote && remote->lookahead && !remote->pace;
+  if (windows) {
+    // The lookahead's bounds (LookaheadOptions): only the robot moves in x, no faster than its
+    // speed; only the planner uses the surface link.
+    const double robot_speed_mps = plan.config.robot.speed_mps;
+    options.lookahead.max_x_speed_mps = [robot_speed_mps](NodeId id) { return id == kRobotId ? robot_speed_mps : 0.0; };
+    options.lookahead.surface_senders = {kPlannerId};
+  }
   if (plan.codec) options.on_air = [c = plan.codec](const Frame& f) { return c->carry(f); };
   NetworkSimulator sim(AcousticChannel(plan.config.channel, scenario.seed), plan.sizer(payload_bytes), options);
   std::vector<SensorReport> sensor_reports;
@@ -120,11 +128,15 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   }
   // The same simulator, with proxies in the nodes' place (in the order the local run adds them).
   std::vector<std::unique_ptr<RemoteAgent>> proxies;
+  std::optional<StepWindows> steps;
+  if (windows) steps.emplace(sim, remote->transport);
   for (NodeId id : node_ids(plan.initial.sensor_ids, algorithm)) {
-    proxies.push_back(std::make_unique<RemoteAgent>(id, remote->initial_motion(id), remote->transport(id)));
+    proxies.push_back(std::make_unique<RemoteAgent>(id, remote->initial_motion(id), remote->transport(id),
+                                                    steps ? &*steps : nullptr));
     sim.add_agent(proxies.back().get());
   }
   const SimResult res = sim.run();
+  if (remote->clock && steps) *remote->clock = {steps->windows(), steps->steps()};
   remote->reports(sensor_reports, robot_report, planner_report);
   return make_network_record(scenario, algorithm, plan, sensor_reports, robot_report, planner_report, res,
                              sim.ledger());

@@ -85,6 +85,14 @@ struct RemoteNodes {
   std::function<void(std::vector<SensorReport>&, std::optional<RobotReport>&, std::optional<PlannerReport>&)> reports;
   /// Optional: called before each event with its simulated time (real-time pacing).
   std::function<void(SimTime)> pace;
+  /// Step the nodes in lookahead windows (StepWindows; not with `pace`, which paces one event at
+  /// a time); false: one step at a time.
+  bool lookahead = true;
+  /// Optional: filled with the windows' counts after the run.
+  struct ClockStats {
+    std::uint64_t windows = 0;  ///< windows opened (one per wait for the nodes)
+    std::uint64_t steps = 0;    ///< steps sent (the on_start calls included)
+  }* clock = nullptr;
 };
 
 /// Runs `algorithm` as protocols over the scenario's channel (SCENARIO.md's defaults when it has

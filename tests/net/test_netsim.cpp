@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -609,6 +610,100 @@ TEST(NetSim, MovingNodesAreFoundAlongTheirMotionAndAfterItChanges) {
   EXPECT_EQ(robot.received[0].frame.seq, 2);
   EXPECT_EQ(robot.received[1].frame.seq, 4);
   EXPECT_EQ(sim.ledger().node_totals(kRobotId).frames_lost, 2);
+}
+
+}  // namespace
+}  // namespace aquapath::core
+
+namespace aquapath::core {
+namespace {
+
+/// The lookahead (issue 10 item 2): during A's timer callback at t = 1, which later callbacks are
+/// settled? S (x = 30) broadcast at t = 0; B (x = 10) ends its reception at air + 20 m / c; D
+/// (x = 200, alone) has timers at 1.05 and, beyond the horizon 1 + air(8 bytes), at 1.3.
+struct LookaheadCase {
+  explicit LookaheadCase(double a_x_m, bool surface = false)
+      : a(1, {a_x_m, 10}), b(2, {10, 10}), s(3, {30, 10}), d(4, {200, 10}) {
+    SimOptions options;
+    options.lookahead.max_x_speed_mps = [](NodeId) { return 0.0; };
+    sim.emplace(make_sim(ChannelConfig{}, 1, options));
+    for (ScriptAgent* n : {&a, &b, &s, &d}) {
+      n->is_done = n == &s;  // S has nothing to do after its broadcast; the others after their callbacks
+      sim->add_agent(n);
+    }
+    b.frame_hook = [this](const Frame&, AgentContext&) { b.is_done = true; };
+    a.start = [](AgentContext& ctx) { ctx.set_timer(1, 1.0); };
+    a.timer_hook = [this, surface](std::uint32_t, AgentContext& ctx) {
+      settled = sim->settle();
+      a.is_done = true;
+      if (surface) ctx.send_surface(ack(4, 9));  // to D, whose timer was released
+    };
+    s.start = [](AgentContext& ctx) { ctx.send(ack(kBroadcast, 1), Phase::kSetup); };
+    d.start = [](AgentContext& ctx) {
+      ctx.set_timer(1, 1.05);
+      ctx.set_timer(2, 1.3);
+    };
+    d.timer_hook = [this](std::uint32_t id, AgentContext&) { d.is_done = id == 2; };
+  }
+  ScriptAgent a, b, s, d;
+  std::optional<NetworkSimulator> sim;
+  std::vector<SettledCallback> settled;
+};
+
+TEST(NetSimLookahead, AReceptionANearbySenderCouldStillCollideWithIsNotReleased) {
+  LookaheadCase c(0.0);  // A is 10 m from B: a frame A sends at 1 reaches B at 1.0067 < 1.0267
+  c.sim->run();
+  ASSERT_EQ(c.settled.size(), 1u);
+  EXPECT_EQ(c.settled[0].node, 4);
+  EXPECT_EQ(c.settled[0].kind, SettledCallback::Kind::kTimer);
+  EXPECT_EQ(c.settled[0].time_s, 1.05);
+  EXPECT_EQ(c.settled[0].timer_id, 1u);
+  EXPECT_EQ(c.b.received.size(), 1u);  // and it still came, unreleased
+}
+
+TEST(NetSimLookahead, AReceptionNoSenderCanReachInTimeIsReleasedInOrder) {
+  LookaheadCase c(-100.0);  // A is out of everyone's range
+  c.sim->run();
+  ASSERT_EQ(c.settled.size(), 2u);
+  EXPECT_EQ(c.settled[0].node, 2);
+  EXPECT_EQ(c.settled[0].kind, SettledCallback::Kind::kFrame);
+  EXPECT_EQ(c.settled[0].time_s, kAirtime_s + 20 / 1500.0);
+  EXPECT_EQ(c.settled[0].frame.src, 3);
+  EXPECT_EQ(c.settled[1].node, 4);
+  EXPECT_EQ(c.settled[1].time_s, 1.05);
+  ASSERT_EQ(c.b.received.size(), 1u);
+  EXPECT_EQ(c.b.received[0].time_s, c.settled[0].time_s);  // it came exactly as released
+}
+
+TEST(NetSimLookahead, ASurfaceFrameFromAnUndeclaredSenderToAReleasedNodeThrows) {
+  LookaheadCase c(0.0, true);
+  EXPECT_THROW(c.sim->run(), std::logic_error);
+}
+
+TEST(NetSimLookahead, ANodeMovingFasterThanItsBoundThrows) {
+  SimOptions options;
+  options.lookahead.max_x_speed_mps = [](NodeId) { return 0.0; };
+  NetworkSimulator sim = make_sim(ChannelConfig{}, 1, options);
+  MovingAgent r(kRobotId, Motion{0.0, {0, 10}, 0.0, {0, 10}});
+  r.next = Motion{1.0, {0, 10}, 2.0, {1, 10}};  // 1 m/s in x, bound 0
+  r.start = [](AgentContext& ctx) { ctx.set_timer(9, 1.0); };
+  r.is_done = false;
+  sim.add_agent(&r);
+  EXPECT_THROW(sim.run(), std::logic_error);
+}
+
+TEST(NetSimLookahead, WithoutLookaheadNothingIsSettled) {
+  NetworkSimulator sim = make_sim(ChannelConfig{});
+  ScriptAgent a(1, {0, 10}), d(4, {200, 10});
+  std::vector<SettledCallback> settled{SettledCallback{}};
+  a.start = [&](AgentContext& ctx) { ctx.set_timer(1, 1.0); };
+  a.timer_hook = [&](std::uint32_t, AgentContext&) { settled = sim.settle(); };
+  d.start = [](AgentContext& ctx) { ctx.set_timer(1, 1.05); };
+  sim.add_agent(&a);
+  sim.add_agent(&d);
+  a.is_done = d.is_done = false;
+  sim.run();
+  EXPECT_TRUE(settled.empty());
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "core/protocols/agents.h"
@@ -296,6 +297,64 @@ TEST(Remote, LockStepReplayThroughHostsEqualsTheInProcessRun) {
     rb.runs = {local};
     EXPECT_EQ(to_json(ra), to_json(rb)) << to_string(a);
   }
+}
+
+/// The lookahead windows (issue 10 item 2): the loopback hosts step as soon as a window releases
+/// them, ahead of the simulator, exactly as the node processes do; every algorithm and schedule,
+/// with loss, must give the in-process record to the bit, and the windows must hold many steps.
+TEST(Remote, LookaheadWindowsEqualTheInProcessRunForEveryAlgorithmAndSchedule) {
+  struct Case {
+    Algorithm algorithm;
+    const char* extra;
+  };
+  const Case cases[] = {{Algorithm::kDepth, ""},
+                        {Algorithm::kVoronoi, ""},
+                        {Algorithm::kTanBug, ""},
+                        {Algorithm::kAdaptive, ""},
+                        {Algorithm::kAdaptive, "adaptive: {schedule: synchronous}"},
+                        {Algorithm::kAdaptive, "adaptive: {schedule: parallel}"},
+                        {Algorithm::kDepth, "adaptive: {schedule: parallel}"}};
+  for (const Case& c : cases) {
+    for (const char* channel : {kLossy, kModem}) {
+      const Scenario s = with_channel(channel, c.extra);
+      const SensingObjective objective(s.column, s.covariance);
+      const NetworkPlan plan = make_run_plan(s, objective, c.algorithm, {}, wire::cdr_size);
+      LoopbackNodes loop(plan);
+      RemoteNodes::ClockStats clock;
+      loop.remote.clock = &clock;
+      const RunRecord remote = run_network_one(s, c.algorithm, {}, wire::cdr_size, &loop.remote);
+      const RunRecord local = run_network_one(s, c.algorithm, {}, wire::cdr_size);
+      Report ra, rb;
+      ra.runs = {remote};
+      rb.runs = {local};
+      const std::string what = to_string(c.algorithm) + " " + c.extra + " " + channel;
+      ASSERT_EQ(remote.status, "ok") << what << ": " << remote.message;
+      EXPECT_EQ(to_json(ra), to_json(rb)) << what;
+      // Many nodes step per window: the sensors' protocols 1.8-3.6 on these 10 sensors; VORONOI and
+      // TANBUG, where the robot talks to one sensor at a time, little more than their start windows.
+      const double occupancy = static_cast<double>(clock.steps) / static_cast<double>(clock.windows);
+      const bool robot_driven = c.algorithm == Algorithm::kTanBug || c.algorithm == Algorithm::kVoronoi;
+      EXPECT_GT(occupancy, robot_driven ? 1.02 : 1.5) << what;
+      std::printf("%-8s %-34s %-5s %5llu steps in %5llu windows: occupancy %.2f\n", to_string(c.algorithm).c_str(),
+                  c.extra, channel == kLossy ? "lossy" : "modem", static_cast<unsigned long long>(clock.steps),
+                  static_cast<unsigned long long>(clock.windows), occupancy);
+    }
+  }
+}
+
+TEST(Remote, OneStepAtATimeStillEqualsTheInProcessRun) {
+  const Scenario s = with_channel(kLossy);
+  const SensingObjective objective(s.column, s.covariance);
+  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
+  LoopbackNodes loop(plan);
+  loop.remote.lookahead = false;
+  RemoteNodes::ClockStats clock;
+  loop.remote.clock = &clock;
+  Report ra, rb;
+  ra.runs = {run_network_one(s, Algorithm::kAdaptive, {}, wire::cdr_size, &loop.remote)};
+  rb.runs = {run_network_one(s, Algorithm::kAdaptive, {}, wire::cdr_size)};
+  EXPECT_EQ(to_json(ra), to_json(rb));
+  EXPECT_EQ(clock.windows, 0u);  // no windows were opened
 }
 
 TEST(Remote, MissingReportMarksTheRunFailed) {
