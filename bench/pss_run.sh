@@ -32,6 +32,7 @@ while kill -0 "$runner" 2>/dev/null; do
 done
 wait "$runner" && rc=0 || rc=$?
 wall=$(echo "$(date +%s.%N) - $start" | bc)
+((rc == 0)) || { echo "pss_run.sh: run.sh exited $rc:" >&2; tail -n 3 "$work/run.log" >&2; }
 [[ -s "$work/samples" ]] || { echo "pss_run.sh: no sample (run.sh exited $rc)" >&2; tail -3 "$work/run.log" >&2; exit 1; }
 peak=$(awk '{if ($2 > m) m = $2} END {printf "%.0f", m / 1024}' "$work/samples")
 n=$(wc -l <"$work/samples")

@@ -3,8 +3,12 @@
 # the robot and the sensor nodes; writes the same report as `aquapath-sim run --mode network`.
 #
 #   deploy/run.sh SCENARIO [--algorithm NAME] [--out DIR] [--per-process K] [--run NAME] [--domain D]
-#                 [--step-timeout S] [--real-time SCALE] [--discovery-server] [--secure]
+#                 [--step-timeout S] [--real-time SCALE] [--discovery-server | --no-discovery-server] [--secure]
 #
+# Discovery: a run of more than 16 processes uses fastdds-tools' discovery server when it is
+# installed (52 processes of scale-50 come up in ~10 s instead of ~50 s: every participant talks
+# to the server instead of to every other); --discovery-server uses it for any run,
+# --no-discovery-server never (peer to peer on loopback, dds/initial_peers.h). Not with --secure.
 # --secure: DDS Security (deploy/pki.sh makes the run's CA, identities, governance and
 # permissions in DIR/pki): every participant authenticates, may use only its own topics and
 # partitions, and payloads are encrypted.
@@ -19,12 +23,12 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${AQUAPATH_BIN:-$here/build}"
 
-usage() { sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,21p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 bad() { echo "run.sh: $*" >&2; exit 2; }
 [[ $# -ge 1 ]] || { usage >&2; exit 2; }
 [[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
 scenario="$1"; shift
-algorithm="" out="$here/out" per_process=1 run="aq$$" domain=$(( $$ % 100 + 100 )) step_timeout=30 real_time=0 discovery_server=0 secure=0
+algorithm="" out="$here/out" per_process=1 run="aq$$" domain=$(( $$ % 100 + 100 )) step_timeout=30 real_time=0 discovery_server=auto secure=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --algorithm|--out|--per-process|--run|--domain|--step-timeout|--real-time)
@@ -40,6 +44,7 @@ while [[ $# -gt 0 ]]; do
       esac
       shift 2 ;;
     --discovery-server) discovery_server=1; shift ;;
+    --no-discovery-server) discovery_server=0; shift ;;
     --secure) secure=1; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "run.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
@@ -62,10 +67,10 @@ for b in aquapath-channel aquapath-node aquapath-robot aquapath-planner aquapath
 done
 exe() { find "$bin" -name "$1" -type f | head -1; }
 if [[ $secure -eq 1 ]]; then
-  [[ $discovery_server -eq 0 ]] || bad "--secure and --discovery-server cannot be combined yet"
+  [[ $discovery_server != 1 ]] || bad "--secure and --discovery-server cannot be combined yet"
   command -v openssl >/dev/null || bad "--secure needs openssl"
 fi
-if [[ $discovery_server -eq 1 ]]; then
+if [[ $discovery_server == 1 ]]; then
   command -v fast-discovery-server >/dev/null || bad "--discovery-server needs fastdds-tools (deploy/setup.sh installs it)"
 fi
 # The scenario and the algorithm, read by aquapath-sim (it names the bad key or value).
@@ -183,6 +188,13 @@ needs planner && participants=$((participants + 1))
 needs robot && participants=$((participants + 1))
 ((participants <= 256)) || participants=256
 export AQUAPATH_PARTICIPANTS="$participants"
+kDiscoveryServerAbove=16  # processes (issue 10: discovery of many peers is quadratic)
+if [[ $discovery_server == auto ]]; then
+  discovery_server=0
+  if ((participants > kDiscoveryServerAbove && secure == 0)) && command -v fast-discovery-server >/dev/null; then
+    discovery_server=1
+  fi
+fi
 [[ -n "$signal" ]] && finish 0  # interrupted before anything started
 if [[ $discovery_server -eq 1 ]]; then
   # fastdds-tools' discovery server on loopback; every participant becomes its client.

@@ -38,6 +38,11 @@ case "$case_name" in
       --out "$work/dds" >/dev/null || fail "run.sh exited $?"
     "$sim" run "$work/small.yaml" --algorithm all --mode network --quiet --out "$work/sim" >/dev/null || fail "aquapath-sim failed"
     "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs"
+    # ... with the nodes stepping in lookahead windows, many at once (issue 10): every sub-run
+    # logs its mean occupancy; the sensors' protocols reach 1.5 or more even on 5 sensors
+    awk '/mean occupancy/ {n++; o = $0; sub(/.*mean occupancy /, "", o); o += 0; if (o > m) m = o}
+         END {exit !(n >= 4 && m >= 1.5)}' "$work/dds/logs/channel.log" ||
+      fail "the emulator did not step many nodes per window: $(grep -h 'mean occupancy' "$work/dds/logs/channel.log")"
     # and with the discovery server
     if command -v fast-discovery-server >/dev/null; then
       AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/small.yaml" --algorithm all --run "$run" --domain "$domain" \
