@@ -420,19 +420,24 @@ void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& i
 
 NodeLink::NodeLink(Participant& participant, const std::string& run, const std::vector<core::NodeId>& hosted,
                    const std::atomic<bool>* stop)
-    : participant_(participant), run_(run), stop_(stop), tx_(participant, modem_tx(run)) {
+    : participant_(participant),
+      run_(run),
+      stop_(stop),
+      tx_(participant, modem_tx(run), node_writer_depth(hosted.size())) {
+  const int depth = node_writer_depth(hosted.size());
   participant.reader<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run), orders_);
   for (core::NodeId id : hosted)
     participant.reader<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(run, id), steps_);
   for (core::NodeId id : hosted) rx_[id] = std::make_unique<MediumReader>(participant, modem_rx(run, id), &signal_);
   if (secure()) {
-    for (core::NodeId id : hosted) tx_of_[id] = std::make_unique<MediumWriter>(participant, modem_tx_of(run, id));
+    for (core::NodeId id : hosted)
+      tx_of_[id] = std::make_unique<MediumWriter>(participant, modem_tx_of(run, id), depth);
   }
-  hello_ = participant.writer<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run));
-  replies_ = participant.writer<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run));
-  sensor_results_ = participant.writer<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run));
-  robot_results_ = participant.writer<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run));
-  planner_results_ = participant.writer<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run));
+  hello_ = participant.writer<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run), depth);
+  replies_ = participant.writer<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run), depth);
+  sensor_results_ = participant.writer<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run), depth);
+  robot_results_ = participant.writer<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run), depth);
+  planner_results_ = participant.writer<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run), depth);
 }
 
 NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, std::uint32_t>& next_step,

@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <cstddef>
 #include <deque>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -34,14 +35,17 @@ namespace aquapath::dds {
 /// Writer history depths (KEEP_LAST), the one place they are set. A reliable KEEP_LAST writer
 /// drops its oldest sample when full, acknowledged or not, so a depth must exceed what a writer
 /// can have unacknowledged, and what a late-matching reader must still find:
-/// - kWriterHistory, every writer by default: orders (a few per sub-run), hellos and results (one
-///   per hosted node per sub-run), replies and frames on modem/tx (at most one step per hosted
-///   node at a time, each with a few frames), link statistics (one per node per sub-run, a burst:
-///   a reader that falls further behind loses the oldest).
+/// - kWriterHistory, every writer by default: orders (a few per sub-run), the emulator's link
+///   statistics (a burst of one per node per sub-run, for DDS tools: one that falls further
+///   behind loses the oldest).
+/// - node_writer_depth(K), a node process hosting K agents: hellos and results (one per hosted
+///   node per sub-run, in a burst), replies and modem/tx frames (one step per hosted node at a
+///   time, each with a few frames).
 /// - kStepHistory, the emulator's per-node step and modem/rx writers: a node has one step at a
 ///   time (its next step waits for its reply), so one sample is ever unacknowledged.
-inline constexpr int kWriterHistory = 1024;
+inline constexpr int kWriterHistory = 64;
 inline constexpr int kStepHistory = 4;
+inline int node_writer_depth(std::size_t hosted) { return kWriterHistory + 8 * static_cast<int>(hosted); }
 
 namespace fdds = eprosima::fastdds::dds;
 
