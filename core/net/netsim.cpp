@@ -259,6 +259,7 @@ struct NetworkSimulator::Impl {
   void check_motion(std::size_t i) {
     const Motion m = nodes[i].agent->motion();
     const double v = max_vx[i];
+    if (std::isinf(v)) return;  // unbounded: its distance to anyone is bounded by 0
     const double jump_m = std::abs(m.at(now_s).x_m - seen[i].at(now_s).x_m);
     const double dx_m = std::abs(m.p1.x_m - m.p0.x_m);
     bool ok = false;
@@ -282,6 +283,7 @@ struct NetworkSimulator::Impl {
     const double dx_m = std::abs(nodes[c].agent->position(now_s).x_m - nodes[b].agent->position(now_s).x_m);
     const double vc = max_vx[c];
     const double vb = max_vx[b];
+    if (std::isinf(vc) || std::isinf(vb)) return 0.0;  // a node that may be anywhere
     const double slack_m = (vc + vb) * (1.0 + 1e-6) * (e - now_s) + (vc > 0.0 ? 1e-6 : 0.0) + (vb > 0.0 ? 1e-6 : 0.0);
     const double d_m = std::max(0.0, dx_m * (1.0 - 1e-15) - slack_m);
     if (!channel.config().ideal && d_m > channel.config().range_m) return std::numeric_limits<double>::infinity();
@@ -612,9 +614,9 @@ struct NetworkSimulator::Impl {
     if (lookahead) {
       for (const Node& n : nodes) {
         const double v = options.lookahead.max_x_speed_mps(n.agent->id());
-        if (!(v >= 0.0) || !std::isfinite(v)) {
+        if (!(v >= 0.0)) {
           throw std::invalid_argument("lookahead: max_x_speed_mps of node " + std::to_string(n.agent->id()) + " = " +
-                                      std::to_string(v) + ": must be finite and >= 0");
+                                      std::to_string(v) + ": must be >= 0 (or infinite)");
         }
         max_vx.push_back(v);
         const auto& ss = options.lookahead.surface_senders;

@@ -78,7 +78,8 @@ namespace aquapath::core {
 /// max_x_speed_mps, or a surface frame from a node not in surface_senders to a node with a
 /// released callback, throws std::logic_error naming the node (results would no longer be exact).
 struct LookaheadOptions {
-  /// Fastest x motion of each node (m/s; 0: its x never changes); empty: no lookahead.
+  /// Fastest x motion of each node (m/s; 0: its x never changes; +infinity: unbounded, never
+  /// checked, its distance to any node bounded below by 0); empty: no lookahead.
   std::function<double(NodeId)> max_x_speed_mps;
   /// Nodes whose callbacks may call send_surface (the planner).
   std::vector<NodeId> surface_senders;

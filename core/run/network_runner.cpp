@@ -1,5 +1,7 @@
 #include "core/run/network_runner.h"
 
+#include <limits>
+
 #include "core/io/ledger_json.h"
 #include "core/model/path_sampling.h"
 #include "core/model/posterior.h"
@@ -103,10 +105,12 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   if (remote) options.before_event = remote->pace;
   const bool windows = remote && remote->lookahead && !remote->pace;
   if (windows) {
-    // The lookahead's bounds (LookaheadOptions): only the robot moves in x, no faster than its
-    // speed; only the planner uses the surface link.
-    const double robot_speed_mps = plan.config.robot.speed_mps;
-    options.lookahead.max_x_speed_mps = [robot_speed_mps](NodeId id) { return id == kRobotId ? robot_speed_mps : 0.0; };
+    // The lookahead's bounds (LookaheadOptions): only the robot moves in x, and it is unbounded
+    // (a new plan or handoff can redirect it mid-leg: its motion is not continuous); only the
+    // planner uses the surface link.
+    options.lookahead.max_x_speed_mps = [](NodeId id) {
+      return id == kRobotId ? std::numeric_limits<double>::infinity() : 0.0;
+    };
     options.lookahead.surface_senders = {kPlannerId};
   }
   if (plan.codec) options.on_air = [c = plan.codec](const Frame& f) { return c->carry(f); };
