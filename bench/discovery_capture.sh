@@ -14,7 +14,9 @@ work="$(mktemp -d "${TMPDIR:-/tmp}/aquapath-capture.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
 # The domain's ports: multicast and unicast of participant ids 0..255 (7400 + 250 d + 10 + 2 i + 1).
 lo=$((7400 + 250 * domain)) hi=$((7400 + 250 * domain + 10 + 2 * 255 + 1))
-tshark -q -i lo -f "udp and portrange $lo-$hi" -a "duration:$seconds" -w "$work/run.pcapng" 2>"$work/tshark.log" &
+# ... and the port of run.sh's discovery server for this domain (20000 + 7 d), when it uses one.
+ds=$((20000 + 7 * domain))
+tshark -q -i lo -f "udp and (portrange $lo-$hi or port $ds)" -a "duration:$seconds" -w "$work/run.pcapng" 2>"$work/tshark.log" &
 capture=$!
 sleep 2  # tshark is listening
 start=$(date +%s.%N)

@@ -23,10 +23,9 @@ constexpr std::uint32_t kAllParticipantIds = 256;
 /// Ids beyond the run's own participants that are announced to as well.
 constexpr std::uint32_t kSpareParticipantIds = 1;
 /// Announcements a participant sends at start-up, and again whenever it discovers another
-/// participant (Fast DDS' default is 5, 100 ms apart): on loopback one suffices (issue 10: the
-/// default run's announcements fall from 4 663-4 900 with two to ~2 500), and the periodic
+/// participant (Fast DDS' default is 5, 100 ms apart): on loopback two suffice, and the periodic
 /// announcement (every 3 s) repeats a lost one. Used only with AQUAPATH_PARTICIPANTS.
-constexpr std::uint32_t kInitialAnnouncements = 1;
+constexpr std::uint32_t kInitialAnnouncements = 2;
 
 /// The range for a participant count given as text (AQUAPATH_PARTICIPANTS), or kAllParticipantIds
 /// for nullptr; throws std::invalid_argument naming the variable for anything but 1..256.

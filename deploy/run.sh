@@ -5,9 +5,10 @@
 #   deploy/run.sh SCENARIO [--algorithm NAME] [--out DIR] [--per-process K] [--run NAME] [--domain D]
 #                 [--step-timeout S] [--real-time SCALE] [--discovery-server | --no-discovery-server] [--secure]
 #
-# Discovery: a run of more than 16 processes uses fastdds-tools' discovery server when it is
-# installed (52 processes of scale-50 come up in ~10 s instead of ~50 s: every participant talks
-# to the server instead of to every other); --discovery-server uses it for any run,
+# Discovery: a run of more than 8 processes uses fastdds-tools' discovery server when it is
+# installed (every participant talks to the server instead of to every other: the default run's
+# announcements fall from 4 500 to 886, scale-50's 52 processes come up in ~11 s instead of ~55 s);
+# --discovery-server uses it for any run,
 # --no-discovery-server never (peer to peer on loopback, dds/initial_peers.h). Not with --secure.
 # --secure: DDS Security (deploy/pki.sh makes the run's CA, identities, governance and
 # permissions in DIR/pki): every participant authenticates, may use only its own topics and
@@ -23,7 +24,7 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${AQUAPATH_BIN:-$here/build}"
 
-usage() { sed -n '2,21p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,22p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 bad() { echo "run.sh: $*" >&2; exit 2; }
 [[ $# -ge 1 ]] || { usage >&2; exit 2; }
 [[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
@@ -188,7 +189,7 @@ needs planner && participants=$((participants + 1))
 needs robot && participants=$((participants + 1))
 ((participants <= 256)) || participants=256
 export AQUAPATH_PARTICIPANTS="$participants"
-kDiscoveryServerAbove=16  # processes (issue 10: discovery of many peers is quadratic)
+kDiscoveryServerAbove=8  # processes (issue 10: peer-to-peer discovery is quadratic in them)
 if [[ $discovery_server == auto ]]; then
   discovery_server=0
   if ((participants > kDiscoveryServerAbove && secure == 0)) && command -v fast-discovery-server >/dev/null; then
