@@ -30,12 +30,16 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--kill", config.kills,
                  "NODE@T: kill that node's process (a sensor id, or robot) at simulated time T s, as a crash fault");
+  bool one_at_a_time = false;
+  app.add_flag("--no-lookahead", one_at_a_time,
+               "step one node at a time instead of in lookahead windows (for comparison; same results)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help exits 0; a bad option exits 2 (exit_codes.h), not CLI11's own numbers.
     return app.exit(e) == 0 ? 0 : aquapath::dds::exit_code::kBadInput;
   }
+  config.lookahead = !one_at_a_time;
   namespace code = aquapath::dds::exit_code;
   const std::atomic<bool>& stop = aquapath::dds::install_stop_handlers();
   try {

@@ -89,7 +89,7 @@ void MediumWriter::write(const core::Frame& frame) {
   if (it == writers_.end()) {
     fdds::DataWriter* w = nullptr;
     wire::with_frame_type(t, [&](const auto& b) {
-      w = participant_.writer<typename std::decay_t<decltype(b)>::PubSubType>(b.topic, partition_);
+      w = participant_.writer<typename std::decay_t<decltype(b)>::PubSubType>(b.topic, partition_, depth_);
     });
     it = writers_.emplace(t, w).first;
   }
@@ -154,6 +154,12 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
   NodeTransport(EmulatorLink& link, std::uint32_t run, core::NodeId id) : link_(link), run_(run), id_(id) {}
 
   core::StepReply step(const core::StepRequest& req) override {
+    send(req);
+    return receive(req.step);
+  }
+
+  /// Writes the request (and the frame it delivers); the node answers while others step too.
+  void send(const core::StepRequest& req) override {
     aquapath::StepRequest s;
     s.node(id_);
     s.run(run_);
@@ -164,7 +170,7 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
     if (req.kind == core::StepKind::kFrame) {
       // The frame crosses to the node on its modem/rx partition; the step names it.
       auto& rx = link_.rx_[id_];
-      if (!rx) rx = std::make_unique<MediumWriter>(link_.participant_, modem_rx(link_.run_, id_));
+      if (!rx) rx = std::make_unique<MediumWriter>(link_.participant_, modem_rx(link_.run_, id_), kStepHistory);
       rx->write(req.frame);
       s.frame_type(static_cast<std::uint8_t>(req.frame.payload.index()));
       s.frame_src(req.frame.src);
@@ -172,25 +178,35 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
     }
     auto& steps = link_.steps_[id_];
     if (!steps)
-      steps =
-          link_.participant_.writer<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(link_.run_, id_));
+      steps = link_.participant_.writer<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(link_.run_, id_),
+                                                                         kStepHistory);
     steps->write(&s);
+    sent_at_[req.step] = req.time_s;
+  }
+
+  /// Waits (up to the step timeout) for the reply to step `step` and the frames it transmitted.
+  core::StepReply receive(std::uint32_t step) override {
+    const auto sent = sent_at_.find(step);
+    if (sent == sent_at_.end())
+      throw std::logic_error(node_name(id_) + ": step " + std::to_string(step) + " was not sent");
+    const double time_s = sent->second;
+    sent_at_.erase(sent);
     auto reply = wait_for(link_.signal_, link_.step_timeout_, link_.stop_, [&] {
       return link_.replies_.try_take(
-          [&](const aquapath::StepReply& r) { return r.node() == id_ && r.run() == run_ && r.step() == req.step; });
+          [&](const aquapath::StepReply& r) { return r.node() == id_ && r.run() == run_ && r.step() == step; });
     });
     if (!reply) {
-      link_.check_stop("interrupted while " + node_name(id_) + " took step " + std::to_string(req.step) +
-                       " at simulated time " + std::to_string(req.time_s) + " s");
-      const std::string what = node_name(id_) + " did not answer step " + std::to_string(req.step) +
-                               " at simulated time " + std::to_string(req.time_s) + " s (its process stopped?)";
+      link_.check_stop("interrupted while " + node_name(id_) + " took step " + std::to_string(step) +
+                       " at simulated time " + std::to_string(time_s) + " s");
+      const std::string what = node_name(id_) + " did not answer step " + std::to_string(step) + " at simulated time " +
+                               std::to_string(time_s) + " s (its process stopped?)";
       // A sensor is a fault the network survives (crashed at this step's time); the others end the run.
       if (core::role_of(id_) == core::Role::kSensor) throw core::NodeGone(what);
       throw std::runtime_error(what);
     }
     core::StepReply out;
     out.node = id_;
-    out.step = req.step;
+    out.step = step;
     out.motion = from_idl(reply->motion());
     out.done = reply->done();
     for (const aquapath::StepAction& a : reply->actions()) {
@@ -224,6 +240,7 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
   EmulatorLink& link_;
   std::uint32_t run_;
   core::NodeId id_;
+  std::map<std::uint32_t, double> sent_at_;  ///< steps sent, not yet answered: their simulated times
 };
 
 /// Sees the RunOrder writers in <run>/ctl as discovery matches them.
@@ -407,19 +424,24 @@ void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& i
 
 NodeLink::NodeLink(Participant& participant, const std::string& run, const std::vector<core::NodeId>& hosted,
                    const std::atomic<bool>* stop)
-    : participant_(participant), run_(run), stop_(stop), tx_(participant, modem_tx(run)) {
+    : participant_(participant),
+      run_(run),
+      stop_(stop),
+      tx_(participant, modem_tx(run), node_writer_depth(hosted.size())) {
+  const int depth = node_writer_depth(hosted.size());
   participant.reader<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run), orders_);
   for (core::NodeId id : hosted)
     participant.reader<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(run, id), steps_);
   for (core::NodeId id : hosted) rx_[id] = std::make_unique<MediumReader>(participant, modem_rx(run, id), &signal_);
   if (secure()) {
-    for (core::NodeId id : hosted) tx_of_[id] = std::make_unique<MediumWriter>(participant, modem_tx_of(run, id));
+    for (core::NodeId id : hosted)
+      tx_of_[id] = std::make_unique<MediumWriter>(participant, modem_tx_of(run, id), depth);
   }
-  hello_ = participant.writer<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run));
-  replies_ = participant.writer<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run));
-  sensor_results_ = participant.writer<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run));
-  robot_results_ = participant.writer<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run));
-  planner_results_ = participant.writer<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run));
+  hello_ = participant.writer<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run), depth);
+  replies_ = participant.writer<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run), depth);
+  sensor_results_ = participant.writer<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run), depth);
+  robot_results_ = participant.writer<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run), depth);
+  planner_results_ = participant.writer<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run), depth);
 }
 
 NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, std::uint32_t>& next_step,

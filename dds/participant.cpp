@@ -213,13 +213,15 @@ fdds::Subscriber* Participant::subscriber(const std::string& partition) {
 
 // Every endpoint: the XML default data_writer / data_reader profile (which the publisher and the
 // subscriber hold), then what the lock-step protocol depends on; the profile cannot change these:
-// - RELIABLE, KEEP_ALL, unlimited resource limits: a lost or dropped step, order or frame would
-//   stall the run or change its result;
+// - RELIABLE, unlimited resource limits: a lost or dropped step, order or frame would stall the
+//   run or change its result;
+// - KEEP_LAST `depth` (participant.h: kWriterHistory, kStepHistory): memory flat over a run; no
+//   writer ever has more unacknowledged samples per reader than that (readers KEEP_ALL);
 // - TRANSIENT_LOCAL: a reader that matches late (discovery takes its time) still gets every sample;
 // - ASYNCHRONOUS publication, DYNAMIC_RESERVE memory: results and orders exceed one datagram and
 //   the bounded sequences' maximum sizes are large;
 // - no data sharing: its segments in /dev/shm would outlive a killed process.
-fdds::DataWriterQos Participant::writer_qos(const fdds::Publisher& publisher) {
+fdds::DataWriterQos Participant::writer_qos(const fdds::Publisher& publisher, int depth) {
   fdds::DataWriterQos q = publisher.get_default_datawriter_qos();
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   // Results and orders can exceed one UDP datagram: asynchronous mode fragments them.
@@ -228,9 +230,11 @@ fdds::DataWriterQos Participant::writer_qos(const fdds::Publisher& publisher) {
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
   // No data sharing: its segments in /dev/shm would outlive a killed process.
   q.data_sharing().off();
-  q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  // Bounded history (participant.h: kWriterHistory, kStepHistory): memory flat over a run.
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = depth;
   q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  q.resource_limits().max_samples = 0;  // 0: unlimited
+  q.resource_limits().max_samples = 0;  // 0: unlimited (the depth bounds each instance)
   q.resource_limits().max_instances = 0;
   q.resource_limits().max_samples_per_instance = 0;
   return q;

@@ -2,14 +2,18 @@
 /// One DDS participant per process (RAII), with typed writers and inboxes. Every QoS starts from
 /// the Fast DDS XML defaults (FASTRTPS_DEFAULT_PROFILES_FILE, e.g. deploy/fastdds_profiles.xml),
 /// then participant.cpp sets only what the system needs, in one place (docs/dds.md, "QoS"):
-/// partitions; every endpoint RELIABLE, KEEP_ALL, TRANSIENT_LOCAL (a reader that matches late still
-/// gets every sample, so no order or frame is lost to discovery), unlimited resource limits;
+/// partitions; every endpoint RELIABLE, TRANSIENT_LOCAL (a reader that matches late still gets the
+/// writer's history, so no order or frame is lost to discovery), unlimited resource limits; writers
+/// keep the last kWriterHistory samples (or the depth their creator asks for: kStepHistory for the
+/// emulator's per-node writers), so that their memory does not grow with the run; readers keep all
+/// until their inbox takes them;
 /// the network from the environment (NetworkConfig), by default UDPv4 on 127.0.0.1 only (no
 /// shared-memory segments to leave behind, no traffic off the host) with unicast discovery on
 /// loopback.
 
 #include <chrono>
 #include <condition_variable>
+#include <cstddef>
 #include <deque>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -35,6 +39,21 @@
 #include "dds/topics.h"
 
 namespace aquapath::dds {
+
+/// Writer history depths (KEEP_LAST), the one place they are set. A reliable KEEP_LAST writer
+/// drops its oldest sample when full, acknowledged or not, so a depth must exceed what a writer
+/// can have unacknowledged, and what a late-matching reader must still find:
+/// - kWriterHistory, every writer by default: orders (a few per sub-run), the emulator's link
+///   statistics (a burst of one per node per sub-run, for DDS tools: one that falls further
+///   behind loses the oldest).
+/// - node_writer_depth(K), a node process hosting K agents: hellos and results (one per hosted
+///   node per sub-run, in a burst), replies and modem/tx frames (one step per hosted node at a
+///   time, each with a few frames).
+/// - kStepHistory, the emulator's per-node step and modem/rx writers: a node has one step at a
+///   time (its next step waits for its reply), so one sample is ever unacknowledged.
+inline constexpr int kWriterHistory = 64;
+inline constexpr int kStepHistory = 4;
+inline int node_writer_depth(std::size_t hosted) { return kWriterHistory + 8 * static_cast<int>(hosted); }
 
 namespace fdds = eprosima::fastdds::dds;
 
@@ -175,12 +194,12 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   /// Registers type `PubSub` (once) and returns a writer on `topic` in `partition` (in ROS 2 naming,
-  /// on the topic ros2_topic(topic, partition) in no partition).
+  /// on the topic ros2_topic(topic, partition) in no partition) that keeps the last `depth` samples.
   template <typename PubSub>
-  fdds::DataWriter* writer(const std::string& topic, const std::string& partition) {
+  fdds::DataWriter* writer(const std::string& topic, const std::string& partition, int depth = kWriterHistory) {
     fdds::Topic* t = topic_for<PubSub>(topic, partition);
     fdds::Publisher* p = publisher(partition);
-    fdds::DataWriter* w = p->create_datawriter(t, writer_qos(*p));
+    fdds::DataWriter* w = p->create_datawriter(t, writer_qos(*p, depth));
     if (!w) throw std::runtime_error("cannot create a writer on " + topic + " in " + partition);
     return w;
   }
@@ -199,7 +218,7 @@ class Participant {
 
   /// The QoS of this process's endpoints: the XML defaults of `publisher` / `subscriber` plus what
   /// the protocol needs (participant.cpp, the only place that sets QoS).
-  static fdds::DataWriterQos writer_qos(const fdds::Publisher& publisher);
+  static fdds::DataWriterQos writer_qos(const fdds::Publisher& publisher, int depth);
   static fdds::DataReaderQos reader_qos(const fdds::Subscriber& subscriber);
 
  private:

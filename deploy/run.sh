@@ -3,13 +3,20 @@
 # the robot and the sensor nodes; writes the same report as `aquapath-sim run --mode network`.
 #
 #   deploy/run.sh SCENARIO [--algorithm NAME] [--out DIR] [--per-process K] [--run NAME] [--domain D]
-#                 [--step-timeout S] [--real-time SCALE] [--discovery-server [HOST:PORT]] [--secure]
+#                 [--step-timeout S] [--real-time SCALE] [--discovery-server [HOST:PORT] | --no-discovery-server]
+#                 [--secure]
 #                 [--profiles FILE] [--interface ADDR] [--peers ADDR,...] [--hosts FILE] [--ros2]
 #                 [--kill NODE@T]...
 #
 # --kill NODE@T: kill that node's process (a sensor id, or robot) at simulated time T s; the run
 # goes on without it, as the scenario entry {kind: crash, sensor: NODE, at_s: T} (docs/faults.md).
 # A sensor process killed by hand is found gone after --step-timeout and taken as crashed then.
+#
+# Discovery: a run of more than 8 processes on this host uses fastdds-tools' discovery server when
+# it is installed (every participant talks to the server instead of to every other: the default
+# run's announcements fall from 4 500 to 886, scale-50's 52 processes come up in ~11 s instead of
+# ~55 s); --discovery-server uses it for any run, --no-discovery-server never (peer to peer,
+# dds/initial_peers.h). Not with --secure, --hosts, --interface or --peers (say it explicitly there).
 # --secure: DDS Security (deploy/pki.sh makes the run's CA, identities, governance and
 # permissions in DIR/pki): every participant authenticates, may use only its own topics and
 # partitions, and payloads are encrypted.
@@ -32,12 +39,12 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${AQUAPATH_BIN:-$here/build}"
 
-usage() { sed -n '2,26p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "${BASH_SOURCE[0]}"; }
 bad() { echo "run.sh: $*" >&2; exit 2; }
 [[ $# -ge 1 ]] || { usage >&2; exit 2; }
 [[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
 scenario="$1"; shift
-algorithm="" out="$here/out" per_process=1 run="aq$$" domain="" step_timeout=30 real_time=0 discovery_server=0 secure=0
+algorithm="" out="$here/out" per_process=1 run="aq$$" domain="" step_timeout=30 real_time=0 discovery_server=auto secure=0
 profiles="${FASTRTPS_DEFAULT_PROFILES_FILE:-$here/deploy/fastdds_profiles.xml}" interface="" peers="" ds_address="" hosts_file="" ros2=0
 kills=()
 while [[ $# -gt 0 ]]; do
@@ -63,6 +70,7 @@ while [[ $# -gt 0 ]]; do
       discovery_server=1; shift
       if [[ $# -gt 0 && "$1" != --* ]]; then ds_address="$1"; shift; fi ;;
     --ros2) ros2=1; shift ;;
+    --no-discovery-server) discovery_server=0; shift ;;
     --secure) secure=1; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "run.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
@@ -160,10 +168,10 @@ for b in aquapath-channel aquapath-node aquapath-robot aquapath-planner aquapath
 done
 exe() { find "$bin" -name "$1" -type f | head -1; }
 if [[ $secure -eq 1 ]]; then
-  [[ $discovery_server -eq 0 ]] || bad "--secure and --discovery-server cannot be combined yet"
+  [[ $discovery_server != 1 ]] || bad "--secure and --discovery-server cannot be combined yet"
   command -v openssl >/dev/null || bad "--secure needs openssl"
 fi
-if [[ $discovery_server -eq 1 && -z "$ds_address" ]]; then
+if [[ $discovery_server == 1 && -z "$ds_address" ]]; then
   command -v fast-discovery-server >/dev/null || bad "--discovery-server needs fastdds-tools (deploy/setup.sh installs it)"
 fi
 # The scenario and the algorithm, read by aquapath-sim (it names the bad key or value).
@@ -303,6 +311,13 @@ needs planner && participants=$((participants + 1))
 needs robot && participants=$((participants + 1))
 ((participants <= 256)) || participants=256
 export AQUAPATH_PARTICIPANTS="$participants"
+kDiscoveryServerAbove=8  # processes (issue 10: peer-to-peer discovery is quadratic in them)
+if [[ $discovery_server == auto ]]; then
+  discovery_server=0
+  if ((participants > kDiscoveryServerAbove && secure == 0)) && [[ -z "$hosts_file$interface$peers" ]] && command -v fast-discovery-server >/dev/null; then
+    discovery_server=1
+  fi
+fi
 [[ -n "$signal" ]] && finish 0  # interrupted before anything started
 # The network of every process (dds::network_from_env reads it; on() passes it to each host).
 export FASTRTPS_DEFAULT_PROFILES_FILE="$profiles"

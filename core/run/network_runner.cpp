@@ -1,6 +1,7 @@
 #include "core/run/network_runner.h"
 
 #include <algorithm>
+#include <limits>
 #include <sstream>
 
 #include "core/io/ledger_json.h"
@@ -108,6 +109,16 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   options.faults = scenario.faults;
   options.fault_seed = scenario.seed;
   if (remote && remote->crashed) options.on_crash = remote->crashed;
+  const bool windows = remote && remote->lookahead && !remote->pace;
+  if (windows) {
+    // The lookahead's bounds (LookaheadOptions): only the robot moves in x, and it is unbounded
+    // (a new plan or handoff can redirect it mid-leg: its motion is not continuous); only the
+    // planner uses the surface link.
+    options.lookahead.max_x_speed_mps = [](NodeId id) {
+      return id == kRobotId ? std::numeric_limits<double>::infinity() : 0.0;
+    };
+    options.lookahead.surface_senders = {kPlannerId};
+  }
   if (plan.codec) options.on_air = [c = plan.codec](const Frame& f) { return c->carry(f); };
   NetworkSimulator sim(AcousticChannel(plan.config.channel, scenario.seed), plan.sizer(payload_bytes), options);
   std::vector<SensorReport> sensor_reports;
@@ -127,11 +138,15 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   }
   // The same simulator, with proxies in the nodes' place (in the order the local run adds them).
   std::vector<std::unique_ptr<RemoteAgent>> proxies;
+  std::optional<StepWindows> steps;
+  if (windows) steps.emplace(sim, remote->transport);
   for (NodeId id : node_ids(plan.initial.sensor_ids, algorithm)) {
-    proxies.push_back(std::make_unique<RemoteAgent>(id, remote->initial_motion(id), remote->transport(id)));
+    proxies.push_back(std::make_unique<RemoteAgent>(id, remote->initial_motion(id), remote->transport(id),
+                                                    steps ? &*steps : nullptr));
     sim.add_agent(proxies.back().get());
   }
   const SimResult res = sim.run();
+  if (remote->clock && steps) *remote->clock = {steps->windows(), steps->steps()};
   remote->reports(sensor_reports, robot_report, planner_report);
   return make_network_record(scenario, algorithm, plan, sensor_reports, robot_report, planner_report, res,
                              sim.ledger());

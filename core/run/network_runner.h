@@ -91,6 +91,14 @@ struct RemoteNodes {
   /// Optional: a node crashed at a simulated time (a `faults` crash, or its process is gone):
   /// the emulator kills its process and collects no report from it.
   std::function<void(NodeId, SimTime)> crashed;
+  /// Step the nodes in lookahead windows (StepWindows; not with `pace`, which paces one event at
+  /// a time); false: one step at a time.
+  bool lookahead = true;
+  /// Optional: filled with the windows' counts after the run.
+  struct ClockStats {
+    std::uint64_t windows = 0;  ///< windows opened (one per wait for the nodes)
+    std::uint64_t steps = 0;    ///< steps sent (the on_start calls included)
+  }* clock = nullptr;
 };
 
 /// Runs `algorithm` as protocols over the scenario's channel (SCENARIO.md's defaults when it has

@@ -95,13 +95,15 @@ TEST(Profiles, TheXmlDefaultsReachTheParticipantAndItsEndpoints) {
   EXPECT_NEAR(seconds(wq.reliable_writer_qos().times.heartbeatPeriod), 1.5, 1e-9);  // the profile's
   EXPECT_EQ(wq.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);                 // the protocol's
   EXPECT_EQ(wq.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
-  EXPECT_EQ(wq.history().kind, fdds::KEEP_ALL_HISTORY_QOS);
+  EXPECT_EQ(wq.history().kind, fdds::KEEP_LAST_HISTORY_QOS);  // bounded: participant.h's depths
+  EXPECT_EQ(wq.history().depth, kWriterHistory);
   Inbox<aquapath::RunOrder> inbox;
   fdds::DataReader* r = p.reader<aquapath::RunOrderPubSubType>(topic::kRunOrder, "profiles-test/ctl", inbox);
   const auto rq = r->get_qos();
   EXPECT_NEAR(seconds(rq.reliable_reader_qos().times.heartbeatResponseDelay), 0.007, 1e-9);
   EXPECT_EQ(rq.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
   EXPECT_EQ(rq.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(rq.history().kind, fdds::KEEP_ALL_HISTORY_QOS);  // the inbox takes every sample
   p.close();
 }
 
