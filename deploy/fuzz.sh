@@ -6,7 +6,7 @@
 #
 # --tests         ctest -E system in BUILD_DIR (every unit and CLI test under ASan+UBSan)
 # --fuzz SECONDS  tests/fuzz/run.sh: each libFuzzer target for SECONDS from its corpus
-# Without either, it only builds. deploy/test.sh (CI) runs `--tests --fuzz 20`.
+# Without either, it only builds. deploy/test.sh (CI) runs `--tests --fuzz 10`.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 tests=0 fuzz_s=0 build="$here/build-san"
@@ -46,8 +46,12 @@ cmake --build "$build" -j 2
 # Undefined behaviour and leaks fail; reports carry a stack.
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0"
+# Not under the sanitizers (they run in the Release build, deploy/test.sh): the system tests (DDS
+# processes; not built here), and two end-to-end runs of the study code whose parts the
+# tests/study unit tests cover under the sanitizers: reproduce.page (Chromium; 102 s under ASan)
+# and cli.sweep_jobs (76 s). CI's budget is 20 minutes.
 if ((tests)); then
-  (cd "$build" && ctest --output-on-failure -j 2 --timeout 600 -E system)
+  (cd "$build" && ctest --output-on-failure -j 2 --timeout 600 -E '^(system[.]|reproduce[.]page$|cli[.]sweep_jobs$)')
 fi
 if ((fuzz_s)); then
   AQUAPATH_FUZZ_ARTIFACTS="$build/fuzz-artifacts" "$here/tests/fuzz/run.sh" "$build" "$fuzz_s"
