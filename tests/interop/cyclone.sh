@@ -49,14 +49,7 @@ fail() {
 # results, ctest -R system.realtime), time enough for the listeners to find them all.
 export CYCLONEDDS_URI='<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface name="lo" multicast="true"/></Interfaces></General><Discovery><Peers><Peer Address="127.0.0.1"/></Peers><ParticipantIndex>none</ParticipantIndex><MaxAutoParticipantIndex>31</MaxAutoParticipantIndex><SPDPInterval>200ms</SPDPInterval></Discovery></Domain></CycloneDDS>'
 
-cat >"$work/small.yaml" <<'YAML'
-seed: 3
-sensors: {spacing_m: 15, depths_m: [10, 12, 10, 14, 10]}
-robot_waypoints: {per_gap: 1, depths_m: 10}
-robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 90, z_m: 10}}
-adaptive: {min_iterations: 5, max_iterations: 30}
-channel: {range_m: 40, loss: {model: fixed, probability: 0.1}}
-YAML
+cp "$src/tests/system/small.yaml" "$work/small.yaml"
 
 listen() {  # listen TOOL NAME ARGS...: starts TOOL listen in the background, waits until its readers exist
   local tool="$1" name="$2"; shift 2

@@ -49,14 +49,7 @@ wait_log() {  # wait_log FILE PATTERN SECONDS
   fail "'$2' did not appear in $1 within $3 s"
 }
 
-cat >"$work/small.yaml" <<'YAML'
-seed: 3
-sensors: {spacing_m: 15, depths_m: [10, 12, 10, 14, 10]}
-robot_waypoints: {per_gap: 1, depths_m: 10}
-robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 90, z_m: 10}}
-adaptive: {min_iterations: 5, max_iterations: 30}
-channel: {range_m: 40, loss: {model: fixed, probability: 0.1}}
-YAML
+cp "$src/tests/system/small.yaml" "$work/small.yaml"
 
 case "$case_name" in
   interrupt)
