@@ -184,6 +184,14 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
     sent_at_[req.step] = req.time_s;
   }
 
+  /// The node's step did not complete (no reply, or a frame it reported never came): a sensor is a
+  /// fault the network survives (NodeGone: crashed at this step's time, nothing of the step
+  /// applied); the robot or the planner ends the run.
+  [[noreturn]] void gone(const std::string& what) const {
+    if (core::role_of(id_) == core::Role::kSensor) throw core::NodeGone(what);
+    throw std::runtime_error(what);
+  }
+
   /// Waits (up to the step timeout) for the reply to step `step` and the frames it transmitted.
   core::StepReply receive(std::uint32_t step) override {
     const auto sent = sent_at_.find(step);
@@ -198,11 +206,8 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
     if (!reply) {
       link_.check_stop("interrupted while " + node_name(id_) + " took step " + std::to_string(step) +
                        " at simulated time " + std::to_string(time_s) + " s");
-      const std::string what = node_name(id_) + " did not answer step " + std::to_string(step) + " at simulated time " +
-                               std::to_string(time_s) + " s (its process stopped?)";
-      // A sensor is a fault the network survives (crashed at this step's time); the others end the run.
-      if (core::role_of(id_) == core::Role::kSensor) throw core::NodeGone(what);
-      throw std::runtime_error(what);
+      gone(node_name(id_) + " did not answer step " + std::to_string(step) + " at simulated time " +
+           std::to_string(time_s) + " s (its process stopped?)");
     }
     core::StepReply out;
     out.node = id_;
@@ -221,8 +226,8 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
                               [&] { return link_.tx_for(id_).try_take(a.frame_type(), id_, a.frame_seq()); });
         link_.check_stop("interrupted while " + node_name(id_) + "'s frame crossed modem/tx");
         if (!frame)
-          throw std::runtime_error(node_name(id_) + "'s frame " + std::to_string(a.frame_seq()) +
-                                   " never reached modem/tx");
+          gone(node_name(id_) + "'s frame " + std::to_string(a.frame_seq()) + " of step " + std::to_string(step) +
+               " at simulated time " + std::to_string(time_s) + " s never reached modem/tx (its process stopped?)");
         act.frame = *frame;
       } else if (act.kind == core::Action::Kind::kSurface) {
         wire::Decoded d = wire::deserialize(a.frame_type(), a.surface());
