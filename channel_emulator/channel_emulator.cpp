@@ -92,7 +92,10 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
     for (core::NodeId id : processes) link.tx_for(id);  // a secure run's per-node tx partitions
     log->info("waiting for {} nodes of run '{}' on domain {}", processes.size(), config.run, config.domain);
     link.wait_hellos(dds::kProcessUp, processes, ms(config.startup_timeout_s));
-    log->info("all nodes up; the virtual clock starts");
+    log->info("all nodes up; matching their endpoints");
+    // Every writer and reader of the run matched before the first step: no step waits for discovery.
+    link.wait_matched(processes, ms(config.startup_timeout_s));
+    log->info("all endpoints matched; the virtual clock starts");
   } catch (const dds::Interrupted& e) {
     interrupted = e.what();  // every sub-run below is reported interrupted
   }

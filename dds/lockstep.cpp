@@ -3,6 +3,7 @@
 #include <fastdds/rtps/common/InstanceHandle.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -82,18 +83,26 @@ std::optional<OrderCommand> command_of(const aquapath::RunOrder& order) {
   return std::nullopt;
 }
 
+MediumWriter::MediumWriter(Participant& participant, std::string partition, int depth,
+                           fdds::DataWriterListener* matched) {
+  wire::for_each_frame_type([&](const auto& b) {
+    writers_.push_back(participant.writer<typename std::decay_t<decltype(b)>::PubSubType>(
+        b.topic, partition, depth, Publish::kSynchronous, matched));
+  });
+}
+
 void MediumWriter::write(const core::Frame& frame) {
   const wire::Sample sample = wire::to_idl(frame);
-  const std::size_t t = sample.index();
-  auto it = writers_.find(t);
-  if (it == writers_.end()) {
-    fdds::DataWriter* w = nullptr;
-    wire::with_frame_type(t, [&](const auto& b) {
-      w = participant_.writer<typename std::decay_t<decltype(b)>::PubSubType>(b.topic, partition_, depth_);
-    });
-    it = writers_.emplace(t, w).first;
+  fdds::DataWriter* w = writers_.at(sample.index());
+  std::visit([&](const auto& s) { w->write(const_cast<void*>(static_cast<const void*>(&s))); }, sample);
+}
+
+bool MediumWriter::matched() const {
+  for (fdds::DataWriter* w : writers_) {
+    fdds::PublicationMatchedStatus status;
+    if (w->get_publication_matched_status(status) != ReturnCode_t::RETCODE_OK || status.current_count < 1) return false;
   }
-  std::visit([&](const auto& s) { it->second->write(const_cast<void*>(static_cast<const void*>(&s))); }, sample);
+  return true;
 }
 
 struct MediumReader::Impl {
@@ -113,8 +122,19 @@ MediumReader::MediumReader(Participant& participant, const std::string& partitio
     : impl_(std::make_shared<Impl>(signal)), only_src_(only_src) {
   wire::for_each_frame_type([&](const auto& b) {
     using B = std::decay_t<decltype(b)>;
-    participant.reader<typename B::PubSubType>(b.topic, partition, impl_->inbox<typename B::IdlType>());
+    readers_.push_back(
+        participant.reader<typename B::PubSubType>(b.topic, partition, impl_->inbox<typename B::IdlType>()));
   });
+}
+
+int MediumReader::matched_writers() const {
+  int fewest = -1;
+  for (fdds::DataReader* r : readers_) {
+    fdds::SubscriptionMatchedStatus status;
+    const int n = r->get_subscription_matched_status(status) == ReturnCode_t::RETCODE_OK ? status.current_count : 0;
+    fewest = fewest < 0 ? n : std::min(fewest, n);
+  }
+  return std::max(fewest, 0);
 }
 
 std::optional<core::Frame> MediumReader::try_take(std::size_t type_index, core::NodeId src, std::uint16_t seq) {
@@ -169,18 +189,12 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
     s.timer_id(req.timer_id);
     if (req.kind == core::StepKind::kFrame) {
       // The frame crosses to the node on its modem/rx partition; the step names it.
-      auto& rx = link_.rx_[id_];
-      if (!rx) rx = std::make_unique<MediumWriter>(link_.participant_, modem_rx(link_.run_, id_), kStepHistory);
-      rx->write(req.frame);
+      link_.rx_writer(id_).write(req.frame);
       s.frame_type(static_cast<std::uint8_t>(req.frame.payload.index()));
       s.frame_src(req.frame.src);
       s.frame_seq(req.frame.seq);
     }
-    auto& steps = link_.steps_[id_];
-    if (!steps)
-      steps = link_.participant_.writer<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(link_.run_, id_),
-                                                                         kStepHistory);
-    steps->write(&s);
+    link_.step_writer(id_)->write(&s);
     sent_at_[req.step] = req.time_s;
   }
 
@@ -274,7 +288,7 @@ EmulatorLink::EmulatorLink(Participant& participant, const std::string& run, std
                            const std::atomic<bool>* stop)
     : participant_(participant), run_(run), step_timeout_(step_timeout), stop_(stop) {
   participant.reader<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run), hellos_);
-  participant.reader<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run), replies_);
+  replies_reader_ = participant.reader<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run), replies_);
   participant.reader<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run), sensor_results_);
   participant.reader<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run), robot_results_);
   participant.reader<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run), planner_results_);
@@ -284,6 +298,62 @@ EmulatorLink::EmulatorLink(Participant& participant, const std::string& run, std
 }
 
 EmulatorLink::~EmulatorLink() { participant_.close(); }
+
+MediumWriter& EmulatorLink::rx_writer(core::NodeId id) {
+  auto& rx = rx_[id];
+  if (!rx) rx = std::make_unique<MediumWriter>(participant_, modem_rx(run_, id), kStepHistory, &matched_);
+  return *rx;
+}
+
+fdds::DataWriter* EmulatorLink::step_writer(core::NodeId id) {
+  auto& w = steps_[id];
+  if (!w) {
+    w = participant_.writer<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(run_, id), kStepHistory,
+                                                             Publish::kSynchronous, &matched_);
+  }
+  return w;
+}
+
+void EmulatorLink::wait_matched(const std::vector<core::NodeId>& ids, std::chrono::milliseconds timeout) {
+  for (core::NodeId id : ids) {
+    step_writer(id);
+    rx_writer(id);
+  }
+  std::set<std::uint32_t> processes;
+  for (core::NodeId id : ids) {
+    if (pids_.count(id)) processes.insert(pids_.at(id));
+  }
+  const int wanted = static_cast<int>(processes.size());
+  // What has not matched yet, or nothing.
+  auto unmatched = [&]() -> std::optional<std::string> {
+    for (core::NodeId id : ids) {
+      fdds::PublicationMatchedStatus status;
+      if (step_writer(id)->get_publication_matched_status(status) != ReturnCode_t::RETCODE_OK ||
+          status.current_count < 1 || !rx_writer(id).matched())
+        return node_name(id) + "'s step and modem/rx readers";
+      if (secure() && tx_for(id).matched_writers() < 1) return node_name(id) + "'s modem/tx writers";
+    }
+    fdds::SubscriptionMatchedStatus replies;
+    if (replies_reader_->get_subscription_matched_status(replies) != ReturnCode_t::RETCODE_OK ||
+        replies.current_count < wanted)
+      return "the reply writers of " + std::to_string(wanted) + " processes";
+    if (tx_ && tx_->matched_writers() < wanted)
+      return "the modem/tx writers of " + std::to_string(wanted) + " processes";
+    return std::nullopt;
+  };
+  std::optional<std::string> left = unmatched();
+  const auto deadline = Clock::now() + timeout;
+  while (left) {
+    const std::uint64_t seen = signal_.count();
+    left = unmatched();
+    if (!left) break;
+    check_stop("interrupted while the nodes' endpoints matched");
+    const auto now = Clock::now();
+    if (now >= deadline) throw std::runtime_error("discovery did not match " + *left + " in time");
+    signal_.wait(seen, std::min(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now),
+                                std::chrono::milliseconds(200)));
+  }
+}
 
 MediumReader& EmulatorLink::tx_for(core::NodeId id) {
   if (!secure()) return *tx_;
@@ -442,8 +512,9 @@ NodeLink::NodeLink(Participant& participant, const std::string& run, const std::
     for (core::NodeId id : hosted)
       tx_of_[id] = std::make_unique<MediumWriter>(participant, modem_tx_of(run, id), depth);
   }
-  hello_ = participant.writer<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run), depth);
-  replies_ = participant.writer<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run), depth);
+  hello_ = participant.writer<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run), depth, Publish::kSynchronous);
+  replies_ =
+      participant.writer<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run), depth, Publish::kSynchronous);
   sensor_results_ = participant.writer<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run), depth);
   robot_results_ = participant.writer<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run), depth);
   planner_results_ = participant.writer<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run), depth);
@@ -531,7 +602,15 @@ void NodeLink::reply(std::uint32_t run, const core::StepReply& reply) {
     }
     r.actions().push_back(s);
   }
-  replies_->write(&r);
+  if (!replies_->write(&r)) {
+    // Larger than one datagram (a synchronous writer does not fragment): asynchronously, then.
+    if (!replies_async_) {
+      replies_async_ = participant_.writer<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run_),
+                                                                          node_writer_depth(rx_.size()));
+    }
+    if (!replies_async_->write(&r))
+      throw std::runtime_error("cannot publish the reply to step " + std::to_string(reply.step));
+  }
 }
 
 void NodeLink::report(std::uint32_t run, const core::SensorReport& s) {

@@ -49,19 +49,19 @@ std::optional<OrderCommand> command_of(const aquapath::RunOrder& order);
 aquapath::MotionSegment to_idl(const core::Motion& m);
 core::Motion from_idl(const aquapath::MotionSegment& m);
 
-/// Writers of the medium types (idl/registry.h) in one partition (created on first use).
+/// Writers of the medium types (idl/registry.h) in one partition, synchronous (a frame always
+/// fits one datagram), created at once so that discovery matches them before the clock starts.
 class MediumWriter {
  public:
-  /// Each writer keeps the last `depth` frames (participant.h).
-  MediumWriter(Participant& participant, std::string partition, int depth = kWriterHistory)
-      : participant_(participant), partition_(std::move(partition)), depth_(depth) {}
+  /// Each writer keeps the last `depth` frames (participant.h); `matched`, if given, hears their matches.
+  MediumWriter(Participant& participant, std::string partition, int depth = kWriterHistory,
+               fdds::DataWriterListener* matched = nullptr);
   void write(const core::Frame& frame);
+  /// True when every writer has matched at least one reader.
+  bool matched() const;
 
  private:
-  Participant& participant_;
-  std::string partition_;
-  int depth_;
-  std::map<std::size_t, fdds::DataWriter*> writers_;
+  std::vector<fdds::DataWriter*> writers_;  ///< by frame type index
 };
 
 /// Readers of the medium types (idl/registry.h) in one partition; frames are validated (idl/wire.h).
@@ -75,10 +75,13 @@ class MediumReader {
   /// validation are dropped and counted.
   std::optional<core::Frame> try_take(std::size_t type_index, core::NodeId src, std::uint16_t seq);
   long long rejected() const { return rejected_; }
+  /// The fewest writers any of its readers (one per frame type) has matched.
+  int matched_writers() const;
 
  private:
   struct Impl;
   std::shared_ptr<Impl> impl_;
+  std::vector<fdds::DataReader*> readers_;
   std::optional<core::NodeId> only_src_;
   long long rejected_ = 0;
 };
@@ -100,6 +103,11 @@ class EmulatorLink {
   /// pids; throws std::runtime_error naming the nodes that did not answer in time.
   std::map<core::NodeId, core::Motion> wait_hellos(std::uint32_t run, const std::vector<core::NodeId>& ids,
                                                    std::chrono::milliseconds timeout);
+  /// Creates the writers to each node in `ids` (its steps and its modem/rx frames) and waits up to
+  /// `timeout` for every one of them, and every reader of the nodes' replies and frames, to have
+  /// matched the nodes' processes (those that said hello): the first steps then go straight out
+  /// instead of waiting for discovery. Throws std::runtime_error naming what did not match.
+  void wait_matched(const std::vector<core::NodeId>& ids, std::chrono::milliseconds timeout);
   /// The transport to node `id` for sub-run `run`.
   core::StepTransport& transport(std::uint32_t run, core::NodeId id);
   /// Asks for the reports of sub-run `run` and collects what arrives in time.
@@ -119,13 +127,18 @@ class EmulatorLink {
   class ClaimWatch;
   /// Throws Interrupted with `what` when a stop was asked for.
   void check_stop(const std::string& what) const;
+  /// The writers to node `id` (created on first use).
+  MediumWriter& rx_writer(core::NodeId id);
+  fdds::DataWriter* step_writer(core::NodeId id);
   Participant& participant_;
   std::string run_;
   std::chrono::milliseconds step_timeout_;
   const std::atomic<bool>* stop_;
   Signal signal_;
+  MatchSignal matched_{&signal_};
   Inbox<aquapath::NodeHello> hellos_{&signal_};
   Inbox<aquapath::StepReply> replies_{&signal_};
+  fdds::DataReader* replies_reader_ = nullptr;
   Inbox<aquapath::SensorResult> sensor_results_{&signal_};
   Inbox<aquapath::RobotResult> robot_results_{&signal_};
   Inbox<aquapath::PlannerResult> planner_results_{&signal_};
@@ -176,6 +189,7 @@ class NodeLink {
   std::map<core::NodeId, std::unique_ptr<MediumWriter>> tx_of_;  ///< secure runs: one partition per hosted node
   fdds::DataWriter* hello_ = nullptr;
   fdds::DataWriter* replies_ = nullptr;
+  fdds::DataWriter* replies_async_ = nullptr;  ///< for a reply too large for one datagram (created then)
   fdds::DataWriter* sensor_results_ = nullptr;
   fdds::DataWriter* robot_results_ = nullptr;
   fdds::DataWriter* planner_results_ = nullptr;

@@ -218,14 +218,17 @@ fdds::Subscriber* Participant::subscriber(const std::string& partition) {
 // - KEEP_LAST `depth` (participant.h: kWriterHistory, kStepHistory): memory flat over a run; no
 //   writer ever has more unacknowledged samples per reader than that (readers KEEP_ALL);
 // - TRANSIENT_LOCAL: a reader that matches late (discovery takes its time) still gets every sample;
-// - ASYNCHRONOUS publication, DYNAMIC_RESERVE memory: results and orders exceed one datagram and
+// - ASYNCHRONOUS publication (unless the writer asks for Publish::kSynchronous: small samples on
+//   the lock-step's hot path), DYNAMIC_RESERVE memory: results and orders exceed one datagram and
 //   the bounded sequences' maximum sizes are large;
 // - no data sharing: its segments in /dev/shm would outlive a killed process.
-fdds::DataWriterQos Participant::writer_qos(const fdds::Publisher& publisher, int depth) {
+fdds::DataWriterQos Participant::writer_qos(const fdds::Publisher& publisher, int depth, Publish publish) {
   fdds::DataWriterQos q = publisher.get_default_datawriter_qos();
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  // Results and orders can exceed one UDP datagram: asynchronous mode fragments them.
-  q.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
+  // Results and orders can exceed one UDP datagram: asynchronous mode fragments them. Steps,
+  // replies, frames and hellos never do: they go out on the writing thread (one thread hop less).
+  q.publish_mode().kind =
+      publish == Publish::kSynchronous ? fdds::SYNCHRONOUS_PUBLISH_MODE : fdds::ASYNCHRONOUS_PUBLISH_MODE;
   // Bounded sequences make the largest samples big; allocate what each sample needs.
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
   // No data sharing: its segments in /dev/shm would outlive a killed process.

@@ -14,11 +14,13 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <deque>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -57,6 +59,12 @@ inline int node_writer_depth(std::size_t hosted) { return kWriterHistory + 8 * s
 
 namespace fdds = eprosima::fastdds::dds;
 
+/// How a writer publishes. kSynchronous sends on the writing thread (no hand-off to Fast DDS'
+/// sender thread: one wake-up less per sample on the lock-step's hot path), for samples that
+/// always fit one datagram (steps, replies, frames, hellos); kAsynchronous fragments large ones
+/// (orders, results).
+enum class Publish : std::uint8_t { kAsynchronous, kSynchronous };
+
 /// Wakes one waiting thread whenever any of its inboxes receives a sample.
 class Signal {
  public:
@@ -83,12 +91,27 @@ class Signal {
   std::uint64_t count_ = 0;
 };
 
+/// Notifies a Signal whenever the writer it listens to matches or unmatches a reader (start-up
+/// waits for the run's endpoints to match instead of sleeping).
+class MatchSignal : public fdds::DataWriterListener {
+ public:
+  explicit MatchSignal(Signal* signal) : signal_(signal) {}
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus&) override { signal_->notify(); }
+
+ private:
+  Signal* signal_;
+};
+
 /// Samples of one type as they arrive, for a thread that waits on them. Listener callbacks only
 /// queue the sample and notify (STYLE.md).
 template <typename T>
 class Inbox : public fdds::DataReaderListener {
  public:
   explicit Inbox(Signal* signal = nullptr) : signal_(signal) {}
+  /// A writer matched (or unmatched) this reader: waiters may be waiting for it (start-up).
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus&) override {
+    if (signal_) signal_->notify();
+  }
   void on_data_available(fdds::DataReader* reader) override {
     T sample;
     fdds::SampleInfo info;
@@ -195,11 +218,13 @@ class Participant {
 
   /// Registers type `PubSub` (once) and returns a writer on `topic` in `partition` (in ROS 2 naming,
   /// on the topic ros2_topic(topic, partition) in no partition) that keeps the last `depth` samples.
+  /// `publish` (default asynchronous) as above; `listener`, if given, hears its matches.
   template <typename PubSub>
-  fdds::DataWriter* writer(const std::string& topic, const std::string& partition, int depth = kWriterHistory) {
+  fdds::DataWriter* writer(const std::string& topic, const std::string& partition, int depth = kWriterHistory,
+                           Publish publish = Publish::kAsynchronous, fdds::DataWriterListener* listener = nullptr) {
     fdds::Topic* t = topic_for<PubSub>(topic, partition);
     fdds::Publisher* p = publisher(partition);
-    fdds::DataWriter* w = p->create_datawriter(t, writer_qos(*p, depth));
+    fdds::DataWriter* w = p->create_datawriter(t, writer_qos(*p, depth, publish), listener);
     if (!w) throw std::runtime_error("cannot create a writer on " + topic + " in " + partition);
     return w;
   }
@@ -218,7 +243,8 @@ class Participant {
 
   /// The QoS of this process's endpoints: the XML defaults of `publisher` / `subscriber` plus what
   /// the protocol needs (participant.cpp, the only place that sets QoS).
-  static fdds::DataWriterQos writer_qos(const fdds::Publisher& publisher, int depth);
+  static fdds::DataWriterQos writer_qos(const fdds::Publisher& publisher, int depth,
+                                        Publish publish = Publish::kAsynchronous);
   static fdds::DataReaderQos reader_qos(const fdds::Subscriber& subscriber);
 
  private:
