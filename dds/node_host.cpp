@@ -1,7 +1,9 @@
 #include "dds/node_host.h"
 
+#include <poll.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <csignal>
@@ -68,6 +70,8 @@ int node_process_main(int argc, char** argv, core::Role role, const std::string&
   app.add_option("--domain", config.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--idle-timeout", config.idle_timeout_s, "seconds of silence from the emulator before giving up")
       ->check(CLI::PositiveNumber);
+  app.add_flag("--hold", config.hold,
+               "join the run's topics only once stdin has closed (deploy/run.sh: once the emulator claimed the run)");
   std::string sensors;
   if (role == core::Role::kSensor) {
     app.add_option("--sensors", sensors, "sensor ids this process hosts: 3, 1-10 or 1,4,7-9")->required();
@@ -109,6 +113,19 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
 
   const core::Scenario scenario = core::load_scenario(config.scenario_path);
   Participant participant(config.domain, name);
+  if (config.hold) {
+    // Until stdin closes (end of file or hang-up), polled so that a signal still stops the process.
+    for (;;) {
+      if (stop) {
+        log->info("stopped by signal {} before joining the run", stop_signal());
+        return stopped_exit_code();
+      }
+      pollfd in{STDIN_FILENO, POLLIN, 0};
+      if (::poll(&in, 1, 100) <= 0) continue;  // timeout or a signal: look at `stop` again
+      char buf[64];
+      if ((in.revents & (POLLHUP | POLLERR | POLLNVAL)) || ::read(STDIN_FILENO, buf, sizeof buf) <= 0) break;
+    }
+  }
   NodeLink link(participant, config.run, hosted, &stop);
   for (core::NodeId id : hosted) link.hello(id, kProcessUp, core::Motion{});
   log->info("up: hosting {} node(s) of run '{}' on domain {}", hosted.size(), config.run, config.domain);

@@ -19,6 +19,10 @@ struct NodeProcessConfig {
   core::Role role = core::Role::kSensor;
   std::vector<core::NodeId> sensor_ids;  ///< kSensor: the sensors this process hosts
   double idle_timeout_s = 600.0;         ///< give up when the emulator is silent this long
+  /// Join the run's topics only once stdin has closed (deploy/run.sh starts the nodes while the
+  /// emulator claims the run, and closes their stdin once it has): the process loads, reads the
+  /// scenario and creates its participant meanwhile.
+  bool hold = false;
 };
 
 /// Runs until shutdown; returns the process exit code (dds/exit_codes.h). `stop` is set by the

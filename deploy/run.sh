@@ -163,10 +163,13 @@ fi
   bad "--step-timeout must be a number of seconds in (0, 86400], not '$step_timeout'"
 [[ "$real_time" =~ $number ]] && awk -v v="$real_time" 'BEGIN { exit !(v >= 0 && v <= 1e9) }' ||
   bad "--real-time must be 0 (virtual clock) or a positive number of simulated seconds per wall second up to 1e9, not '$real_time'"
+# Each executable, found once (a find per process started made scale-50's start-up 18 s).
+declare -A exe_path=()
 for b in aquapath-channel aquapath-node aquapath-robot aquapath-planner aquapath-sim; do
-  [[ -x "$(find "$bin" -name "$b" -type f | head -1)" ]] || bad "$b not built in $bin (run deploy/setup.sh)"
+  exe_path[$b]="$(find "$bin" -name "$b" -type f | head -1)"
+  [[ -x "${exe_path[$b]}" ]] || bad "$b not built in $bin (run deploy/setup.sh)"
 done
-exe() { find "$bin" -name "$1" -type f | head -1; }
+exe() { echo "${exe_path[$1]}"; }
 if [[ $secure -eq 1 ]]; then
   [[ $discovery_server != 1 ]] || bad "--secure and --discovery-server cannot be combined yet"
   command -v openssl >/dev/null || bad "--secure needs openssl"
@@ -199,7 +202,8 @@ rm -f "$out/report.json" "$out/logs/pids" "$out/logs/"*.log "$out/logs/"*.out
 
 # --- the processes -----------------------------------------------------------------------------
 # Each is started in the background and known by its pid (listed in DIR/logs/pids); run.sh
-# polls them (a bash `wait` has no timeout) and collects each exit code once it has ended.
+# waits for the first of them to end (wait -n, with a sleep as its timeout) and collects each
+# exit code once it has ended.
 pids=() names=() logs=()
 declare -A code=()  # pid -> exit code, once ended
 signal=""           # the first signal run.sh received
@@ -228,9 +232,12 @@ on() {
 at() { [[ "$1" -ge 0 ]] && echo " on ${host_names[$1]}"; }  # at HOST: " on NAME", or nothing here
 start() {  # start HOST NAME LOG IDENTITY COMMAND...: runs COMMAND on HOST in the background, stderr to LOG
   local h="$1" name="$2" log="$3" id="$4"; shift 4
-  on "$h" "$id" "$@"
-  "${cmd[@]}" 2>"$log" &
-  note "$!" "$name$(at "$h")" "$log"
+  on "$h" "$id" "$@" --hold
+  # stdin: the hold pipe, which run.sh closes once the emulator has claimed the run (fd 8 is
+  # run.sh's own end of it: not inherited, or the pipe would never close).
+  "${cmd[@]}" <"$hold" 8>&- 2>"$log" &
+  local where=""; [[ "$h" -ge 0 ]] && where=" on ${host_names[$h]}"
+  note "$!" "$name$where" "$log"
 }
 poll() {  # poll [PID]: notes the exit code of every process that has ended; true if one (but PID) still runs
   local p running=1
@@ -240,11 +247,24 @@ poll() {  # poll [PID]: notes the exit code of every process that has ended; tru
   done
   return $running
 }
+wait_event() {  # wait_event S: returns once a process of the run ends, a signal comes, or S seconds pass
+  local p live=() ended="" rc timer
+  for p in "${pids[@]}"; do [[ -z "${code[$p]+x}" ]] && live+=("$p"); done
+  ((${#live[@]})) || return 0
+  sleep "$1" &
+  timer=$!
+  wait -n -p ended "${live[@]}" "$timer"
+  rc=$?
+  [[ -n "${ended:-}" && "${ended:-}" != "$timer" ]] && code[$ended]=$rc
+  kill "$timer" 2>/dev/null
+  wait "$timer" 2>/dev/null
+  return 0
+}
 wait_all() {  # wait_all S [PID]: waits up to S seconds for every process (but PID) to end; false if one is left
   local deadline=$((SECONDS + $1))
   while poll "${2:-}"; do
     ((SECONDS < deadline)) || return 1
-    sleep 0.1
+    wait_event 0.25
   done
 }
 signal_all() { local p; for p in "${pids[@]}"; do [[ -z "${code[$p]+x}" ]] && kill "-$1" "$p" 2>/dev/null; done; }
@@ -364,7 +384,12 @@ XML
   ds_pid=$!
   note "$ds_pid" "fast-discovery-server" "$out/logs/discovery.log"
   export AQUAPATH_DISCOVERY_SERVER="$here_addr:$ds_port"
-  sleep 0.5
+  # Its clients retry every 450 ms until it answers: wait (up to 2 s) until it says it runs.
+  for ((w = 0; w < 100; ++w)); do
+    grep -q "Server is running" "$out/logs/discovery.log" 2>/dev/null && break
+    kill -0 "$ds_pid" 2>/dev/null || break
+    sleep 0.02
+  done
 fi
 # --secure: the run's credentials, one identity per process (AQUAPATH_SECURE_ID names it).
 export AQUAPATH_SECURE_DIR=""
@@ -382,18 +407,49 @@ fi
 # The emulator's table goes to channel.out (printed at the end), its log to channel.log.
 # On another host (an ssh launcher), the emulator writes the report into the same path there.
 [[ "$channel_host" -ge 0 && -n "${host_launchers[$channel_host]}" ]] && ${host_launchers[$channel_host]} mkdir -p "$out"
+# The claim window: peer to peer, longer than the announcement period (3 s: a lost announcement
+# is repeated then). Through the discovery server run.sh just started, every participant that can
+# see this run is its client, and the server hands a new client all it knows at once: another
+# emulator of the run through it is refused within ~0.5 s (measured at load 8), so 1.5 s.
+claim_window=()
+[[ -n "${ds_pid:-}" ]] && claim_window=(--claim-window 1.5)
 on "$channel_host" channel "$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" \
-  --step-timeout "$step_timeout" --real-time "$real_time" "${kills[@]}"
+  --step-timeout "$step_timeout" --real-time "$real_time" "${claim_window[@]}" "${kills[@]}"
 "${cmd[@]}" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
 channel=$!
 note "$channel" "aquapath-channel$(at "$channel_host")" "$out/logs/channel.log"
-# No node starts before the emulator has made sure that no other run of this name is on the domain.
+# The nodes start now, while the emulator makes sure that no other run of this name is on the
+# domain: they load, read the scenario and create their participants, but join the run's topics
+# (--hold) only once run.sh closes the hold pipe, after the emulator's "claimed" line.
+hold="$out/logs/hold.fifo"
+rm -f "$hold"
+mkfifo "$hold" && exec 8<>"$hold" || { echo "run.sh: cannot make the pipe $hold" >&2; finish 1; }
+if needs planner; then
+  start "$(host_of planner)" "aquapath-planner" "$out/logs/planner.log" planner "$(exe aquapath-planner)" "${common[@]}"
+fi
+if needs robot; then
+  start "$(host_of robot)" "aquapath-robot" "$out/logs/robot.log" robot "$(exe aquapath-robot)" "${common[@]}"
+fi
+if needs sensor; then
+  k=0 node_exe="$(exe aquapath-node)"
+  for ((i = 0; i < ${#ids[@]}; i += per_process)); do
+    group_ids=("${ids[@]:i:per_process}")
+    printf -v group '%s,' "${group_ids[@]}"; group="${group%,}"  # no subshell per process
+    h=-1; [[ ${#host_names[@]} -gt 0 ]] && h="${sensor_hosts[$((k % ${#sensor_hosts[@]}))]}"  # round robin
+    k=$((k + 1))
+    start "$h" "aquapath-node --sensors $group" "$out/logs/node-${group//,/_}.log" "node-${group//,/_}" \
+      "$node_exe" "${common[@]}" --sensors "$group"
+  done
+fi
 claimed() { grep -q "claimed on domain" "$out/logs/channel.log" 2>/dev/null; }
 until claimed; do
   [[ -z "$signal" ]] && kill -0 "$channel" 2>/dev/null || break
-  sleep 0.05
+  sleep 0.02
 done
 if ! claimed; then
+  exec 8>&-
+  rm -f "$hold"
+  [[ -z "$signal" ]] && signal_all TERM  # the held nodes: they never joined the run
   wait_all 5
   rc="${code[$channel]:-1}"
   told[$channel]=1
@@ -405,22 +461,8 @@ if ! claimed; then
   esac
   finish "$rc"
 fi
-if needs planner; then
-  start "$(host_of planner)" "aquapath-planner" "$out/logs/planner.log" planner "$(exe aquapath-planner)" "${common[@]}"
-fi
-if needs robot; then
-  start "$(host_of robot)" "aquapath-robot" "$out/logs/robot.log" robot "$(exe aquapath-robot)" "${common[@]}"
-fi
-if needs sensor; then
-  k=0
-  for ((i = 0; i < ${#ids[@]}; i += per_process)); do
-    group=$(IFS=,; echo "${ids[*]:i:per_process}")
-    h=-1; [[ ${#host_names[@]} -gt 0 ]] && h="${sensor_hosts[$((k % ${#sensor_hosts[@]}))]}"  # round robin
-    k=$((k + 1))
-    start "$h" "aquapath-node --sensors $group" "$out/logs/node-${group//,/_}.log" "node-${group//,/_}" \
-      "$(exe aquapath-node)" "${common[@]}" --sensors "$group"
-  done
-fi
+exec 8>&-  # releases the nodes
+rm -f "$hold"
 echo "run.sh: run '$run' on domain $domain: ${#pids[@]} processes (channel pid $channel); logs in $out/logs" >&2
 
 # The emulator decides when the run ends; a signal ends it sooner (every process stops within a
@@ -439,7 +481,7 @@ while poll && [[ -z "${code[$channel]+x}" ]]; do
       told[$p]=1
     fi
   done
-  sleep 0.1
+  wait_event 1  # a process ending (the emulator at the end of the run) or a signal wakes it at once
 done
 poll
 rc="${code[$channel]:-1}"
