@@ -137,6 +137,7 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
           std::set<core::NodeId> gone;
           remote.crashed = [&](core::NodeId id, core::SimTime t) {
             gone.insert(id);
+            link.ended(id);
             const auto pid = link.pids().find(id);
             if (pid != link.pids().end() && pid->second > 0) ::kill(static_cast<pid_t>(pid->second), SIGKILL);
             log->warn("{} crashed at simulated time {} s: its process is killed, the run goes on",

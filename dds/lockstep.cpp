@@ -393,9 +393,29 @@ void EmulatorLink::claim(std::chrono::milliseconds window) {
 
 void EmulatorLink::order(const aquapath::RunOrder& o) {
   if (!orders_->write(const_cast<aquapath::RunOrder*>(&o))) throw std::runtime_error("cannot publish a run order");
-  // The emulator leaves after the shutdown order: give every node the time to acknowledge it, or
-  // a node that missed the sample under load keeps running until run.sh stops it.
-  if (command_of(o) == OrderCommand::kShutdown) orders_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(3, 0));
+  // The emulator leaves after the shutdown order: give every node the time to act on it (up to
+  // 3 s), or a node that missed the sample under load keeps running until run.sh stops it. Each
+  // node process says goodbye when it leaves (a reader that leaves at once may never acknowledge).
+  if (command_of(o) != OrderCommand::kShutdown || (stop_ && *stop_)) return;  // a signal: the nodes have it too
+  std::set<std::uint32_t> waiting;                                            // pids
+  for (const auto& [id, pid] : pids_) {
+    if (!ended_.count(id)) waiting.insert(pid);
+  }
+  for (const auto& [id, pid] : pids_) {
+    if (ended_.count(id)) waiting.erase(pid);  // a process of several nodes, one of them crashed: killed
+  }
+  const auto deadline = Clock::now() + std::chrono::seconds(3);
+  while (!waiting.empty()) {
+    const std::uint64_t seen = signal_.count();
+    while (auto h = hellos_.try_take([](const aquapath::NodeHello& x) { return x.run() == kProcessDown; }))
+      waiting.erase(h->pid());
+    if (waiting.empty()) break;
+    if (orders_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 0)) == ReturnCode_t::RETCODE_OK) break;
+    const auto now = Clock::now();
+    if (now >= deadline) break;
+    signal_.wait(seen, std::min(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now),
+                                std::chrono::milliseconds(50)));
+  }
 }
 
 std::map<core::NodeId, core::Motion> EmulatorLink::wait_hellos(std::uint32_t run, const std::vector<core::NodeId>& ids,
@@ -515,9 +535,15 @@ NodeLink::NodeLink(Participant& participant, const std::string& run, const std::
   hello_ = participant.writer<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run), depth, Publish::kSynchronous);
   replies_ =
       participant.writer<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run), depth, Publish::kSynchronous);
-  sensor_results_ = participant.writer<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run), depth);
-  robot_results_ = participant.writer<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run), depth);
-  planner_results_ = participant.writer<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run), depth);
+  // Only the result writers of the roles hosted here: every endpoint is discovery traffic to
+  // every process with an endpoint on its topic.
+  const auto hosts = [&](auto is) { return std::any_of(hosted.begin(), hosted.end(), is); };
+  if (hosts([](core::NodeId id) { return core::role_of(id) == core::Role::kSensor; }))
+    sensor_results_ = participant.writer<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run), depth);
+  if (hosts([](core::NodeId id) { return id == core::kRobotId; }))
+    robot_results_ = participant.writer<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run), depth);
+  if (hosts([](core::NodeId id) { return id == core::kPlannerId; }))
+    planner_results_ = participant.writer<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run), depth);
 }
 
 NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, std::uint32_t>& next_step,
@@ -630,6 +656,7 @@ void NodeLink::report(std::uint32_t run, const core::SensorReport& s) {
   r.rejected(s.rejected);
   r.failed(s.failed);
   r.unanswered(s.unanswered);
+  if (!sensor_results_) throw std::logic_error("report: this process hosts no such node");
   sensor_results_->write(&r);
 }
 
@@ -647,6 +674,7 @@ void NodeLink::report(std::uint32_t run, const core::RobotReport& s) {
   r.dive_s(s.dive_s);
   r.arrived_s(s.arrived_s);
   r.rejected(s.rejected);
+  if (!robot_results_) throw std::logic_error("report: this process hosts no such node");
   robot_results_->write(&r);
 }
 
@@ -660,6 +688,7 @@ void NodeLink::report(std::uint32_t run, const core::PlannerReport& s) {
     r.sense_z_m().push_back(p.z_m);
   }
   r.message(s.message);
+  if (!planner_results_) throw std::logic_error("report: this process hosts no such node");
   planner_results_->write(&r);
 }
 

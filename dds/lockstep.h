@@ -24,6 +24,8 @@ namespace aquapath::dds {
 
 /// Sub-run id of a NodeHello that only says "the process is up".
 constexpr std::uint32_t kProcessUp = 0xFFFFFFFFu;
+/// Sub-run id of a NodeHello that says "the process got the shutdown order and leaves".
+constexpr std::uint32_t kProcessDown = 0xFFFFFFFEu;
 
 /// Thrown when the process is asked to stop (SIGINT/SIGTERM) while it waits for a node.
 class Interrupted : public std::runtime_error {
@@ -97,8 +99,11 @@ class EmulatorLink {
   /// discovery to show a RunOrder writer of another participant in <run>/ctl (only emulators
   /// write there) and throws RunCollision naming it. Two emulators started together both refuse.
   void claim(std::chrono::milliseconds window);
-  /// Publishes an order to every node process.
+  /// Publishes an order to every node process. After the shutdown order, waits (up to 3 s) until
+  /// every node process not ended() has said goodbye (a kProcessDown hello) or acknowledged it.
   void order(const aquapath::RunOrder& order);
+  /// Node `id`'s process has ended (crashed and killed): no goodbye is waited for from it.
+  void ended(core::NodeId id) { ended_.insert(id); }
   /// Waits for the hello of each id for sub-run `run`; returns their initial motions and the
   /// pids; throws std::runtime_error naming the nodes that did not answer in time.
   std::map<core::NodeId, core::Motion> wait_hellos(std::uint32_t run, const std::vector<core::NodeId>& ids,
@@ -149,6 +154,7 @@ class EmulatorLink {
   std::map<core::NodeId, std::unique_ptr<MediumWriter>> rx_;
   std::map<std::pair<std::uint32_t, core::NodeId>, std::unique_ptr<NodeTransport>> transports_;
   std::map<core::NodeId, std::uint32_t> pids_;
+  std::set<core::NodeId> ended_;
   std::unique_ptr<ClaimWatch> claim_;
 };
 

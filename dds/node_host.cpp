@@ -163,6 +163,7 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
       }
       if (*command == OrderCommand::kShutdown) {
         log->info("shutdown ordered");
+        link.hello(hosted.front(), kProcessDown, core::Motion{});  // goodbye: the emulator need not wait
         return exit_code::kOk;
       }
       if (*command == OrderCommand::kReport) {
