@@ -519,11 +519,10 @@ void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& i
 
 NodeLink::NodeLink(Participant& participant, const std::string& run, const std::vector<core::NodeId>& hosted,
                    const std::atomic<bool>* stop)
-    : participant_(participant),
-      run_(run),
-      stop_(stop),
-      tx_(participant, modem_tx(run), node_writer_depth(hosted.size())) {
+    : participant_(participant), run_(run), stop_(stop) {
   const int depth = node_writer_depth(hosted.size());
+  // A secure run's permissions allow no shared tx partition: each node has its own (below).
+  if (!secure()) tx_ = std::make_unique<MediumWriter>(participant, modem_tx(run), depth);
   participant.reader<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run), orders_);
   for (core::NodeId id : hosted)
     participant.reader<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(run, id), steps_);
@@ -535,15 +534,11 @@ NodeLink::NodeLink(Participant& participant, const std::string& run, const std::
   hello_ = participant.writer<aquapath::NodeHelloPubSubType>(topic::kNodeHello, ctl(run), depth, Publish::kSynchronous);
   replies_ =
       participant.writer<aquapath::StepReplyPubSubType>(topic::kStepReply, ctl(run), depth, Publish::kSynchronous);
-  // Only the result writers of the roles hosted here: every endpoint is discovery traffic to
-  // every process with an endpoint on its topic.
-  const auto hosts = [&](auto is) { return std::any_of(hosted.begin(), hosted.end(), is); };
-  if (hosts([](core::NodeId id) { return core::role_of(id) == core::Role::kSensor; }))
-    sensor_results_ = participant.writer<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run), depth);
-  if (hosts([](core::NodeId id) { return id == core::kRobotId; }))
-    robot_results_ = participant.writer<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run), depth);
-  if (hosts([](core::NodeId id) { return id == core::kPlannerId; }))
-    planner_results_ = participant.writer<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run), depth);
+  // Every process has all three result writers, used or not: DDS tools (tests/interop) see each
+  // topic's writers come and go with the run.
+  sensor_results_ = participant.writer<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run), depth);
+  robot_results_ = participant.writer<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run), depth);
+  planner_results_ = participant.writer<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run), depth);
 }
 
 NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, std::uint32_t>& next_step,
@@ -616,8 +611,8 @@ void NodeLink::reply(std::uint32_t run, const core::StepReply& reply) {
     s.delay_s(a.delay_s);
     if (a.kind == core::Action::Kind::kSend) {
       core::Frame f = a.frame;
-      f.src = reply.node;                                        // the modem stamps its own id
-      (tx_of_.count(f.src) ? *tx_of_.at(f.src) : tx_).write(f);  // on the medium, for the emulator and any DDS tool
+      f.src = reply.node;                                         // the modem stamps its own id
+      (tx_of_.count(f.src) ? *tx_of_.at(f.src) : *tx_).write(f);  // on the medium, for the emulator and any DDS tool
       s.frame_type(static_cast<std::uint8_t>(f.payload.index()));
       s.frame_seq(f.seq);
     } else if (a.kind == core::Action::Kind::kSurface) {
@@ -656,7 +651,6 @@ void NodeLink::report(std::uint32_t run, const core::SensorReport& s) {
   r.rejected(s.rejected);
   r.failed(s.failed);
   r.unanswered(s.unanswered);
-  if (!sensor_results_) throw std::logic_error("report: this process hosts no such node");
   sensor_results_->write(&r);
 }
 
@@ -674,7 +668,6 @@ void NodeLink::report(std::uint32_t run, const core::RobotReport& s) {
   r.dive_s(s.dive_s);
   r.arrived_s(s.arrived_s);
   r.rejected(s.rejected);
-  if (!robot_results_) throw std::logic_error("report: this process hosts no such node");
   robot_results_->write(&r);
 }
 
@@ -688,7 +681,6 @@ void NodeLink::report(std::uint32_t run, const core::PlannerReport& s) {
     r.sense_z_m().push_back(p.z_m);
   }
   r.message(s.message);
-  if (!planner_results_) throw std::logic_error("report: this process hosts no such node");
   planner_results_->write(&r);
 }
 

@@ -191,7 +191,7 @@ class NodeLink {
   Inbox<aquapath::RunOrder> orders_{&signal_};
   Inbox<aquapath::StepRequest> steps_{&signal_};
   std::map<core::NodeId, std::unique_ptr<MediumReader>> rx_;
-  MediumWriter tx_;
+  std::unique_ptr<MediumWriter> tx_;                             ///< modem/tx (not in a secure run)
   std::map<core::NodeId, std::unique_ptr<MediumWriter>> tx_of_;  ///< secure runs: one partition per hosted node
   fdds::DataWriter* hello_ = nullptr;
   fdds::DataWriter* replies_ = nullptr;

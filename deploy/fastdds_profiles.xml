@@ -7,7 +7,8 @@
   needs, which no profile can change:
     - the partitions (they isolate a run);
     - reliability RELIABLE, history KEEP_ALL, unlimited resource limits, durability
-      TRANSIENT_LOCAL, asynchronous publication, dynamic payload memory, no data sharing
+      TRANSIENT_LOCAL, the publication mode (synchronous for steps, replies, frames and hellos,
+      asynchronous for orders and results), dynamic payload memory, no data sharing
       (the lock-step protocol depends on them);
     - the participant's name, its transport and discovery peers (run.sh's options interface, peers,
       discovery-server and hosts), and DDS Security in a secure run.

@@ -232,7 +232,7 @@ on() {
 at() { [[ "$1" -ge 0 ]] && echo " on ${host_names[$1]}"; }  # at HOST: " on NAME", or nothing here
 start() {  # start HOST NAME LOG IDENTITY COMMAND...: runs COMMAND on HOST in the background, stderr to LOG
   local h="$1" name="$2" log="$3" id="$4"; shift 4
-  on "$h" "$id" "$@" --hold
+  on "$h" "$id" "$1" --hold "${@:2}"  # --hold first: the command line still ends as given (pgrep -f)
   # stdin: the hold pipe, which run.sh closes once the emulator has claimed the run (fd 8 is
   # run.sh's own end of it: not inherited, or the pipe would never close).
   "${cmd[@]}" <"$hold" 8>&- 2>"$log" &

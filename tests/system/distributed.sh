@@ -66,8 +66,10 @@ case "$case_name" in
     AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/small.yaml" --algorithm adaptive --run "$run" \
       --domain "$domain" --step-timeout 3 --out "$work/dds" >/dev/null &
     runsh=$!
-    for _ in $(seq 300); do grep -q "virtual clock starts" "$work/dds/logs/channel.log" 2>/dev/null && break; sleep 0.1; done
-    sleep 0.2  # mid-run
+    # The clock steps small.yaml's ADAPTIVE in ~0.2 s (lookahead windows, synchronous samples):
+    # the kill must come within it.
+    for _ in $(seq 1500); do grep -q "virtual clock starts" "$work/dds/logs/channel.log" 2>/dev/null && break; sleep 0.02; done
+    sleep 0.03  # mid-run
     victim=$(pgrep -f -- "aquapath-node .*--run $run .*--sensors 4$") || fail "no node process for sensor 4"
     kill -KILL $victim
     wait $runsh
