@@ -76,6 +76,13 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
   log->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
   core::Scenario scenario = core::load_scenario(config.scenario_path);
   for (const core::NodeFault& f : kill_faults(config.kills, scenario)) scenario.faults.push_back(f);
+  for (size_t i = 0; i < scenario.faults.size(); ++i) {
+    // The emulator cannot start a node process again yet (docs/faults.md, "restart").
+    if (scenario.faults[i].kind == core::NodeFault::Kind::kRestart) {
+      throw core::ScenarioError(scenario.source + ": faults[" + std::to_string(i) +
+                                "]: restart is not built for the distributed run yet; run aquapath-sim --mode network");
+    }
+  }
   const core::Algorithm alg =
       config.algorithm.empty() ? scenario.algorithm : core::parse_algorithm(config.algorithm, "--algorithm");
 

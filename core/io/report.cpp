@@ -76,7 +76,18 @@ json run_json(const RunRecord& r) {
   if (!r.message.empty()) j["message"] = r.message;
   if (!r.lost_sensors.empty()) {
     nlohmann::json lost = nlohmann::json::array();
-    for (const auto& l : r.lost_sensors) lost.push_back({{"id", l.first}, {"lost_at_s", finite(l.second, "lost at")}});
+    std::vector<bool> used(r.restarted_sensors.size(), false);
+    for (const auto& l : r.lost_sensors) {
+      nlohmann::json e = {{"id", l.first}, {"lost_at_s", finite(l.second, "lost at")}};
+      // Its restart: the first not yet taken of that sensor, after the loss.
+      for (size_t k = 0; k < r.restarted_sensors.size(); ++k) {
+        if (used[k] || r.restarted_sensors[k].first != l.first || r.restarted_sensors[k].second < l.second) continue;
+        used[k] = true;
+        e["restarted_at_s"] = finite(r.restarted_sensors[k].second, "restarted at");
+        break;
+      }
+      lost.push_back(e);
+    }
     j["lost_sensors"] = lost;
   }
   if (!r.schedule.empty()) {

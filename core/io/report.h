@@ -46,6 +46,9 @@ struct RunRecord {
   /// Sensors lost during the run (faults: crashed, or their process killed), with the simulated
   /// time; non-empty makes an otherwise ok run `degraded` (not in the JSON when empty).
   std::vector<std::pair<int, double>> lost_sensors;
+  /// Sensors that restarted after a crash (`restart` faults), with the simulated time: the k-th
+  /// restart of a sensor ends its k-th entry in lost_sensors (`restarted_at_s` there).
+  std::vector<std::pair<int, double>> restarted_sensors;
   // the parallel schedule only (not in the JSON otherwise)
   std::string schedule;                     ///< "parallel", or empty for the token schedules
   int rounds_to_quiet = 0;                  ///< rounds until every sensor was Final

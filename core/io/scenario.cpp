@@ -437,12 +437,12 @@ const std::vector<Entry>& entries() {
           .choices({"crash", "silent", "restart", "loss_burst"})
           .shown_default("required")
           .doc("crash: radio and agent stop at at_s; silent: radio off over [from_s, to_s), state kept; "
-               "loss_burst: every reception also lost with probability over [from_s, to_s); restart: refused "
-               "for now (see docs/faults.md)"),
+               "loss_burst: every reception also lost with probability over [from_s, to_s); restart: a "
+               "crashed sensor comes back at at_s, fresh, at the depth it stopped at, and rejoins"),
       key("faults[].sensor", K::kInteger)
           .range(I::closed(1, lim::kMaxSensors))
           .shown_default("—")
-          .accepting("a present sensor's id (crash, silent)")
+          .accepting("a present sensor's id (crash, silent, restart)")
           .doc("the sensor the fault hits"),
       key("faults[].node", K::kChoice)
           .choices({"robot"})
@@ -451,8 +451,9 @@ const std::vector<Entry>& entries() {
       key("faults[].at_s", K::kNumber)
           .range(I::closed(0.0, 1e7))
           .unit("s")
-          .shown_default("required (crash)")
-          .doc("simulated time of the crash (0: the sensor never starts)"),
+          .shown_default("required (crash, restart)")
+          .doc("simulated time of the crash (0: the sensor never starts), or of the restart (after a crash of "
+               "that sensor listed before it)"),
       key("faults[].from_s", K::kNumber)
           .range(I::closed(0.0, 1e7))
           .unit("s")
@@ -468,6 +469,12 @@ const std::vector<Entry>& entries() {
           .range(I::closed(0.0, 1.0))
           .shown_default("required (loss_burst)")
           .doc("loss probability added over the window, drawn from its own seeded stream"),
+      key("faults_detection.give_up_after", K::kInteger)
+          .range(I::closed(1, 30))
+          .fallback(30)
+          .to(into(&S::give_up_after))
+          .doc("unanswered resends (exponential back-off, x16 at most) after which a sensor or the robot takes a "
+               "sensor for lost and goes on without it (docs/faults.md); 30 is every resend a frame gets"),
       key("comparison.per_gap", K::kIntegerList)
           .range(I::closed(1, 1000))
           .shown_default("none")
@@ -814,7 +821,8 @@ void read_faults(const Values& v, Scenario& sc) {
   for (size_t i = 0; i < count; ++i) {
     const std::string f = "faults[" + std::to_string(i) + "]";
     const std::string p = f + ".";
-    if (!v.present(p + "kind")) v.fail(p + "kind", "missing: every fault needs a kind (crash | silent | loss_burst)");
+    if (!v.present(p + "kind"))
+      v.fail(p + "kind", "missing: every fault needs a kind (crash | silent | restart | loss_burst)");
     const std::string kind = kFaultKinds[static_cast<int>(v.at(p + "kind", 0.0))];
     const auto need = [&](const char* k) {
       if (!v.present(p + k)) v.fail(p + k, std::string("missing: a ") + kind + " fault needs " + k);
@@ -823,9 +831,7 @@ void read_faults(const Values& v, Scenario& sc) {
       if (v.present(p + k)) v.fail(p + k, std::string("does not apply to a ") + kind + " fault");
     };
     NodeFault out;
-    if (kind == "restart") {
-      v.fail(p + "kind", "restart is not supported yet: a crashed sensor stays lost (docs/faults.md)");
-    }
+    if (kind == "restart" && v.present(p + "node")) v.fail(p + "node", "a restart applies to a sensor only");
     if (kind == "loss_burst") {
       refuse("sensor");
       refuse("node");
@@ -848,9 +854,11 @@ void read_faults(const Values& v, Scenario& sc) {
       } else {
         out.node = kRobotId;
       }
-      out.kind = kind == "crash" ? NodeFault::Kind::kCrash : NodeFault::Kind::kSilent;
+      out.kind = kind == "crash"     ? NodeFault::Kind::kCrash
+                 : kind == "restart" ? NodeFault::Kind::kRestart
+                                     : NodeFault::Kind::kSilent;
     }
-    if (kind == "crash") {
+    if (kind == "crash" || kind == "restart") {
       need("at_s");
       refuse("from_s");
       refuse("to_s");
@@ -863,6 +871,20 @@ void read_faults(const Values& v, Scenario& sc) {
       out.from_s = v.at(p + "from_s", 0.0);
       out.to_s = v.at(p + "to_s", 0.0);
       if (!(out.to_s > out.from_s)) v.fail(p + "to_s", show(out.to_s) + " is out of range: must be > from_s");
+    }
+    if (out.kind == NodeFault::Kind::kRestart) {
+      // It restarts after a crash: the sensor's latest crash before at_s, with no restart between.
+      double crashed_at = -1.0, restarted_at = -1.0;
+      for (const NodeFault& e : sc.faults) {
+        if (e.node != out.node || !(e.from_s < out.from_s)) continue;
+        if (e.kind == NodeFault::Kind::kCrash) crashed_at = std::max(crashed_at, e.from_s);
+        if (e.kind == NodeFault::Kind::kRestart) restarted_at = std::max(restarted_at, e.from_s);
+      }
+      if (crashed_at < 0.0 || restarted_at >= crashed_at) {
+        v.fail(p + "at_s",
+               show(out.from_s) + ": sensor " + std::to_string(out.node) +
+                   " has no crash before it to restart from (list its crash entry first, at an earlier at_s)");
+      }
     }
     sc.faults.push_back(out);
   }

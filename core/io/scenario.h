@@ -60,6 +60,9 @@ struct Scenario {
   double waypoint_start_depth_m = 10.0;  ///< the single start depth of the waypoints (when one was given)
   /// `faults`: what goes wrong during a network run (docs/faults.md), in the simulator's terms.
   std::vector<NodeFault> faults;
+  /// `faults_detection.give_up_after`: unanswered resends after which a node takes a sensor for
+  /// lost and goes on without it (ProtocolConfig::give_up_after).
+  int give_up_after = 30;
 };
 
 /// The kinds `faults[].kind` names, in the key's order.

@@ -20,7 +20,7 @@ namespace aquapath::core {
 
 namespace {
 
-enum class EventKind : std::uint8_t { kTxEnd, kRxEnd, kTimer, kSurface, kCrash };
+enum class EventKind : std::uint8_t { kTxEnd, kRxEnd, kTimer, kSurface, kCrash, kRestart };
 
 struct Event {
   SimTime time_s = 0.0;
@@ -61,7 +61,8 @@ struct Reception {
   bool intended = false;
   bool collided = false;
   double loss_probability = 0.0;
-  bool settled = false;  ///< settle() proved that `collided` can no longer change
+  bool settled = false;           ///< settle() proved that `collided` can no longer change
+  bool receiver_crashed = false;  ///< the receiver crashed during it (lost even if it restarts first)
 };
 
 bool overlap(SimTime a0, SimTime a1, SimTime b0, SimTime b1) { return a0 < b1 && b0 < a1; }
@@ -181,7 +182,8 @@ struct NetworkSimulator::Impl {
     std::deque<Queued> queue;
     std::map<std::uint32_t, std::uint64_t> timers;  ///< id → seq of its live event
     std::vector<std::uint64_t> receiving;           ///< receptions not yet ended
-    bool crashed = false;                           ///< a crash fault took effect (final)
+    bool crashed = false;                           ///< a crash fault took effect (until a restart)
+    Point crashed_at;                               ///< where its modem was when it crashed
   };
 
   Impl(AcousticChannel ch, FrameSizer sizer, SimOptions opts)
@@ -255,14 +257,36 @@ struct NetworkSimulator::Impl {
     n.crashed = true;
     ++crashed_count;
     n.timers.clear();
+    for (std::uint64_t id : n.receiving) receptions.at(id).receiver_crashed = true;
     queued -= n.queue.size();
     n.queue.clear();
     if (!n.done) {
       n.done = true;
       ++done_count;
     }
+    n.crashed_at = n.agent->position(now_s);
     result.crashed.emplace_back(n.agent->id(), now_s);
     if (options.on_crash) options.on_crash(n.agent->id(), now_s);
+  }
+
+  /// Node i, crashed, comes back as a fresh agent that starts now (a kRestart fault).
+  void restart(std::size_t i) {
+    Node& n = nodes[i];
+    if (!n.crashed || !options.on_restart) return;
+    Agent* fresh = options.on_restart(n.agent->id(), n.crashed_at, now_s);
+    if (fresh == nullptr) return;
+    if (fresh->id() != n.agent->id()) {
+      throw std::logic_error("NetworkSimulator: the restarted agent of node " + std::to_string(n.agent->id()) +
+                             " has id " + std::to_string(fresh->id()));
+    }
+    n.agent = fresh;
+    n.owned.reset();
+    n.crashed = false;  // crashed_count stays: the run stays faulty()
+    n.done = false;
+    --done_count;
+    result.restarted.emplace_back(n.agent->id(), now_s);
+    if (index) index->place(i, n.agent->motion());
+    callback(i, [&] { n.agent->on_start(*n.context); });
   }
 
   /// Runs one callback of node i; a NodeGone from it crashes the node at now.
@@ -405,6 +429,9 @@ struct NetworkSimulator::Impl {
         }
         case EventKind::kSurface:
           break;
+        case EventKind::kCrash:
+        case EventKind::kRestart:
+          return out;  // faults: settle() returned above (a window never spans a fault)
         case EventKind::kRxEnd: {
           Reception& rx = receptions.at(ev.key);
           if (!rx.intended) continue;
@@ -641,7 +668,7 @@ struct NetworkSimulator::Impl {
         // The channel draws first, whatever the faults: a node found gone at this delivery and
         // the crash entry at its time then leave the channel's stream in the same state.
         const bool channel_lost = channel.lose(rx.loss_probability);
-        if (faulty() && (radio_off(ev.node, now_s) || burst_loss())) {
+        if (faulty() && (rx.receiver_crashed || radio_off(ev.node, now_s) || burst_loss())) {
           ledger.record_reception(rid, tx.type, tx.phase, RxOutcome::kLost);
           take_released(ev, false);
         } else if (channel_lost) {
@@ -676,6 +703,9 @@ struct NetworkSimulator::Impl {
       case EventKind::kCrash:
         crash(ev.node);
         return true;
+      case EventKind::kRestart:
+        restart(ev.node);
+        return true;
     }
     return true;
   }
@@ -697,6 +727,7 @@ struct NetworkSimulator::Impl {
     fault_rng = options.fault_seed * 0x2545F4914F6CDD1Dull + 0x6A09E667F3BCC909ull;
     // Crashes are the first events of their time (pushed before any other): a node crashed at t
     // handles nothing at t. A crash at 0 takes the node before its start.
+    // Restarts come next, in their entries' order (a restart at 0 finds nothing crashed).
     for (const NodeFault& f : options.faults) {
       if (f.kind != NodeFault::Kind::kCrash) continue;
       const auto it = index_of.find(f.node);
@@ -706,6 +737,11 @@ struct NetworkSimulator::Impl {
       } else {
         push(f.from_s, EventKind::kCrash, it->second, 0);
       }
+    }
+    for (const NodeFault& f : options.faults) {
+      if (f.kind != NodeFault::Kind::kRestart || f.from_s <= 0.0) continue;
+      const auto it = index_of.find(f.node);
+      if (it != index_of.end()) push(f.from_s, EventKind::kRestart, it->second, 0);
     }
     lookahead = static_cast<bool>(options.lookahead.max_x_speed_mps);
     if (lookahead) {

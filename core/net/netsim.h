@@ -110,11 +110,15 @@ using FrameSizer = std::function<std::size_t(const Frame&)>;
 /// - kLossBurst over [from_s, to_s) (any node): every intended reception that survived collisions
 ///   is also lost with `probability`, drawn from the simulator's own fault stream (seeded by
 ///   SimOptions::fault_seed, one draw per reception and burst, in event order).
+/// - kRestart at from_s: a node crashed before then comes back as a fresh agent (SimOptions::
+///   on_restart builds it, given where the node was when it crashed) that starts at from_s; a
+///   node that is not crashed then is left alone. Restarts are the first events of their time,
+///   after its crashes.
 struct NodeFault {
-  enum class Kind : std::uint8_t { kCrash, kSilent, kLossBurst };
+  enum class Kind : std::uint8_t { kCrash, kSilent, kLossBurst, kRestart };
   Kind kind = Kind::kCrash;
-  NodeId node = 0;           ///< kCrash, kSilent
-  SimTime from_s = 0.0;      ///< kCrash: when; else the window's start
+  NodeId node = 0;           ///< kCrash, kSilent, kRestart
+  SimTime from_s = 0.0;      ///< kCrash, kRestart: when; else the window's start
   SimTime to_s = 0.0;        ///< the window's end (excluded)
   double probability = 0.0;  ///< kLossBurst
 };
@@ -134,6 +138,10 @@ struct SimOptions {
   /// Called when a node crashes (a kCrash fault, or a NodeGone thrown by its agent), with the
   /// simulated time: the emulator kills the node's process.
   std::function<void(NodeId, SimTime)> on_crash;
+  /// Builds the fresh agent of a kRestart (the node's id, where its modem was when it crashed, the
+  /// restart time); the host owns it, and it must outlive the simulator. Empty, or a null agent:
+  /// the node stays crashed.
+  std::function<Agent*(NodeId, Point, SimTime)> on_restart;
   /// See LookaheadOptions; without it settle() returns nothing (nor with faults:
   /// a run with faults steps one callback at a time).
   LookaheadOptions lookahead;
@@ -152,6 +160,8 @@ struct SimResult {
   std::string reason;                  ///< kEndAllDone, kEndQueueEmpty or kEndMaxSimTime
   /// Nodes that crashed, in order, with the simulated time (faults, and agents that threw NodeGone).
   std::vector<std::pair<NodeId, SimTime>> crashed;
+  /// Nodes that restarted (kRestart), in order, with the simulated time.
+  std::vector<std::pair<NodeId, SimTime>> restarted;
 };
 
 /// Runs agents over an AcousticChannel on a simulated clock; implements AgentContext for each.

@@ -85,8 +85,7 @@ void AdaptiveRobot::on_protocol_timer(std::uint32_t timer, AgentContext& ctx) {
     // network has converged), in case the unsolicited one was lost. While the chain works the
     // robot hears a sensor at least every n + 1 give-ups (see SensorAgent::arm_watchdog); silent
     // longer, the one it polls is gone, and the robot heads on towards the next one.
-    double give_up_s = 0.0;
-    for (int r = 0; r <= plan_.max_retries; ++r) give_up_s += 2.0 * plan_.timeout_s * (1 << std::min(r, 4));
+    const double give_up_s = plan_.give_up_s();
     const double silent_s = static_cast<double>(plan_.sensor_count() + 1) * (give_up_s + plan_.timeout_s);
     if (ctx.now() - poll_heard_s_ > silent_s && poll_ + 1 < plan_.sensor_count() && state_ == State::kStill &&
         queue_.empty()) {

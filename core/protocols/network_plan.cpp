@@ -118,6 +118,7 @@ NetworkPlan NetworkPlan::make(const ProtocolConfig& config, const SensingObjecti
   p.protocol = protocol;
   p.run_controller = run_controller;
   p.config = config;
+  p.give_up_after = std::min(config.give_up_after, p.max_retries);
   p.objective = &objective;
   p.params = config.adaptive;
   p.initial = initial;
@@ -155,6 +156,12 @@ NetworkPlan NetworkPlan::make(const ProtocolConfig& config, const SensingObjecti
   return p;
 }
 
+double NetworkPlan::give_up_s() const {
+  double s = 0.0;
+  for (int r = 0; r <= give_up_after; ++r) s += 2.0 * timeout_s * (1 << std::min(r, 4));
+  return s;
+}
+
 std::vector<DepthEntry> NetworkPlan::depth_entries(size_t s, const std::function<double(size_t)>& depth_of) const {
   std::vector<DepthEntry> out;
   const size_t n = sensor_count();
@@ -172,7 +179,7 @@ std::vector<DepthEntry> NetworkPlan::depth_entries(size_t s, const std::function
   return out;
 }
 
-NetworkPlan NetworkPlan::relinked(const std::vector<bool>& lost) const {
+NetworkPlan NetworkPlan::relinked(const std::vector<bool>& lost, const std::vector<bool>& restarted) const {
   NetworkPlan p = *this;
   const size_t n = sensor_count();
   Layout live;
@@ -205,6 +212,23 @@ NetworkPlan NetworkPlan::relinked(const std::vector<bool>& lost) const {
   for (size_t w = 0; w < initial.waypoints.size(); ++w) {
     p.hoods[n + w] = map_hood(hoods[nl + w]);
     p.owners[w] = full[owners[w]];
+  }
+  // Restarted sensors hand their waypoints to the nearest sensor that owns some (neither lost nor
+  // restarted); when there is none they keep them.
+  Layout owning;
+  std::vector<size_t> owning_full;
+  for (size_t l = 0; l < nl; ++l) {
+    if (full[l] < restarted.size() && restarted[full[l]]) continue;
+    owning.sensors.push_back(live.sensors[l]);
+    owning_full.push_back(full[l]);
+  }
+  if (owning.sensors.size() == nl || owning.sensors.empty()) return p;
+  owning.waypoints = initial.waypoints;
+  const std::vector<size_t> adopters = waypoint_owners(owning);
+  for (size_t s = 0; s < n; ++s) p.shares[s].owned.clear();
+  for (size_t w = 0; w < initial.waypoints.size(); ++w) {
+    p.owners[w] = owning_full[adopters[w]];
+    p.shares[p.owners[w]].owned.push_back(w);
   }
   return p;
 }

@@ -28,7 +28,8 @@ struct ProtocolConfig {
   TanBugParams tanbug;      ///< start and end: the robot's route ends
   VoronoiOptions voronoi;   ///< start and end: the robot's
   RobotConfig robot;
-  ChannelConfig channel;  ///< the scenario's, or SCENARIO.md's defaults when it has none
+  ChannelConfig channel;   ///< the scenario's, or SCENARIO.md's defaults when it has none
+  int give_up_after = 30;  ///< `faults_detection.give_up_after` (NetworkPlan::give_up_after)
 };
 
 /// The parallel schedule's spatial-reuse TDMA (docs/network.md): rounds of `slots` slots of
@@ -76,6 +77,12 @@ struct NetworkPlan {
   double sensor_speed_mps = 0.5;   ///< §3.2
   double timeout_s = 1.0;          ///< first retry after 1-2 timeouts, then exponential back-off (x16 at most)
   int max_retries = 30;
+  /// Resends of a frame to a sensor after which the sender takes that sensor for lost and goes on
+  /// without it (≤ max_retries; docs/faults.md); a frame to the planner or the robot is resent
+  /// max_retries times.
+  int give_up_after = 30;
+  /// The longest a give-up takes: every back-off of give_up_after resends (retry.h), at most.
+  double give_up_s() const;
   std::shared_ptr<const PackedCodec> codec;  ///< `channel.codec: packed` (else null: CDR sizes)
   TdmaSchedule tdma;                         ///< the parallel schedule's (empty otherwise)
 
@@ -99,7 +106,10 @@ struct NetworkPlan {
   /// neighbourhoods, slabs and waypoint owners of the live sensors as if the lost ones had never
   /// been deployed (their neighbours become neighbours, their waypoints go to the nearest live
   /// sensor), node indices unchanged; a lost sensor owns nothing and its slab is empty.
-  NetworkPlan relinked(const std::vector<bool>& lost) const;
+  /// `restarted` marks sensors that came back (a restart fault): they are in the chain again
+  /// (neighbourhoods, slabs) but own no waypoints: theirs stay with the sensors that adopted them
+  /// (each waypoint goes to the nearest sensor neither lost nor restarted).
+  NetworkPlan relinked(const std::vector<bool>& lost, const std::vector<bool>& restarted = {}) const;
 };
 
 }  // namespace aquapath::core

@@ -124,7 +124,7 @@ void RobotAgent::query(std::uint8_t want, AgentContext& ctx) {
 
 void RobotAgent::retry_query(std::uint8_t want, AgentContext& ctx) {
   // ask_ is set while a query is outstanding: the answers reset waiting_reply_ before ask_.
-  if (++retries_ > plan_.max_retries) return on_query_exhausted(ctx);
+  if (++retries_ > plan_.give_up_after) return on_query_exhausted(ctx);  // it asks sensors only
   send_query(want, ctx);
   // The resend arms the timer as a fresh query does (retry 0), then at once for this retry. The
   // first arm is overridden but kept: it draws from the back-off stream, and every later retry

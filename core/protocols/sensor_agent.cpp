@@ -16,6 +16,9 @@ constexpr std::uint32_t kIdleTimer = 5;
 
 std::uint8_t wire(TokenPhase p) { return static_cast<std::uint8_t>(p); }
 bool is_stop(TokenPhase p) { return p == TokenPhase::kConverged || p == TokenPhase::kStopped; }
+/// A restarted sensor's announcement (SensorAgent::restarted): iteration 0, naming itself. No
+/// token has iteration 0, and no sensor hands itself the token.
+bool is_join(const Frame& f, const DepthUpdate& u) { return u.iteration == 0 && u.token_to == f.src; }
 }  // namespace
 
 using detail::backoff;
@@ -25,12 +28,22 @@ SensorAgent::SensorAgent(const NetworkPlan& plan, size_t index)
     : base_(plan),
       plan_(&plan),
       lost_(plan.sensor_count(), false),
+      restarted_(plan.sensor_count(), false),
       index_(index),
       rule_(plan.params),
       rng_(detail::backoff_seed(plan.config.seed, plan.sensor_id(index))) {
   table_.resize(plan.initial.node_count());
   for (size_t k = 0; k < table_.size(); ++k) table_[k].cur = table_[k].prev = plan.initial.node(k).z_m;
   z_from_ = z_to_ = plan.initial.sensors[index].z_m;
+}
+
+std::unique_ptr<SensorAgent> SensorAgent::restarted(const NetworkPlan& plan, size_t index, double depth_m) {
+  auto a = std::make_unique<SensorAgent>(plan, index);
+  a->table_[index].cur = a->table_[index].prev = depth_m;
+  a->z_from_ = a->z_to_ = depth_m;
+  a->restarted_[index] = true;
+  a->relink();
+  return a;
 }
 
 Motion SensorAgent::motion() const {
@@ -269,6 +282,21 @@ void SensorAgent::handoff(NodeId to, AgentContext& ctx) {
 // Events
 
 void SensorAgent::on_start(AgentContext& ctx) {
+  if (rejoined()) {
+    // A join: who it is and where it is now; nobody is handed the token (token_to names itself).
+    DepthUpdate u;
+    u.token_to = id();
+    u.entries.push_back({id(), depth_to_wire(table_[index_].cur)});
+    ctx.send(Frame{id(), kBroadcast, turn_seq_, u}, Phase::kSetup);
+    if (!plan_->run_controller) {
+      // VORONOI and TANBUG: it relays and answers the robot; the convergecast it missed is not rerun.
+      state_ = State::kStopped;
+      converged_ = true;
+      return;
+    }
+    arm_watchdog(ctx);
+    return;
+  }
   if (!plan_->run_controller) {
     state_ = State::kStopped;
     converged_ = true;
@@ -290,8 +318,7 @@ void SensorAgent::arm_watchdog(AgentContext& ctx) {
   // next sweep. A sensor s that has heard none for (2n + s)·(give_up_s + timeout) has no live
   // decider before it that can reach it: it becomes the decider of what is left of the chain
   // (the term s staggers the sensors of a silent stretch: the first takes over, the others hear it).
-  double give_up_s = 0.0;
-  for (int r = 0; r <= plan_->max_retries; ++r) give_up_s += 2.0 * plan_->timeout_s * (1 << std::min(r, 4));
+  const double give_up_s = plan_->give_up_s();
   const double n = static_cast<double>(plan_->sensor_count());
   const double waits = live_before(index_) ? 2.0 * n + static_cast<double>(index_) : n;
   ctx.set_timer(kIdleTimer, waits * (give_up_s + plan_->timeout_s));
@@ -337,8 +364,26 @@ void SensorAgent::mark_lost(size_t s, SimTime now) {
   if (s >= lost_.size() || s == index_ || lost_[s]) return;
   lost_[s] = true;
   lost_at_.emplace_back(base_.sensor_id(s), now);
-  relinked_ = std::make_shared<const NetworkPlan>(base_.relinked(lost_));
+  relink();
+}
+
+void SensorAgent::relink() {
+  relinked_ = std::make_shared<const NetworkPlan>(base_.relinked(lost_, restarted_));
   plan_ = relinked_.get();
+}
+
+void SensorAgent::on_join(size_t s, AgentContext& ctx) {
+  if (s == index_) return;
+  const bool fresh = !restarted_[s] || lost_[s];
+  lost_[s] = false;
+  restarted_[s] = true;
+  if (fresh) relink();
+  // It knows nothing of the run: once the network has stopped, one neighbour hands it the stop
+  // (its predecessor, or its successor when it is the first), resent until it answers.
+  if (!plan_->run_controller || !controller_finished() || state_ == State::kStopping) return;
+  const auto before = live_before(s);
+  const bool mine = before ? *before == index_ : live_after(s) == std::optional<size_t>(index_);
+  if (mine) pass_token(s, converged_ ? TokenPhase::kConverged : TokenPhase::kStopped, 0.0f, ctx);
 }
 
 void SensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
@@ -375,9 +420,10 @@ void SensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
 
 void SensorAgent::on_answer(const Frame& frame, AgentContext& ctx) {
   // An answer from the node we handed the token to is its acknowledgement: its next broadcast,
-  // or an Ack of a retransmission.
+  // or an Ack of a retransmission (a join is not: the sender restarted without the token).
   if (!awaiting_answer() || frame.src != token_.awaited) return;
   const auto* u = std::get_if<DepthUpdate>(&frame.payload);
+  if (u && is_join(frame, *u)) return;
   const auto* a = std::get_if<Ack>(&frame.payload);
   if ((u && newer(frame.seq, token_.frame.seq)) || (a && frame.dst == id() && a->seq == token_.frame.seq)) {
     state_ = state_ == State::kStopping ? State::kStopped : State::kWaitingToken;
@@ -387,6 +433,7 @@ void SensorAgent::on_answer(const Frame& frame, AgentContext& ctx) {
 
 void SensorAgent::on_depth_update(const Frame& frame, const DepthUpdate& u, AgentContext& ctx) {
   learn(frame, u);
+  if (is_join(frame, u)) return on_join(*plan_->sensor_index(frame.src), ctx);
   if (u.token_to != id() || !plan_->run_controller) return;
   if (!expected_token(frame, u, ctx.now())) {
     ++rejected_;
@@ -401,7 +448,8 @@ void SensorAgent::on_depth_update(const Frame& frame, const DepthUpdate& u, Agen
   turn_seq_ = frame.seq;
   const auto phase = static_cast<TokenPhase>(u.phase);
   // The first (live) sensor counts the iterations.
-  if (live_before(index_) || phase != TokenPhase::kWaypointsMove) iteration_ = u.iteration;
+  // (a restarted one counts on from the token's).
+  if (live_before(index_) || phase != TokenPhase::kWaypointsMove || iteration_ == 0) iteration_ = u.iteration;
   take_turn(phase, u.objective_partial, ctx);
   if (state_ == State::kStopped || state_ == State::kStopping) {
     ctx.cancel_timer(kIdleTimer);
@@ -431,10 +479,10 @@ void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
   } else if (timer == kIdleTimer) {
     on_idle_watchdog(ctx);
   } else if (timer == kTokenTimer && awaiting_answer()) {
-    if (token_.retries + 1 > plan_->max_retries && plan_->sensor_index(token_.awaited)) return route_around(ctx);
+    if (token_.retries + 1 > plan_->give_up_after && plan_->sensor_index(token_.awaited)) return route_around(ctx);
     retry(token_, kTokenTimer, ctx);
   } else if (timer == kReportTimer && report_) {
-    if (report_->retries + 1 > plan_->max_retries && plan_->sensor_index(report_->awaited)) {
+    if (report_->retries + 1 > plan_->give_up_after && plan_->sensor_index(report_->awaited)) {
       // The convergecast's next hop is gone: relay past it (to the planner from the first).
       mark_lost(*plan_->sensor_index(report_->awaited), ctx.now());
       auto r = std::get<PositionReport>(report_->frame.payload);
@@ -495,7 +543,9 @@ bool SensorAgent::expected_token(const Frame& frame, const DepthUpdate& u, SimTi
   if (!from || lost_[*from]) return false;
   const auto phase = static_cast<TokenPhase>(u.phase);
   const bool outwards = phase == TokenPhase::kSensorsMove || is_stop(phase);
-  const bool ok_sender = outwards ? *from < index_ : *from > index_;
+  // A restarted sensor that is first on the chain takes the stop from its successor (on_join).
+  const bool rejoin_stop = rejoined() && state_ == State::kIdle && is_stop(phase);
+  const bool ok_sender = rejoin_stop || (outwards ? *from < index_ : *from > index_);
   const bool ok = ok_sender && u.iteration >= 1 && u.iteration <= plan_->params.max_iterations &&
                   std::abs(u.objective_partial) < 1e30f;
   if (!ok) return false;

@@ -55,6 +55,12 @@ class SensorAgent : public Agent {
   };
 
   SensorAgent(const NetworkPlan& plan, size_t index);
+  /// A sensor that restarts after a crash (docs/faults.md, "restart"): a fresh agent at its
+  /// anchored x and the depth `depth_m` its winch stopped at, with no memory of the protocol. It
+  /// announces itself (a join: a DepthUpdate of iteration 0 naming itself as token_to, with its
+  /// own depth) and waits for the chain to take it back; its waypoints stay with the sensors that
+  /// adopt them (NetworkPlan::relinked).
+  static std::unique_ptr<SensorAgent> restarted(const NetworkPlan& plan, size_t index, double depth_m);
   NodeId id() const override { return plan_->sensor_id(index_); }
   Point position(SimTime t) const override { return motion().at(t); }
   Motion motion() const override;
@@ -86,6 +92,8 @@ class SensorAgent : public Agent {
   /// The sensors it found lost (a neighbour that never answered the token, or that the token
   /// skipped), with the simulated time it found out.
   const std::vector<std::pair<NodeId, SimTime>>& lost() const { return lost_at_; }
+  /// It is a restarted sensor (see restarted()).
+  bool rejoined() const { return restarted_[index_]; }
 
  private:
   struct Known {
@@ -129,6 +137,11 @@ class SensorAgent : public Agent {
   std::optional<size_t> live_before(size_t s) const;
   /// Sensor s is gone: re-link the chain around it (NetworkPlan::relinked).
   void mark_lost(size_t s, SimTime now);
+  /// Recomputes plan_ from lost_ and restarted_.
+  void relink();
+  /// A join from sensor s (it restarted): take it back into the chain; a stopped sensor next to
+  /// it hands it the stop.
+  void on_join(size_t s, AgentContext& ctx);
   /// The token's receiver never answered: hand the token on past it.
   void route_around(AgentContext& ctx);
   /// No token came for so long that every sensor before this one must be gone.
@@ -139,6 +152,7 @@ class SensorAgent : public Agent {
   const NetworkPlan* plan_;  // base_, or relinked_ once a sensor was lost
   std::shared_ptr<const NetworkPlan> relinked_;
   std::vector<bool> lost_;
+  std::vector<bool> restarted_;  // sensors known to have restarted (in the chain, owning no waypoints)
   std::vector<std::pair<NodeId, SimTime>> lost_at_;
   size_t index_;
   std::vector<Known> table_;

@@ -20,6 +20,7 @@ ProtocolConfig protocol_config(const Scenario& scenario) {
   c.voronoi = scenario.voronoi;
   c.robot = scenario.robot;
   c.channel = scenario.channel.value_or(ChannelConfig{});
+  c.give_up_after = scenario.give_up_after;
   return c;
 }
 
@@ -100,6 +101,22 @@ NetworkNodes make_nodes(const NetworkPlan& plan) {
   return nodes;
 }
 
+namespace {
+
+/// A `restart` fault of an in-process run: sensor `id`'s fresh agent in place of the crashed one
+/// (kept in `retired` until the simulator is gone), at the depth its winch stopped at.
+Agent* restart_sensor(const NetworkPlan& plan, NodeId id, Point at, NetworkNodes& nodes,
+                      std::vector<std::unique_ptr<Agent>>& retired) {
+  const auto s = plan.sensor_index(id);
+  // The parallel schedule's sensors do not rejoin (yet): a restart leaves them crashed.
+  if (!s || plan.parallel() || *s >= nodes.sensors.size()) return nullptr;
+  retired.push_back(std::move(nodes.sensors[*s]));
+  nodes.sensors[*s] = SensorAgent::restarted(plan, *s, quantize_depth(at.z_m));
+  return nodes.sensors[*s].get();
+}
+
+}  // namespace
+
 RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const std::vector<double>& sense_at_x,
                           const FrameSizer& payload_bytes, const RemoteNodes* remote) {
   const SensingObjective objective(scenario.column, scenario.covariance);
@@ -120,12 +137,16 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
     options.lookahead.surface_senders = {kPlannerId};
   }
   if (plan.codec) options.on_air = [c = plan.codec](const Frame& f) { return c->carry(f); };
+  NetworkNodes nodes;
+  std::vector<std::unique_ptr<Agent>> retired;  // crashed agents that a restart replaced
+  if (!remote)
+    options.on_restart = [&](NodeId id, Point at, SimTime) { return restart_sensor(plan, id, at, nodes, retired); };
   NetworkSimulator sim(AcousticChannel(plan.config.channel, scenario.seed), plan.sizer(payload_bytes), options);
   std::vector<SensorReport> sensor_reports;
   std::optional<RobotReport> robot_report;
   std::optional<PlannerReport> planner_report;
   if (!remote) {
-    NetworkNodes nodes = make_nodes(plan);
+    nodes = make_nodes(plan);
     for (auto& a : nodes.sensors) sim.add_agent(a.get());
     if (nodes.planner) sim.add_agent(nodes.planner.get());
     if (nodes.robot) sim.add_agent(nodes.robot.get());
@@ -153,6 +174,13 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
 }
 
 namespace {
+
+/// Sensor `id` crashed more often than it restarted: it is gone at the end of the run.
+bool gone_at_end(const RunRecord& rec, int id) {
+  const auto of = [id](const std::pair<int, double>& l) { return l.first == id; };
+  return std::count_if(rec.lost_sensors.begin(), rec.lost_sensors.end(), of) >
+         std::count_if(rec.restarted_sensors.begin(), rec.restarted_sensors.end(), of);
+}
 
 /// Every node's final depth as its owner reports it; a node whose owner did not report keeps its
 /// initial depth (`reported` says which did; the run is then marked failed). `decider`: the
@@ -248,6 +276,11 @@ void judge(const NetworkPlan& plan, const std::vector<SensorReport>& sensors, co
       lost +=
           (lost.empty() ? "lost " : ", ") + std::string("sensor ") + std::to_string(l.first) + " at " + at.str() + " s";
     }
+    for (const auto& r : rec.restarted_sensors) {
+      std::ostringstream at;
+      at << r.second;
+      lost += ", sensor " + std::to_string(r.first) + " restarted at " + at.str() + " s";
+    }
     rec.message = rec.message.empty() ? lost : lost + "; " + rec.message;
   }
 }
@@ -295,12 +328,12 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
   for (const auto& c : res.crashed) {
     if (plan.sensor_index(c.first)) rec.lost_sensors.emplace_back(static_cast<int>(c.first), c.second);
   }
+  for (const auto& c : res.restarted) {
+    if (plan.sensor_index(c.first)) rec.restarted_sensors.emplace_back(static_cast<int>(c.first), c.second);
+  }
   std::vector<SensorReport> live_reports;
   for (const SensorReport& r : sensors_in) {
-    const int id = static_cast<int>(r.id);
-    if (std::none_of(rec.lost_sensors.begin(), rec.lost_sensors.end(),
-                     [id](const std::pair<int, double>& l) { return l.first == id; }))
-      live_reports.push_back(r);
+    if (!gone_at_end(rec, static_cast<int>(r.id))) live_reports.push_back(r);
   }
   const std::vector<SensorReport>& sensors = live_reports;
   rec.waypoints_per_gap = protocol == Protocol::kAdaptive || !plan.sense_at_x.empty() ? scenario.waypoints_per_gap : 0;
@@ -356,10 +389,7 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
   // A lost sensor senses nothing.
   std::vector<Point> live_sensors;
   for (size_t s = 0; s < final_layout.sensors.size(); ++s) {
-    const int id = static_cast<int>(plan.sensor_id(s));
-    if (std::none_of(rec.lost_sensors.begin(), rec.lost_sensors.end(),
-                     [id](const std::pair<int, double>& l) { return l.first == id; }))
-      live_sensors.push_back(final_layout.sensors[s]);
+    if (!gone_at_end(rec, static_cast<int>(plan.sensor_id(s)))) live_sensors.push_back(final_layout.sensors[s]);
   }
   rec.posterior_final_without_robot = posterior.mean(live_sensors);
   if (robot) record_robot(scenario, plan, final_layout, *robot, planner, rec);

@@ -394,7 +394,38 @@ TEST(Scenario, BadFaultsAreRefusedNamingTheKey) {
                  "faults[0].probability", "1.5");
   expect_refused(kMinimal + "faults: [{kind: loss_burst, sensor: 1, from_s: 1, to_s: 2, probability: 0.5}]",
                  "faults[0].sensor");
-  expect_refused(kMinimal + "faults: [{kind: restart, sensor: 1, at_s: 9}]", "faults[0].kind", "restart");
+  // A restart needs an earlier crash of that sensor, with no restart since.
+  expect_refused(kMinimal + "faults: [{kind: restart, sensor: 1, at_s: 9}]", "faults[0].at_s", "no crash before");
+  expect_refused(kMinimal + "faults: [{kind: crash, sensor: 1, at_s: 9}, {kind: restart, sensor: 1, at_s: 9}]",
+                 "faults[1].at_s");
+  expect_refused(kMinimal +
+                     "faults: [{kind: crash, sensor: 1, at_s: 1}, {kind: restart, sensor: 1, at_s: 2}, "
+                     "{kind: restart, sensor: 1, at_s: 3}]",
+                 "faults[2].at_s");
+  expect_refused(kMinimal + "faults: [{kind: crash, sensor: 1, at_s: 1}, {kind: restart, node: robot, at_s: 2}]",
+                 "faults[1].node");
+  expect_refused(
+      kMinimal + "faults: [{kind: crash, sensor: 1, at_s: 1}, {kind: restart, sensor: 1, at_s: 3, from_s: 2}]",
+      "faults[1].from_s");
+}
+
+TEST(Scenario, GiveUpAfterIsReadAndBounded) {
+  EXPECT_EQ(parse_scenario(kMinimal, "t").give_up_after, 30);
+  EXPECT_EQ(parse_scenario(kMinimal + "faults_detection: {give_up_after: 4}", "t").give_up_after, 4);
+  expect_refused(kMinimal + "faults_detection: {give_up_after: 0}", "faults_detection.give_up_after", "0");
+  expect_refused(kMinimal + "faults_detection: {give_up_after: 31}", "faults_detection.give_up_after", "31");
+}
+
+TEST(Scenario, ARestartFollowsACrashOfTheSameSensor) {
+  const Scenario s = parse_scenario(kMinimal +
+                                        "faults: [{kind: crash, sensor: 1, at_s: 1}, {kind: restart, sensor: 1, at_s: "
+                                        "5}, {kind: crash, sensor: 1, at_s: 7}, {kind: restart, sensor: 1, at_s: 9}]",
+                                    "t");
+  ASSERT_EQ(s.faults.size(), 4u);
+  EXPECT_EQ(s.faults[1].kind, NodeFault::Kind::kRestart);
+  EXPECT_EQ(s.faults[1].node, 1);
+  EXPECT_EQ(s.faults[1].from_s, 5.0);
+  EXPECT_EQ(s.faults[3].from_s, 9.0);
 }
 
 }  // namespace

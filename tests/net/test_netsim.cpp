@@ -685,6 +685,33 @@ TEST(NetSimFaults, ALossBurstIsDrawnFromItsOwnStreamInItsWindow) {
   EXPECT_GE(half.b.received.size(), 4u);
 }
 
+TEST(NetSimFaults, ARestartPutsAFreshAgentWhereTheCrashedOneStopped) {
+  // Node 2 crashes at 25 s and restarts at 55 s: the frames of t = 30, 40, 50 are lost, those of
+  // t = 60 … 90 reach the fresh agent, which started at 55 s where the old one was.
+  SimOptions o;
+  o.faults = {{NodeFault::Kind::kCrash, 2, 25.0, 25.0, 0.0}, {NodeFault::Kind::kRestart, 2, 55.0, 55.0, 0.0}};
+  ScriptAgent fresh{2, {30.0, 10.0}};
+  std::vector<SimTime> started;
+  fresh.start = [&](AgentContext& ctx) { started.push_back(ctx.now()); };
+  Point given{-1.0, -1.0};
+  o.on_restart = [&](NodeId id, Point at, SimTime) -> Agent* {
+    given = at;
+    return id == 2 ? &fresh : nullptr;
+  };
+  Beacon run(o);
+  const SimResult r = run.sim.run();
+  EXPECT_EQ(run.b.received.size(), 3u);
+  ASSERT_EQ(fresh.received.size(), 4u);
+  EXPECT_EQ(fresh.received[0].frame.seq, 7);
+  EXPECT_EQ(started, std::vector<SimTime>{55.0});
+  EXPECT_EQ(given.x_m, 30.0);
+  EXPECT_EQ(given.z_m, 10.0);
+  EXPECT_EQ(run.sim.ledger().totals().frames_lost, 3u);
+  ASSERT_EQ(r.restarted.size(), 1u);
+  EXPECT_EQ(r.restarted[0], std::make_pair(NodeId{2}, 55.0));
+  EXPECT_TRUE(r.all_done);
+}
+
 /// The lookahead (issue 10 item 2): during A's timer callback at t = 1, which later callbacks are
 /// settled? S (x = 30) broadcast at t = 0; B (x = 10) ends its reception at air + 20 m / c; D
 /// (x = 200, alone) has timers at 1.05 and, beyond the horizon 1 + air(8 bytes), at 1.3.

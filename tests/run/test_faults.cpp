@@ -149,6 +149,140 @@ TEST(Faults, ReferenceModeRefusesChannelFaultsNamingTheEntry) {
   }
 }
 
+TEST(Faults, ARestartedSensorRejoinsTheChainAndIsListedAsRestarted) {
+  // Sensor 4 crashes at 300 s and comes back at 900 s, before its neighbours gave up on it: the
+  // resent token reaches the fresh agent, which takes its turn. It is lost and restarted in the
+  // report, its own report is taken again, and it senses.
+  const std::string faults = "  - {kind: crash, sensor: 4, at_s: 300}\n  - {kind: restart, sensor: 4, at_s: 900}";
+  const RunRecord r = run_network_one(network(faults), Algorithm::kAdaptive, {}, wire::cdr_size);
+  const RunRecord crashed =
+      run_network_one(network("  - {kind: crash, sensor: 4, at_s: 300}"), Algorithm::kAdaptive, {}, wire::cdr_size);
+  ASSERT_EQ(r.status, "degraded") << r.message;
+  ASSERT_EQ(r.lost_sensors.size(), 1u);
+  ASSERT_EQ(r.restarted_sensors.size(), 1u);
+  EXPECT_EQ(r.restarted_sensors[0], std::make_pair(4, 900.0));
+  EXPECT_NE(r.message.find("sensor 4 restarted at 900 s"), std::string::npos) << r.message;
+  const auto j = nlohmann::json::parse(json_of(r))["runs"][0]["lost_sensors"][0];
+  EXPECT_EQ(j["id"], 4);
+  EXPECT_EQ(j["lost_at_s"], 300.0);
+  EXPECT_EQ(j["restarted_at_s"], 900.0);
+  EXPECT_EQ(r.robot_path.back().x_m, 165.0);
+  // Ten sensors sense at the end, against nine in the crash-only run.
+  EXPECT_LT(r.posterior_final_without_robot, crashed.posterior_final_without_robot);
+  EXPECT_LT(r.posterior_final, r.posterior_initial);
+}
+
+TEST(Faults, ASensorRestartedAfterItsNeighboursGaveUpIsTakenBack) {
+  // Sensor 5 crashes at 50 s; its neighbours re-link past it (a give-up takes ~2 000 s); it comes
+  // back at 6 000 s, announces itself and the chain takes it back: it moves again.
+  const std::string faults = "  - {kind: crash, sensor: 5, at_s: 50}\n  - {kind: restart, sensor: 5, at_s: 6000}";
+  const RunRecord r = run_network_one(network(faults), Algorithm::kDepth, {}, wire::cdr_size);
+  ASSERT_EQ(r.status, "degraded") << r.message;
+  ASSERT_EQ(r.restarted_sensors.size(), 1u);
+  EXPECT_TRUE(r.converged);
+  EXPECT_GT(r.sim_time_end_s, 6000.0);
+  // Its own report is taken: its final depth is where its turns after the restart took it.
+  const RunRecord crashed =
+      run_network_one(network("  - {kind: crash, sensor: 5, at_s: 50}"), Algorithm::kDepth, {}, wire::cdr_size);
+  EXPECT_NE(r.sensors[4].z_m, crashed.sensors[4].z_m);
+}
+
+TEST(Faults, ASensorRestartedAfterTheStopIsHandedTheStop) {
+  // Without a restart, sensor 3 crashed at 100 s: the network stops at ~4 600 s without it, and
+  // the robot, which reaches it later, waits a give-up and goes on without it (~8 400 s). Back at
+  // 5 000 s, after the stop: its predecessor hands it the stop, so it answers the robot.
+  const std::string crash = "  - {kind: crash, sensor: 3, at_s: 100}";
+  const RunRecord lost = run_network_one(network(crash), Algorithm::kAdaptive, {}, wire::cdr_size);
+  const RunRecord r = run_network_one(network(crash + "\n  - {kind: restart, sensor: 3, at_s: 5000}"),
+                                      Algorithm::kAdaptive, {}, wire::cdr_size);
+  ASSERT_NE(lost.message.find("robot went on without sensor 3"), std::string::npos) << lost.message;
+  ASSERT_LT(lost.sim_time_converged_s, 5000.0);
+  ASSERT_EQ(r.status, "degraded") << r.message;
+  ASSERT_EQ(r.restarted_sensors.size(), 1u);
+  EXPECT_EQ(r.message.find("robot went on without"), std::string::npos) << r.message;
+  EXPECT_EQ(r.robot_path.back().x_m, 165.0);
+  EXPECT_LT(r.sim_time_s, lost.sim_time_s - 2000.0);
+  EXPECT_LT(r.posterior_final, r.posterior_initial);
+}
+
+TEST(Faults, RestartIsDeterministicForTanBugAndVoronoi) {
+  const std::string faults = "  - {kind: crash, sensor: 4, at_s: 0}\n  - {kind: restart, sensor: 4, at_s: 5}";
+  for (const Algorithm a : {Algorithm::kTanBug, Algorithm::kVoronoi}) {
+    const RunRecord r = run_network_one(network(faults), a, {}, wire::cdr_size);
+    ASSERT_EQ(r.status, "degraded") << r.message;
+    EXPECT_EQ(r.robot_path.back().x_m, 165.0);
+    EXPECT_EQ(json_of(r), json_of(run_network_one(network(faults), a, {}, wire::cdr_size)));
+  }
+}
+
+TEST(Faults, ReferenceModeRefusesARestart) {
+  const Scenario s = network("  - {kind: crash, sensor: 4, at_s: 0}\n  - {kind: restart, sensor: 4, at_s: 10}");
+  EXPECT_THROW(run_reference(s, Algorithm::kAdaptive), ScenarioError);
+}
+
+TEST(Faults, FewerTriesBeforeAGiveUpFindALostSensorSooner) {
+  // faults_detection.give_up_after: the default (30) is every resend; with 5 the neighbours of a
+  // crashed sensor route round it after ~100 s instead of ~2 000 s.
+  const std::string crash = "  - {kind: crash, sensor: 4, at_s: 300}";
+  const RunRecord slow = run_network_one(network(crash), Algorithm::kAdaptive, {}, wire::cdr_size);
+  const RunRecord fast = run_network_one(network(crash, "faults_detection: {give_up_after: 5}\n"), Algorithm::kAdaptive,
+                                         {}, wire::cdr_size);
+  ASSERT_EQ(fast.status, "degraded") << fast.message;
+  EXPECT_EQ(fast.robot_path.back().x_m, 165.0);
+  EXPECT_LT(fast.sim_time_s, slow.sim_time_s / 2.0) << fast.sim_time_s << " vs " << slow.sim_time_s;
+  // Without faults the key changes nothing that happens.
+  EXPECT_EQ(json_of(run_network_one(network("", "faults_detection: {give_up_after: 5}\n"), Algorithm::kAdaptive, {},
+                                    wire::cdr_size)),
+            json_of(run_network_one(network(""), Algorithm::kAdaptive, {}, wire::cdr_size)));
+}
+
+/// The robot falls silent for `length_s` from a third of the way through its traversal of the
+/// fault-free run (`clean`).
+std::string silent_robot(const RunRecord& clean, double length_s) {
+  std::ostringstream e;
+  e.precision(17);
+  const double from_s = clean.sim_time_dive_s + (clean.sim_time_s - clean.sim_time_dive_s) / 3.0;
+  e << "  - {kind: silent, node: robot, from_s: " << from_s << ", to_s: " << from_s + length_s << "}";
+  return e.str();
+}
+
+TEST(Faults, ASilentRobotResumesItsQueriesAfterTheWindow) {
+  // ADAPTIVE and TANBUG: the robot's queries in the window never go on air, and what the sensors
+  // send it there is lost; it resends with back-off, and once it hears again the run finishes
+  // `ok` with nobody lost, later than the fault-free run (a window far shorter than a give-up).
+  for (const Algorithm a : {Algorithm::kAdaptive, Algorithm::kTanBug}) {
+    const RunRecord clean = run_network_one(network(""), a, {}, wire::cdr_size);
+    ASSERT_EQ(clean.status, "ok");
+    const RunRecord r = run_network_one(network(silent_robot(clean, 60.0)), a, {}, wire::cdr_size);
+    EXPECT_EQ(r.status, "ok") << to_string(a) << ": " << r.message;
+    EXPECT_TRUE(r.lost_sensors.empty());
+    EXPECT_EQ(r.robot_path.back().x_m, 165.0);
+    EXPECT_GT(r.sim_time_s, clean.sim_time_s) << to_string(a);
+    EXPECT_EQ(json_of(r), json_of(run_network_one(network(silent_robot(clean, 60.0)), a, {}, wire::cdr_size)));
+  }
+}
+
+TEST(Faults, ASilentVoronoiRobotChangesNothing) {
+  // The VORONOI robot takes its plan over the surface link and sends nothing acoustic: a silent
+  // window on its traversal leaves the report as it was, to the byte.
+  const RunRecord clean = run_network_one(network(""), Algorithm::kVoronoi, {}, wire::cdr_size);
+  ASSERT_EQ(clean.status, "ok");
+  const RunRecord r = run_network_one(network(silent_robot(clean, 60.0)), Algorithm::kVoronoi, {}, wire::cdr_size);
+  EXPECT_EQ(json_of(r), json_of(clean));
+}
+
+TEST(Faults, ARobotSilentLongerThanAGiveUpGoesOnWithoutTheSensorItAsked) {
+  // ADAPTIVE, with give_up_after 3 (a give-up of ~100 s): a 600 s silence exhausts the robot's
+  // query; it takes that sensor for lost, goes on, and the run completes `degraded`.
+  const std::string fast = "faults_detection: {give_up_after: 3}\n";
+  const RunRecord clean = run_network_one(network("", fast), Algorithm::kAdaptive, {}, wire::cdr_size);
+  const RunRecord r =
+      run_network_one(network(silent_robot(clean, 600.0), fast), Algorithm::kAdaptive, {}, wire::cdr_size);
+  ASSERT_EQ(r.status, "degraded") << r.message;
+  EXPECT_NE(r.message.find("robot went on without sensor"), std::string::npos) << r.message;
+  EXPECT_EQ(r.robot_path.back().x_m, 165.0);
+}
+
 /// A transport whose node's host is gone from the first step at or after `gone_at_s`.
 class DyingTransport : public StepTransport {
  public:
