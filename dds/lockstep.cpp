@@ -391,6 +391,9 @@ void EmulatorLink::collect(std::uint32_t run, const std::vector<core::NodeId>& i
       s.rejected = r->rejected();
       s.failed = r->failed();
       s.unanswered = r->unanswered();
+      for (size_t i = 0; i < r->lost_ids().size() && i < r->lost_at_s().size(); ++i) {
+        s.found_lost.emplace_back(r->lost_ids()[i], r->lost_at_s()[i]);
+      }
       sensors.push_back(s);
       missing.erase(r->node());
       got = true;
@@ -551,6 +554,10 @@ void NodeLink::report(std::uint32_t run, const core::SensorReport& s) {
   r.rejected(s.rejected);
   r.failed(s.failed);
   r.unanswered(s.unanswered);
+  for (const auto& [id, at] : s.found_lost) {  // what the report's "re-linked past" says
+    r.lost_ids().push_back(static_cast<std::uint16_t>(id));
+    r.lost_at_s().push_back(at);
+  }
   sensor_results_->write(&r);
 }
 

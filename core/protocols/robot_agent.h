@@ -22,8 +22,9 @@
 ///            |                              |                                | ask if in range
 ///
 /// TANBUG and ADAPTIVE ask one sensor at a time (a query outstanding until its answer, resent with
-/// back-off; after max_retries the robot fails). A failure is an outcome, not a state: the robot
-/// finishes its leg and starts no other, and still takes in what the sensors send.
+/// back-off; after give_up_after resends the robot fails, or goes on without that sensor). A
+/// failure is an outcome, not a state: the robot finishes its leg and starts no other, and still
+/// takes in what the sensors send.
 
 #include <memory>
 #include <optional>
@@ -86,7 +87,7 @@ class RobotAgent : public Agent {
   virtual void on_reached_point(AgentContext&) {}
   /// A timer other than the arrive timer.
   virtual void on_protocol_timer(std::uint32_t, AgentContext&) {}
-  /// The sensor it asked never answered (max_retries resends): fail, unless the protocol can go
+  /// The sensor it asked never answered (give_up_after resends): fail, unless the protocol can go
   /// on without it.
   virtual void on_query_exhausted(AgentContext&);
 
@@ -96,7 +97,7 @@ class RobotAgent : public Agent {
   void fail(const std::string& why) { failure_ = why; }
   /// Asks sensor `ask_` (want: 0 next sensor, 1 waypoints) unless a query is outstanding.
   void query(std::uint8_t want, AgentContext& ctx);
-  /// The query timer fired with a query outstanding: resend it, or fail after max_retries.
+  /// The query timer fired with a query outstanding: resend it, or give up after give_up_after.
   void retry_query(std::uint8_t want, AgentContext& ctx);
   /// Sends the frame now, or on the parallel schedule in the robot's next slot (one per slot).
   void transmit(const Frame& frame, Phase phase, AgentContext& ctx);

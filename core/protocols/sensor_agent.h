@@ -21,8 +21,8 @@
 ///   NextTurn/Stopped Passing      | answer of the token's receiver            | cancel the token timer | WaitingToken
 ///   Stopping     | answer of the stop's receiver             | cancel the token timer                 | Stopped
 ///   Passing,     | token timer                               | resend the token with back-off         | (same)
-///   Stopping     | token timer, max_retries exceeded         | give up: failed(), unanswered()        | WaitingToken/
-///                |                                           |                                        | Stopped
+///   Stopping     | token timer, give_up_after exceeded       | the receiver is lost: hand the token   | (same)
+///                |                                           | past it (route_around, docs/faults.md) |
 ///   any          | retransmitted token (not fresh)           | Ack it to its sender alone             | (same)
 ///
 /// "Fresh" is newer in sequence space than the last token this sensor sent or handled; the

@@ -27,8 +27,8 @@ struct SensorReport {
   long long rejected = 0;
   bool failed = false;
   NodeId unanswered = 0;
-  /// Sensors it found lost (and re-linked the chain around), with when; in-process runs only
-  /// (the node processes' SensorResult does not carry it yet).
+  /// Sensors it found lost (and re-linked the chain around), with when (a node process's
+  /// SensorResult carries them as lost_ids / lost_at_s).
   std::vector<std::pair<NodeId, SimTime>> found_lost;
 };
 

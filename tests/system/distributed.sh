@@ -4,7 +4,8 @@
 # equality: run.sh's report equals `aquapath-sim run --mode network` for all four algorithms
 # fault:    a node process killed by hand mid-run: the run goes on, degraded, and the crash entry
 #           at the time the report gives reproduces it
-# kill:     run.sh --kill 2@60 equals the in-process run with that crash entry
+# kill:     run.sh --kill 2@60 equals the in-process run with that crash entry (and a silent
+#           sensor that its live neighbours re-link past: their give-ups are in the report)
 # foreign:  malformed samples from a foreign participant are refused and counted; results unchanged
 # realtime: --real-time paces the virtual clock and changes no result
 # parallel: the parallel schedule with the packed codec, with loss: run.sh equals aquapath-sim
@@ -84,13 +85,20 @@ assert r['id'] == 4; print(repr(r['lost_at_s']))" "$work/dds/report.json") || fa
     ;;
   kill)
     # run.sh --kill: the emulator kills sensor 2's process at simulated time 60 s; the report
-    # equals the in-process run with the entry {kind: crash, sensor: 2, at_s: 60}.
-    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/small.yaml" --algorithm adaptive --run "$run" \
+    # equals the in-process run with the entry {kind: crash, sensor: 2, at_s: 60}. In the same
+    # run sensor 4 is silent over [10, 150) s, and with faults_detection.give_up_after 2 its live
+    # neighbours re-link past it: their give-ups travel in SensorResult (lost_ids, lost_at_s), so
+    # the distributed report names them as the in-process one does.
+    { cat "$work/small.yaml"; echo "faults: [{kind: silent, sensor: 4, from_s: 10, to_s: 150}]"
+      echo "faults_detection: {give_up_after: 2}"; } >"$work/kill.yaml"
+    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/kill.yaml" --algorithm adaptive --run "$run" \
       --domain "$domain" --kill 2@60 --out "$work/dds" >/dev/null || fail "run.sh exited $?"
-    { cat "$work/small.yaml"; echo "faults: [{kind: crash, sensor: 2, at_s: 60}]"; } >"$work/crash.yaml"
+    { cat "$work/small.yaml"; echo "faults: [{kind: silent, sensor: 4, from_s: 10, to_s: 150}, {kind: crash, sensor: 2, at_s: 60}]"
+      echo "faults_detection: {give_up_after: 2}"; } >"$work/crash.yaml"
     "$sim" run "$work/crash.yaml" --algorithm adaptive --mode network --quiet --out "$work/sim" >/dev/null
     "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs"
     grep -q '"status": "degraded"' "$work/dds/report.json" || fail "the report does not say degraded"
+    grep -q "re-linked past sensor 4" "$work/dds/report.json" || fail "the report does not say who re-linked past sensor 4"
     grep -q "sensor 2 crashed at simulated time 60" "$work/dds/logs/channel.log" || fail "the emulator did not kill sensor 2"
     no_leftovers
     ;;
