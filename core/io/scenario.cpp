@@ -474,7 +474,8 @@ const std::vector<Entry>& entries() {
           .fallback(30)
           .to(into(&S::give_up_after))
           .doc("unanswered resends (exponential back-off, x16 at most) after which a sensor or the robot takes a "
-               "sensor for lost and goes on without it (docs/faults.md); 30 is every resend a frame gets"),
+               "sensor for lost and goes on without it (docs/faults.md); 30 is every resend a frame gets; too few "
+               "take live sensors for lost (≤ 2 in the 10-sensor §5.9.5 network)"),
       key("comparison.per_gap", K::kIntegerList)
           .range(I::closed(1, 1000))
           .shown_default("none")
