@@ -309,6 +309,13 @@ const std::vector<Entry>& entries() {
           .to(into(&S::adaptive, &AdaptiveParams::heartbeat_rounds))
           .doc("parallel: a sensor with no news still transmits at least every this many of its turns, so its "
                "neighbours know it is alive"),
+      key("adaptive.lost_after_heartbeats", K::kInteger)
+          .range(ad::kLostAfterHeartbeats)
+          .fallback(3)
+          .to(into(&S::adaptive, &AdaptiveParams::lost_after_heartbeats))
+          .doc("parallel: a chain neighbour not known final and unheard for (this · (heartbeat_rounds + 1) + 1) TDMA "
+               "cycles is lost and the chain re-linked round it; the robot gives up on a sensor after this many "
+               "unanswered queries (see faults.md)"),
       key("tanbug.r_s_m", K::kNumber)
           .range(I::closed(0.01, lim::kMaxX_m))
           .unit("m")

@@ -122,6 +122,7 @@ std::optional<FieldError> validate(const AdaptiveParams& p) {
         check_field("patience", p.patience, lim::kPatience), check_field("tolerance", p.tolerance, lim::kTolerance),
         check_field("max_iterations", p.max_iterations, lim::kMaxIterations),
         check_field("heartbeat_rounds", p.heartbeat_rounds, lim::kHeartbeatRounds),
+        check_field("lost_after_heartbeats", p.lost_after_heartbeats, lim::kLostAfterHeartbeats),
         check_field("slot_guard_s", p.slot_guard_s, lim::kSlotGuard_s)}) {
     if (error) return error;
   }

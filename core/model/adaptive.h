@@ -31,24 +31,27 @@ struct AdaptiveParams {
   double tolerance = 1e-5;  ///< quiet when H^R improves its best by at most this (normalized)
   int max_iterations = 300;
   Schedule schedule = Schedule::kSequential;
-  int heartbeat_rounds = 5;
-  double slot_guard_s = 0.05;  ///< parallel: TDMA slot guard beyond air time and propagation  ///< parallel: a silent
-                               ///< sensor still transmits at least every this many turns
+  int heartbeat_rounds = 5;    ///< parallel: a silent sensor still transmits at least every this many turns
+  double slot_guard_s = 0.05;  ///< parallel: TDMA slot guard beyond air time and propagation
+  /// parallel: a neighbour not known Final and unheard for (lost_after_heartbeats · (heartbeat_rounds
+  /// + 1) + 1) cycles is lost (docs/faults.md); the robot gives up on a sensor after this many queries
+  int lost_after_heartbeats = 3;
 };
 
 /// What validate(AdaptiveParams) accepts, field by field; the scenario key table documents these.
 /// The iteration counts fit the wire's 16-bit iteration field.
 namespace adaptive_limits {
-inline constexpr Interval kAlpha = Interval::closed(0.0, 1.0);                ///< alpha
-inline constexpr Interval kK = Interval::above(0.0);                          ///< k
-inline constexpr Interval kHops = Interval::closed(1.0, 100000.0);            ///< hops
-inline constexpr Interval kMaxStep_m = Interval::above(0.0);                  ///< max_step_m
-inline constexpr Interval kMinIterations = Interval::closed(0.0, 65535.0);    ///< min_iterations
-inline constexpr Interval kPatience = Interval::closed(1.0, 1000000.0);       ///< patience
-inline constexpr Interval kTolerance = Interval::at_least(0.0);               ///< tolerance
-inline constexpr Interval kMaxIterations = Interval::closed(1.0, 65535.0);    ///< max_iterations
-inline constexpr Interval kHeartbeatRounds = Interval::closed(1.0, 65535.0);  ///< heartbeat_rounds
-inline constexpr Interval kSlotGuard_s = Interval::closed(1e-3, 3600.0);      ///< slot_guard_s
+inline constexpr Interval kAlpha = Interval::closed(0.0, 1.0);                   ///< alpha
+inline constexpr Interval kK = Interval::above(0.0);                             ///< k
+inline constexpr Interval kHops = Interval::closed(1.0, 100000.0);               ///< hops
+inline constexpr Interval kMaxStep_m = Interval::above(0.0);                     ///< max_step_m
+inline constexpr Interval kMinIterations = Interval::closed(0.0, 65535.0);       ///< min_iterations
+inline constexpr Interval kPatience = Interval::closed(1.0, 1000000.0);          ///< patience
+inline constexpr Interval kTolerance = Interval::at_least(0.0);                  ///< tolerance
+inline constexpr Interval kMaxIterations = Interval::closed(1.0, 65535.0);       ///< max_iterations
+inline constexpr Interval kHeartbeatRounds = Interval::closed(1.0, 65535.0);     ///< heartbeat_rounds
+inline constexpr Interval kSlotGuard_s = Interval::closed(1e-3, 3600.0);         ///< slot_guard_s
+inline constexpr Interval kLostAfterHeartbeats = Interval::closed(1.0, 1000.0);  ///< lost_after_heartbeats
 }  // namespace adaptive_limits
 
 /// The first field of `params` that cannot be used (name, value, what is accepted), or nullopt.

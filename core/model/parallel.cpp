@@ -17,8 +17,8 @@ ParallelSensor::ParallelSensor(const SensingObjective& objective, const Adaptive
       params_(params),
       norm_(norm),
       initial_(initial),
-      hoods_(hoods),
-      shares_(shares),
+      hoods_(&hoods),
+      shares_(&shares),
       index_(index),
       rule_(params) {
   own_.push_back(index);
@@ -28,6 +28,29 @@ ParallelSensor::ParallelSensor(const SensingObjective& objective, const Adaptive
   depth_.resize(initial.node_count());
   for (size_t k = 0; k < depth_.size(); ++k) depth_[k] = initial.node(k).z_m;
   states_.assign(initial.sensors.size(), QuietState::kActive);
+  lost_.assign(initial.sensors.size(), false);
+}
+
+void ParallelSensor::relink(const std::vector<Neighbourhood>& hoods, const std::vector<SensorShare>& shares,
+                            const std::vector<bool>& lost) {
+  hoods_ = &hoods;
+  shares_ = &shares;
+  lost_.assign(states_.size(), false);
+  for (size_t s = 0; s < lost.size() && s < lost_.size(); ++s) lost_[s] = lost[s] && s != index_;
+}
+
+std::optional<size_t> ParallelSensor::live_prev() const {
+  for (size_t t = index_; t-- > 0;) {
+    if (!lost_[t]) return t;
+  }
+  return std::nullopt;
+}
+
+std::optional<size_t> ParallelSensor::live_next() const {
+  for (size_t t = index_ + 1; t < lost_.size(); ++t) {
+    if (!lost_[t]) return t;
+  }
+  return std::nullopt;
 }
 
 void ParallelSensor::learn_depth(size_t k, double z_m) {
@@ -41,7 +64,7 @@ void ParallelSensor::learn_state(size_t s, QuietState state) {
 double ParallelSensor::move(size_t k) {
   // UPDATEDEPTH for node k from the table: its own nodes as they are now, the others as heard.
   const size_t n = initial_.sensors.size();
-  const Neighbourhood& nb = hoods_[k];
+  const Neighbourhood& nb = (*hoods_)[k];
   std::vector<Point> known, chain;
   known.reserve(nb.known.size());
   for (size_t j : nb.known) known.push_back({initial_.node(j).x_m, depth_[j]});
@@ -72,15 +95,15 @@ double ParallelSensor::term() const {
   // waypoints, with what it knows (as the sequential sweep sums them).
   const size_t n = initial_.sensors.size();
   std::vector<Point> known;
-  for (size_t j : hoods_[index_].known) known.push_back({initial_.node(j).x_m, depth_[j]});
+  for (size_t j : (*hoods_)[index_].known) known.push_back({initial_.node(j).x_m, depth_[j]});
   std::vector<std::pair<Point, Point>> pairs;
-  for (size_t w : shares_[index_].owned) {
+  for (size_t w : (*shares_)[index_].owned) {
     if (w + 1 < initial_.waypoints.size()) {
       pairs.emplace_back(Point{initial_.waypoints[w].x_m, depth_[n + w]},
                          Point{initial_.waypoints[w + 1].x_m, depth_[n + w + 1]});
     }
   }
-  const SensorShare& share = shares_[index_];
+  const SensorShare& share = (*shares_)[index_];
   return local_objective(objective_, params_, norm_, known, share.slab_lo_m, share.slab_hi_m, pairs);
 }
 
@@ -94,9 +117,9 @@ ParallelSensor::Turn ParallelSensor::take_turn() {
       state_ = QuietState::kActive;  // a neighbour's news changed its term: work again
       rule_ = ConvergenceRule(params_);
     } else {
-      const bool first = index_ == 0, last = index_ + 1 == states_.size();
-      const bool prev_quiet = first || states_[index_ - 1] != QuietState::kActive;
-      const bool next_quiet = last || states_[index_ + 1] != QuietState::kActive;
+      const auto prev = live_prev(), next = live_next();
+      const bool prev_quiet = !prev || states_[*prev] != QuietState::kActive;
+      const bool next_quiet = !next || states_[*next] != QuietState::kActive;
       if (prev_quiet && next_quiet) {
         state_ = QuietState::kFinal;
         final_turn_ = turns_;

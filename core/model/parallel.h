@@ -29,6 +29,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "core/model/adaptive.h"
@@ -62,6 +63,17 @@ class ParallelSensor {
   void learn_depth(size_t k, double z_m);
   /// News of sensor s's state.
   void learn_state(size_t s, QuietState state);
+  /// The chain re-linked (docs/faults.md): `lost` marks the sensors gone, `hoods` and `shares`
+  /// (NetworkPlan::relinked's, outliving the sensor) give each live sensor its new neighbourhood,
+  /// slab and waypoints; its neighbours on the chain are the nearest live sensors. It moves the
+  /// nodes it moved before (own_nodes()); the waypoints it adopted count in its term at the depth
+  /// it knows for them (its TDMA slot holds its own nodes' news only). Its state is kept (a Quiet
+  /// sensor whose term changed works again).
+  void relink(const std::vector<Neighbourhood>& hoods, const std::vector<SensorShare>& shares,
+              const std::vector<bool>& lost);
+  /// The nearest live sensor before / after it on the chain (none: it is the first / last).
+  std::optional<size_t> live_prev() const;
+  std::optional<size_t> live_next() const;
 
   size_t index() const { return index_; }
   QuietState state() const { return state_; }
@@ -88,9 +100,10 @@ class ParallelSensor {
   const AdaptiveParams& params_;
   const Normalization& norm_;
   const Layout& initial_;
-  const std::vector<Neighbourhood>& hoods_;
-  const std::vector<SensorShare>& shares_;
+  const std::vector<Neighbourhood>* hoods_;
+  const std::vector<SensorShare>* shares_;
   size_t index_;
+  std::vector<bool> lost_;  // per sensor: gone (relink)
   std::vector<size_t> own_;
   std::vector<double> cap_;         // per own node: its step cap
   std::vector<double> last_step_;   // per own node: its last non-zero step

@@ -104,7 +104,12 @@ void AdaptiveRobot::on_protocol_timer(std::uint32_t timer, AgentContext& ctx) {
   }
 }
 
-void AdaptiveRobot::on_heard(size_t, AgentContext& ctx) { poll_heard_s_ = ctx.now(); }
+void AdaptiveRobot::on_heard(size_t s, AgentContext& ctx) {
+  poll_heard_s_ = ctx.now();
+  // On the parallel schedule the sensor it asks is there while the robot hears its broadcasts
+  // (an Active sensor puts its news before the robot's Ack): give up only on a silent one.
+  if (plan_.parallel() && waiting_reply_ && ask_ && s == *ask_) retries_ = 0;
+}
 
 void AdaptiveRobot::on_query_exhausted(AgentContext& ctx) {
   // The sensor it asks is gone: its waypoints are lost with it, unless a neighbour adopted them

@@ -20,7 +20,10 @@ bool differs(const DepthEntry& a, const DepthEntry& b) { return a.node != b.node
 }  // namespace
 
 ParallelSensorAgent::ParallelSensorAgent(const NetworkPlan& plan, size_t index)
-    : plan_(plan),
+    : base_(plan),
+      plan_(&plan),
+      lost_(plan.sensor_count(), false),
+      heard_at_(plan.sensor_count(), 0.0),
       index_(index),
       logic_(*plan.objective, plan.params, plan.norm, plan.initial, plan.hoods, plan.shares, index) {
   direct_.assign(plan.initial.node_count(), false);
@@ -29,12 +32,13 @@ ParallelSensorAgent::ParallelSensorAgent(const NetworkPlan& plan, size_t index)
 }
 
 Motion ParallelSensorAgent::motion() const {
-  const double x = plan_.initial.sensors[index_].x_m;
-  return {t_cmd_, {x, z_from_}, t_cmd_ + std::abs(z_to_ - z_from_) / plan_.sensor_speed_mps, {x, z_to_}};
+  const double x = plan_->initial.sensors[index_].x_m;
+  return {t_cmd_, {x, z_from_}, t_cmd_ + std::abs(z_to_ - z_from_) / plan_->sensor_speed_mps, {x, z_to_}};
 }
 
 std::vector<DepthEntry> ParallelSensorAgent::entries() const {
-  return plan_.depth_entries(index_, [this](size_t k) { return logic_.depth(k); });
+  // The deployment's entries, adopted waypoints or not: the TDMA slot is sized for them.
+  return base_.depth_entries(index_, [this](size_t k) { return logic_.depth(k); });
 }
 
 Frame ParallelSensorAgent::state_frame() {
@@ -53,10 +57,10 @@ Frame ParallelSensorAgent::state_frame() {
 
 Frame ParallelSensorAgent::handoff_frame() {
   WaypointHandoff h;
-  const size_t n = plan_.sensor_count();
-  for (size_t w : plan_.shares[index_].owned) {
+  const size_t n = plan_->sensor_count();
+  for (size_t w : plan_->shares[index_].owned) {
     h.indices.push_back(static_cast<std::uint16_t>(w));
-    h.waypoints.push_back(to_wire({plan_.initial.waypoints[w].x_m, logic_.depth(n + w)}));
+    h.waypoints.push_back(to_wire({plan_->initial.waypoints[w].x_m, logic_.depth(n + w)}));
   }
   handoff_due_ = false;
   return Frame{id(), kRobotId, ++seq_, h};
@@ -64,25 +68,84 @@ Frame ParallelSensorAgent::handoff_frame() {
 
 void ParallelSensorAgent::on_start(AgentContext& ctx) {
   round_ = colour_of(index_) - 2;
-  ctx.set_timer(kPRoundTimer, plan_.tdma.round_start(round_ + 2) - ctx.now());
+  ctx.set_timer(kPRoundTimer, plan_->tdma.round_start(round_ + 2) - ctx.now());
+}
+
+double ParallelSensorAgent::lost_after_s(const NetworkPlan& plan) {
+  const double beats = static_cast<double>(plan.params.lost_after_heartbeats) * (plan.params.heartbeat_rounds + 1);
+  return (beats + 1.0) * plan.tdma.cycle_s();
+}
+
+void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now) {
+  if (s >= lost_.size() || s == index_ || lost_[s] == lost) return;
+  if (lost) {
+    lost_[s] = true;
+    marked_.push_back(s);
+    lost_at_.emplace_back(base_.sensor_id(s), now);
+  } else {
+    // It rejoins, and so do the sensors found lost after it: the chain re-linked round it may
+    // have cut them off (they are found again if they are gone).
+    const auto it = std::find(marked_.begin(), marked_.end(), s);
+    for (auto m = it; m != marked_.end(); ++m) {
+      lost_[*m] = false;
+      heard_at_[*m] = std::max(heard_at_[*m], now);
+    }
+    marked_.erase(it, marked_.end());
+  }
+  const bool any = std::find(lost_.begin(), lost_.end(), true) != lost_.end();
+  relinked_ = any ? std::make_shared<const NetworkPlan>(base_.relinked(lost_)) : nullptr;
+  plan_ = any ? relinked_.get() : &base_;
+  const bool was_first = !logic_.live_prev();
+  logic_.relink(plan_->hoods, plan_->shares, lost_);
+  // A new chain neighbour gets a full lost_after_s() from now before it can be lost in turn.
+  if (const auto p = logic_.live_prev()) heard_at_[*p] = std::max(heard_at_[*p], now);
+  if (const auto n = logic_.live_next()) heard_at_[*n] = std::max(heard_at_[*n], now);
+  // The first live sensor hands the robot its waypoints unasked once Final.
+  if (plan_->protocol == Protocol::kAdaptive && !was_first && !logic_.live_prev() &&
+      logic_.state() == QuietState::kFinal) {
+    handoff_due_ = true;
+  }
+}
+
+void ParallelSensorAgent::watch_neighbours(AgentContext& ctx) {
+  // A neighbour that is not settled sends at least every heartbeat_rounds turns; one we know is
+  // Final may fall silent (its depths are settled, nobody waits for its news).
+  const double limit = lost_after_s(*plan_);
+  // Heard nobody for half of it: it may be the one cut off (a silent window), so wait three times as long.
+  const double wait = ctx.now() - heard_any_at_ > 0.5 * limit ? 3.0 * limit : limit;
+  const ChannelConfig& c = plan_->config.channel;
+  const double x = plan_->initial.sensors[index_].x_m;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const auto nb : {logic_.live_prev(), logic_.live_next()}) {
+      if (!nb || logic_.known_state(*nb) == QuietState::kFinal) continue;
+      // A neighbour by re-linking that no depth brings in range is gone for us at once: the chain is cut there.
+      const bool cut = relinked_ && !c.ideal && std::abs(plan_->initial.sensors[*nb].x_m - x) > c.range_m;
+      if (!cut && ctx.now() - heard_at_[*nb] <= wait) continue;
+      set_lost(*nb, true, ctx.now());
+      changed = true;
+      break;
+    }
+  }
 }
 
 void ParallelSensorAgent::take_round(AgentContext& ctx) {
   round_ += 2;
+  if (plan_->parallel()) watch_neighbours(ctx);
   const bool was_final = logic_.state() == QuietState::kFinal;
   const double z_before = logic_.depth(index_);
   logic_.take_turn();
   if (!was_final && logic_.state() == QuietState::kFinal) {
     final_round_ = round_ + 1;  // rounds count from 1, as run_parallel's
     final_at_ = ctx.now();
-    if (plan_.protocol == Protocol::kAdaptive && index_ == 0) handoff_due_ = true;  // the robot may start
+    if (plan_->protocol == Protocol::kAdaptive && !logic_.live_prev()) handoff_due_ = true;  // the robot may start
   }
   if (logic_.depth(index_) != z_before) {
     z_from_ = position(ctx.now()).z_m;
     z_to_ = logic_.depth(index_);
     t_cmd_ = ctx.now();
     moving_ = std::abs(z_to_ - z_from_) > 0.0;
-    if (moving_) ctx.set_timer(kPMotionTimer, std::abs(z_to_ - z_from_) / plan_.sensor_speed_mps);
+    if (moving_) ctx.set_timer(kPMotionTimer, std::abs(z_to_ - z_from_) / plan_->sensor_speed_mps);
   }
 
   // This round's frame: news first, then the robot's hand-off, then a heartbeat.
@@ -91,7 +154,10 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
                        !std::equal(now_entries.begin(), now_entries.end(), last_sent_.begin(),
                                    [](const DepthEntry& a, const DepthEntry& b) { return !differs(a, b); });
   std::optional<std::pair<Frame, Phase>> out;
-  if (changed) {
+  // A heartbeat a robot's frame put off once goes before the next (the neighbours do not get
+  // those): a sensor not settled is heard at least every heartbeat_rounds + 1 turns (lost_after_s()).
+  const bool overdue = !settled() && silent_turns_ >= plan_->params.heartbeat_rounds;
+  if (changed || overdue) {
     out.emplace(state_frame(), Phase::kSetup);
   } else if (handoff_due_) {
     out.emplace(handoff_frame(), Phase::kTraversal);
@@ -100,11 +166,11 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
     out.emplace(Frame{id(), kRobotId, ++seq_, Ack{*ack_due_}}, Phase::kTraversal);
     ack_due_.reset();
     ++silent_turns_;
-  } else if (!settled() && ++silent_turns_ >= plan_.params.heartbeat_rounds) {
+  } else if (!settled() && ++silent_turns_ >= plan_->params.heartbeat_rounds) {
     out.emplace(state_frame(), Phase::kSetup);
   }
   if (out) {
-    const double wait = plan_.tdma.slot_start(round_, index_) - ctx.now();
+    const double wait = plan_->tdma.slot_start(round_, index_) - ctx.now();
     if (wait > 0.0) {
       slot_frame_ = out->first;
       slot_phase_ = out->second;
@@ -113,7 +179,7 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
       ctx.send(out->first, out->second);
     }
   }
-  ctx.set_timer(kPRoundTimer, plan_.tdma.round_start(round_ + 2) - ctx.now());
+  ctx.set_timer(kPRoundTimer, plan_->tdma.round_start(round_ + 2) - ctx.now());
 }
 
 void ParallelSensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
@@ -129,13 +195,13 @@ void ParallelSensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
 
 bool ParallelSensorAgent::valid(const Frame& f) const {
   if (const auto* u = std::get_if<DepthUpdate>(&f.payload)) {
-    if (!plan_.sensor_index(f.src) || !parallel_phase(u->phase)) return false;
-    const auto max_cm = depth_to_wire(plan_.objective->column().depth_m);
+    if (!plan_->sensor_index(f.src) || !parallel_phase(u->phase)) return false;
+    const auto max_cm = depth_to_wire(plan_->objective->column().depth_m);
     for (const DepthEntry& e : u->entries) {
       if (e.depth_cm > max_cm) return false;
       if (e.node & kWaypointFlag) {
-        if ((e.node & ~kWaypointFlag) >= plan_.initial.waypoints.size()) return false;
-      } else if (!plan_.sensor_index(e.node)) {
+        if ((e.node & ~kWaypointFlag) >= plan_->initial.waypoints.size()) return false;
+      } else if (!plan_->sensor_index(e.node)) {
         return false;
       }
     }
@@ -145,12 +211,15 @@ bool ParallelSensorAgent::valid(const Frame& f) const {
   return false;  // nothing else is addressed to a sensor on this schedule
 }
 
-void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate& u) {
-  const size_t sender = *plan_.sensor_index(frame.src);
-  const size_t n = plan_.sensor_count();
+void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate& u, SimTime now) {
+  const size_t sender = *plan_->sensor_index(frame.src);
+  const size_t n = plan_->sensor_count();
+  heard_at_[sender] = now;
+  if (lost_[sender]) set_lost(sender, false, now);  // it was silent, not gone: it rejoins
   for (const DepthEntry& e : u.entries) {
-    const size_t k = (e.node & kWaypointFlag) ? n + (e.node & ~kWaypointFlag) : *plan_.sensor_index(e.node);
-    const bool direct = k == sender || (k >= n && plan_.owners[k - n] == sender);
+    const size_t k = (e.node & kWaypointFlag) ? n + (e.node & ~kWaypointFlag) : *plan_->sensor_index(e.node);
+    if (k < n && lost_[k]) continue;  // relayed news of a sensor we re-linked round
+    const bool direct = k == sender || (k >= n && plan_->owners[k - n] == sender);
     if (!direct && direct_[k]) continue;  // first-hand news wins over relayed news
     logic_.learn_depth(k, depth_from_wire(e.depth_cm));
     direct_[k] = direct_[k] || direct;
@@ -161,15 +230,16 @@ void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate&
   if (u.token_to == id() && logic_.state() == QuietState::kFinal) repeat_final_ = true;
 }
 
-void ParallelSensorAgent::on_frame(const Frame& frame, AgentContext&) {
+void ParallelSensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
   if (!valid(frame)) {
     ++rejected_;
     return;
   }
-  if (const auto* u = std::get_if<DepthUpdate>(&frame.payload)) return on_depth_update(frame, *u);
+  heard_any_at_ = ctx.now();
+  if (const auto* u = std::get_if<DepthUpdate>(&frame.payload)) return on_depth_update(frame, *u, ctx.now());
   const auto& q = std::get<RobotQuery>(frame.payload);
   // Waypoints are settled only once Final; before that the robot asks again.
-  if (frame.dst != id() || q.want != 1 || plan_.protocol != Protocol::kAdaptive) return;
+  if (frame.dst != id() || q.want != 1 || plan_->protocol != Protocol::kAdaptive) return;
   if (logic_.state() == QuietState::kFinal) {
     handoff_due_ = true;
   } else {
@@ -178,18 +248,17 @@ void ParallelSensorAgent::on_frame(const Frame& frame, AgentContext&) {
 }
 
 NodeId ParallelSensorAgent::waiting_for() const {
-  if (index_ > 0 && logic_.known_state(index_ - 1) != QuietState::kFinal) return plan_.sensor_id(index_ - 1);
-  if (index_ + 1 < plan_.sensor_count() && logic_.known_state(index_ + 1) != QuietState::kFinal) {
-    return plan_.sensor_id(index_ + 1);
+  for (const auto nb : {logic_.live_prev(), logic_.live_next()}) {
+    if (nb && logic_.known_state(*nb) != QuietState::kFinal) return plan_->sensor_id(*nb);
   }
   return 0;
 }
 
 bool ParallelSensorAgent::settled() const {
-  // Final, and so are its chain neighbours as far as it knows.
-  const size_t n = plan_.sensor_count();
-  const bool prev = index_ == 0 || logic_.known_state(index_ - 1) == QuietState::kFinal;
-  const bool next = index_ + 1 == n || logic_.known_state(index_ + 1) == QuietState::kFinal;
+  // Final, and so are its chain neighbours (the live ones) as far as it knows.
+  const auto p = logic_.live_prev(), n = logic_.live_next();
+  const bool prev = !p || logic_.known_state(*p) == QuietState::kFinal;
+  const bool next = !n || logic_.known_state(*n) == QuietState::kFinal;
   return logic_.state() == QuietState::kFinal && prev && next;
 }
 

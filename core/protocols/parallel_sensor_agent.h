@@ -25,7 +25,17 @@
 /// for its news any more; until then its frames name in token_to a neighbour whose Final it has
 /// not heard (the parallel schedule has no token). ADAPTIVE: the first sensor hands the robot its waypoints unasked
 /// when it becomes Final. Done: Final, its neighbours known Final, nothing left to send, the winch at rest.
+///
+/// Faults (docs/faults.md): at each of its rounds it looks at its chain neighbours (the nearest
+/// live sensors before and after it). One it does not know Final, and has not heard for
+/// lost_after_s(), is lost: it re-links the chain round it (NetworkPlan::relinked, the same as
+/// the sequential chain): its neighbours become neighbours, the nearest live sensor adopts its
+/// waypoints, and termination waits for the new neighbours only. Every neighbour of a lost sensor
+/// finds it so itself (nothing is relayed), and a frame from a sensor it found lost (a silent
+/// window that ended) re-links it back in: the sensor rejoins. A sensor that has heard nobody at
+/// all (it is the one cut off, or alone) waits three times as long before it declares anyone lost.
 
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -39,7 +49,7 @@ namespace aquapath::core {
 class ParallelSensorAgent : public Agent {
  public:
   ParallelSensorAgent(const NetworkPlan& plan, size_t index);
-  NodeId id() const override { return plan_.sensor_id(index_); }
+  NodeId id() const override { return base_.sensor_id(index_); }
   Point position(SimTime t) const override { return motion().at(t); }
   Motion motion() const override;
   void on_start(AgentContext& ctx) override;
@@ -52,16 +62,37 @@ class ParallelSensorAgent : public Agent {
   int final_round() const { return final_round_; }
   SimTime final_at() const { return final_at_; }
   int rejected() const { return rejected_; }
+  /// The sensors it found lost (and when), in the order it found them; a sensor that rejoined
+  /// stays listed.
+  const std::vector<std::pair<NodeId, SimTime>>& lost() const { return lost_at_; }
+  /// The plan as it knows it now: re-linked round the sensors it takes for lost.
+  const NetworkPlan& plan() const { return *plan_; }
+  /// How long a chain neighbour not known Final may stay unheard before it is lost:
+  /// (lost_after_heartbeats · (heartbeat_rounds + 1) + 1) TDMA cycles (a sensor not settled sends
+  /// a DepthUpdate at least every heartbeat_rounds + 1 of its turns, one turn a cycle).
+  static double lost_after_s(const NetworkPlan& plan);
 
  private:
   bool valid(const Frame& frame) const;
-  void on_depth_update(const Frame& frame, const DepthUpdate& update);
+  void on_depth_update(const Frame& frame, const DepthUpdate& update, SimTime now);
   void take_round(AgentContext& ctx);
   std::vector<DepthEntry> entries() const;
   Frame state_frame();
   Frame handoff_frame();
 
-  const NetworkPlan& plan_;
+  /// Looks at its chain neighbours at its round (the table's fault rule above).
+  void watch_neighbours(AgentContext& ctx);
+  /// Sensor s lost (true) or back (false): re-link.
+  void set_lost(size_t s, bool lost, SimTime now);
+
+  const NetworkPlan& base_;
+  const NetworkPlan* plan_;  // base_, or relinked_ once a sensor is lost
+  std::shared_ptr<const NetworkPlan> relinked_;
+  std::vector<bool> lost_;
+  std::vector<size_t> marked_;  // the sensors lost_ marks, in the order it found them
+  std::vector<std::pair<NodeId, SimTime>> lost_at_;
+  std::vector<SimTime> heard_at_;  // per sensor: its last frame heard, or when it became a neighbour
+  SimTime heard_any_at_ = 0.0;     // the last frame heard from anyone
   size_t index_;
   ParallelSensor logic_;
   std::vector<bool> direct_;  // per node: heard first-hand from its owner

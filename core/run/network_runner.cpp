@@ -45,13 +45,17 @@ SensorReport report_of(const SensorAgent& agent, const NetworkPlan& plan) {
 SensorReport report_of(const ParallelSensorAgent& agent, const NetworkPlan& plan) {
   SensorReport r;
   r.id = agent.id();
-  for (size_t k : agent.logic().own_nodes())
+  const auto s = *plan.sensor_index(agent.id());
+  r.depths.emplace_back(static_cast<std::uint32_t>(s), agent.logic().depth(s));
+  for (size_t w : agent.plan().shares[s].owned) {  // with the waypoints it adopted from lost sensors
+    const size_t k = plan.sensor_count() + w;
     r.depths.emplace_back(static_cast<std::uint32_t>(k), agent.logic().depth(k));
+  }
   r.iterations = agent.final_round();
   r.converged = agent.logic().converged();
   r.converged_at_s = agent.final_at();
   r.rejected = agent.rejected();
-  (void)plan;
+  r.found_lost = agent.lost();
   return r;
 }
 
@@ -318,7 +322,7 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
     // No decider: the network is quiet when its last sensor is Final.
     rec.schedule = "parallel";
     rec.iterations = 0;
-    rec.converged = sensors.size() == plan.sensor_count();
+    rec.converged = sensors.size() + rec.lost_sensors.size() == plan.sensor_count();  // the live ones reported
     rec.sim_time_converged_s = 0.0;
     rec.sensor_rounds_to_quiet.assign(plan.sensor_count(), 0);
     for (const SensorReport& r : sensors) {

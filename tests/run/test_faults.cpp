@@ -3,9 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "core/protocols/agents.h"
+#include "core/protocols/parallel_sensor_agent.h"
 #include "core/run/network_runner.h"
 #include "core/run/runner.h"
 #include "idl/wire.h"
@@ -16,15 +20,16 @@ namespace {
 const char* kModem = "channel: {bit_rate_bps: 300, frame_overhead_bytes: 8, sound_speed_mps: 1500, range_m: 40}";
 
 /// The thesis' 10-sensor network of §5.9.5 (V = 3, k = 4000) over the modem, with `faults`.
-Scenario network(const std::string& faults, const std::string& extra = "") {
+/// `schedule` names adaptive.schedule ("": the default, sequential).
+Scenario network(const std::string& faults, const std::string& extra = "", const std::string& schedule = "") {
   return parse_scenario(std::string(R"(
 seed: 1
 sensors: {spacing_m: 15, depths_m: [10, 10, 10, 10, 10, 10, 10, 10, 10, 10]}
 robot_waypoints: {per_gap: 3, depths_m: 10}
-adaptive: {alpha: 0.1, k: 4000, hops: 1, max_iterations: 100}
+adaptive: {alpha: 0.1, k: 4000, hops: 1, max_iterations: 100)") +
+                            (schedule.empty() ? "" : ", schedule: " + schedule) + R"(}
 robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 165, z_m: 10}}
-)") + kModem + "\n" + extra +
-                            (faults.empty() ? "" : "faults:\n" + faults),
+)" + kModem + "\n" + extra + (faults.empty() ? "" : "faults:\n" + faults),
                         "test");
 }
 
@@ -163,10 +168,11 @@ class DyingTransport : public StepTransport {
   SimTime gone_at_s_;
 };
 
-TEST(Faults, ANodeWhoseHostIsGoneEqualsTheCrashEntryAtThatTime) {
-  // As a node process killed by hand: the emulator's proxy finds it gone at a step; the report
-  // says when, and the in-process run with that crash entry reproduces it to the bit.
-  const Scenario s = network("");
+/// The run of `s` with sensor 6's host gone from `gone_at_s` on, as the emulator sees it (a
+/// node process killed by hand), and the in-process run of `with_entry(t)`, the crash entry at
+/// the time the first reports, must agree to the bit.
+void expect_host_gone_equals_crash_entry(const Scenario& s, SimTime gone_at_s,
+                                         const std::function<Scenario(const std::string&)>& with_entry) {
   const SensingObjective objective(s.column, s.covariance);
   const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
   NetworkNodes nodes = make_nodes(plan);
@@ -177,7 +183,7 @@ TEST(Faults, ANodeWhoseHostIsGoneEqualsTheCrashEntryAtThatTime) {
   auto host = [&](Agent& a) {
     hosts.push_back(std::make_unique<AgentHost>(a));
     transports.push_back(std::make_unique<LoopbackTransport>(*hosts.back()));
-    if (a.id() == 6) transports.push_back(std::make_unique<DyingTransport>(*transports.back(), 400.0));
+    if (a.id() == 6) transports.push_back(std::make_unique<DyingTransport>(*transports.back(), gone_at_s));
     by_id[a.id()] = transports.back().get();
     agents[a.id()] = &a;
   };
@@ -199,13 +205,227 @@ TEST(Faults, ANodeWhoseHostIsGoneEqualsTheCrashEntryAtThatTime) {
   ASSERT_EQ(distributed.lost_sensors.size(), 1u);
   EXPECT_EQ(crashed, std::vector<NodeId>{6});
   const double at = distributed.lost_sensors[0].second;
-  EXPECT_GE(at, 400.0);
+  EXPECT_GE(at, gone_at_s);
   std::ostringstream entry;
   entry.precision(17);
   entry << "  - {kind: crash, sensor: 6, at_s: " << at << "}";
-  const RunRecord local = run_network_one(network(entry.str()), Algorithm::kAdaptive, {}, wire::cdr_size);
+  const RunRecord local = run_network_one(with_entry(entry.str()), Algorithm::kAdaptive, {}, wire::cdr_size);
   EXPECT_EQ(json_of(distributed), json_of(local));
 }
 
+TEST(Faults, ANodeWhoseHostIsGoneEqualsTheCrashEntryAtThatTime) {
+  // As a node process killed by hand: the emulator's proxy finds it gone at a step; the report
+  // says when, and the in-process run with that crash entry reproduces it to the bit.
+  expect_host_gone_equals_crash_entry(network(""), 400.0, [](const std::string& f) { return network(f); });
+}
+
+// ---------------------------------------------------------------------------------------------
+// The parallel schedule (docs/faults.md): missed heartbeats find a lost neighbour.
+
+/// The same network on the parallel schedule.
+Scenario parallel(const std::string& faults) { return network(faults, "", "parallel"); }
+
+/// A parallel run in process with its agents at hand.
+struct ParallelRun {
+  Scenario scenario;
+  std::unique_ptr<SensingObjective> objective;
+  NetworkPlan plan;
+  NetworkNodes nodes;
+  SimResult result;
+  RunRecord record;
+  const ParallelSensorAgent& sensor(int id) const {
+    return dynamic_cast<const ParallelSensorAgent&>(*nodes.sensors[static_cast<size_t>(id - 1)]);
+  }
+};
+
+std::unique_ptr<ParallelRun> run_parallel_network(const std::string& faults,
+                                                  Algorithm algorithm = Algorithm::kAdaptive) {
+  auto r = std::make_unique<ParallelRun>();
+  r->scenario = parallel(faults);
+  r->objective = std::make_unique<SensingObjective>(r->scenario.column, r->scenario.covariance);
+  r->plan = make_run_plan(r->scenario, *r->objective, algorithm, {}, wire::cdr_size);
+  r->nodes = make_nodes(r->plan);
+  SimOptions options;
+  options.faults = r->scenario.faults;
+  options.fault_seed = r->scenario.seed;
+  NetworkSimulator sim(AcousticChannel(r->plan.config.channel, r->scenario.seed), r->plan.sizer(wire::cdr_size),
+                       options);
+  for (auto& a : r->nodes.sensors) sim.add_agent(a.get());
+  if (r->nodes.robot) sim.add_agent(r->nodes.robot.get());
+  r->result = sim.run();
+  std::vector<SensorReport> reports;
+  for (const auto& a : r->nodes.sensors) reports.push_back(report_of(*a, r->plan));
+  std::optional<RobotReport> robot;
+  if (r->nodes.robot) robot = report_of(*r->nodes.robot);
+  r->record =
+      make_network_record(r->scenario, algorithm, r->plan, reports, robot, std::nullopt, r->result, sim.ledger());
+  // The in-process runner builds the same record.
+  EXPECT_EQ(json_of(r->record), json_of(run_network_one(r->scenario, algorithm, {}, wire::cdr_size)));
+  return r;
+}
+
+/// Who found sensor `id` lost, and when.
+std::map<NodeId, SimTime> finders(const ParallelRun& r, NodeId id) {
+  std::map<NodeId, SimTime> out;
+  for (const auto& a : r.nodes.sensors) {
+    for (const auto& l : dynamic_cast<const ParallelSensorAgent&>(*a).lost()) {
+      if (l.first == id && !out.count(a->id())) out[a->id()] = l.second;
+    }
+  }
+  return out;
+}
+
+TEST(Faults, ParallelNeighboursFindACrashedSensorWithinTheBoundAndReLink) {
+  const auto clean = run_parallel_network("");
+  ASSERT_EQ(clean->record.status, "ok") << clean->record.message;
+  const auto r = run_parallel_network("  - {kind: crash, sensor: 4, at_s: 100}");
+  const RunRecord& rec = r->record;
+  ASSERT_EQ(rec.status, "degraded") << rec.message;
+  ASSERT_EQ(rec.lost_sensors.size(), 1u);
+  EXPECT_EQ(rec.lost_sensors[0], std::make_pair(4, 100.0));
+  EXPECT_EQ(rec.schedule, "parallel");
+  // Its two neighbours find it themselves, no sooner than lost_after_s() after its last frame
+  // (sent before 100 s) and no later than lost_after_s() and a cycle after the crash.
+  const double bound = ParallelSensorAgent::lost_after_s(r->plan);
+  const auto found = finders(*r, 4);
+  ASSERT_EQ(found.size(), 2u);
+  for (NodeId n : {NodeId{3}, NodeId{5}}) {
+    ASSERT_TRUE(found.count(n)) << "sensor " << n;
+    EXPECT_GT(found.at(n), bound);
+    EXPECT_LE(found.at(n), 100.0 + bound + r->plan.tdma.cycle_s()) << "sensor " << n;
+  }
+  for (const auto& a : r->nodes.sensors) {
+    const auto& p = dynamic_cast<const ParallelSensorAgent&>(*a);
+    if (a->id() != 3 && a->id() != 5 && a->id() != 4) {
+      EXPECT_TRUE(p.lost().empty()) << "sensor " << a->id();
+    }
+  }
+  // Re-linked: 3 and 5 are neighbours, and sensor 4's waypoints belong to one of them.
+  const NetworkPlan& p3 = r->sensor(3).plan();
+  for (size_t w = 0; w < r->plan.owners.size(); ++w) {
+    if (r->plan.owners[w] == 3) {
+      EXPECT_TRUE(p3.owners[w] == 2 || p3.owners[w] == 4) << "waypoint " << w;
+    }
+  }
+  EXPECT_TRUE(p3.shares[3].owned.empty());
+  EXPECT_EQ(r->sensor(3).logic().live_next(), std::optional<size_t>(4));
+  EXPECT_EQ(r->sensor(5).logic().live_prev(), std::optional<size_t>(2));
+  // Termination still completes: every live sensor Final, the robot past sensor 4 at the end.
+  for (const auto& a : r->nodes.sensors) {
+    if (a->id() != 4) {
+      EXPECT_EQ(dynamic_cast<const ParallelSensorAgent&>(*a).logic().state(), QuietState::kFinal);
+    }
+  }
+  EXPECT_TRUE(r->result.all_done);
+  ASSERT_FALSE(rec.robot_path.empty());
+  EXPECT_EQ(rec.robot_path.back().x_m, 165.0);
+  EXPECT_LT(rec.posterior_final, rec.posterior_initial);
+  EXPECT_LT(rec.posterior_final, 0.70);  // the fault-free parallel run's, within a few hundredths
+  // Repeated to the bit.
+  EXPECT_EQ(json_of(rec), json_of(run_parallel_network("  - {kind: crash, sensor: 4, at_s: 100}")->record));
+}
+
+TEST(Faults, ParallelSurvivesTwoCrashesAndTheFirstSensor) {
+  const auto two =
+      run_parallel_network("  - {kind: crash, sensor: 4, at_s: 100}\n  - {kind: crash, sensor: 9, at_s: 100}");
+  ASSERT_EQ(two->record.status, "degraded") << two->record.message;
+  EXPECT_EQ(two->record.lost_sensors.size(), 2u);
+  EXPECT_EQ(two->record.robot_path.back().x_m, 165.0);
+  EXPECT_LT(two->record.posterior_final, two->record.posterior_initial);
+  EXPECT_EQ(finders(*two, 9).size(), 2u);  // 8 and 10
+  // Two neighbours at once: 3 and 6 are 45 m apart, out of range, so the chain is cut there
+  // (each finds the far side gone at once) and each part finishes on its own.
+  const auto pair =
+      run_parallel_network("  - {kind: crash, sensor: 4, at_s: 100}\n  - {kind: crash, sensor: 5, at_s: 100}");
+  ASSERT_EQ(pair->record.status, "degraded") << pair->record.message;
+  EXPECT_EQ(pair->sensor(3).logic().live_next(), std::nullopt);
+  EXPECT_EQ(pair->sensor(6).logic().live_prev(), std::nullopt);
+  EXPECT_NE(pair->record.message.find("sensor 3 re-linked past sensor 6"), std::string::npos) << pair->record.message;
+  EXPECT_EQ(pair->record.robot_path.back().x_m, 165.0);
+  // The first sensor, before the start: sensor 2 becomes the first and hands over unasked.
+  const auto first = run_parallel_network("  - {kind: crash, sensor: 1, at_s: 0}");
+  ASSERT_EQ(first->record.status, "degraded") << first->record.message;
+  EXPECT_EQ(first->sensor(2).logic().live_prev(), std::nullopt);
+  EXPECT_EQ(first->record.robot_path.back().x_m, 165.0);
+  EXPECT_LT(first->record.posterior_final, first->record.posterior_initial);
+}
+
+TEST(Faults, ParallelAlg1ReLinksAroundACrash) {
+  const auto r = run_parallel_network("  - {kind: crash, sensor: 5, at_s: 50}", Algorithm::kDepth);
+  ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+  EXPECT_TRUE(r->record.converged);  // the live sensors all went quiet by their rule
+  EXPECT_EQ(finders(*r, 5).size(), 2u);
+  EXPECT_TRUE(r->result.all_done);
+  // Sensors 4 and 6 moved on with each other as neighbours.
+  const auto clean = run_parallel_network("", Algorithm::kDepth);
+  EXPECT_NE(r->record.sensors[3].z_m, clean->record.sensors[3].z_m);
+  EXPECT_NE(r->record.sensors[5].z_m, clean->record.sensors[5].z_m);
+}
+
+TEST(Faults, ParallelSilentWindowShortIsNothingLongRejoins) {
+  const double bound = ParallelSensorAgent::lost_after_s(run_parallel_network("")->plan);
+  // Shorter than the bound: nobody is lost, the run is ok.
+  std::ostringstream shorter;
+  shorter << "  - {kind: silent, sensor: 7, from_s: 60, to_s: " << 60.0 + 0.5 * bound << "}";
+  const auto a = run_parallel_network(shorter.str());
+  EXPECT_EQ(a->record.status, "ok") << a->record.message;
+  for (const auto& s : a->nodes.sensors) EXPECT_TRUE(dynamic_cast<const ParallelSensorAgent&>(*s).lost().empty());
+  // Longer: its neighbours find it lost, and it rejoins when it is heard again. The run is
+  // degraded, says so, and ends with every sensor back on the deployment's chain.
+  std::ostringstream longer;
+  longer << "  - {kind: silent, sensor: 7, from_s: 60, to_s: " << 60.0 + 2.0 * bound << "}";
+  const auto b = run_parallel_network(longer.str());
+  ASSERT_EQ(b->record.status, "degraded") << b->record.message;
+  EXPECT_TRUE(b->record.lost_sensors.empty());  // it did not crash
+  EXPECT_NE(b->record.message.find("re-linked past sensor 7"), std::string::npos) << b->record.message;
+  EXPECT_EQ(finders(*b, 7).size(), 2u);
+  for (const auto& s : b->nodes.sensors) {
+    const auto& p = dynamic_cast<const ParallelSensorAgent&>(*s);
+    EXPECT_EQ(p.plan().owners, b->plan.owners) << "sensor " << s->id();
+    EXPECT_EQ(p.logic().state(), QuietState::kFinal) << "sensor " << s->id();
+  }
+  EXPECT_EQ(b->record.robot_path.back().x_m, 165.0);
+  EXPECT_EQ(json_of(b->record), json_of(run_parallel_network(longer.str())->record));
+}
+
+TEST(Faults, ParallelLossBurstIsSurvived) {
+  const auto clean = run_parallel_network("");
+  const auto r = run_parallel_network("  - {kind: loss_burst, from_s: 50, to_s: 110, probability: 0.8}");
+  EXPECT_EQ(r->record.status, "ok") << r->record.message;
+  EXPECT_GT(r->record.ledger.frames_lost, clean->record.ledger.frames_lost);
+  EXPECT_EQ(r->record.robot_path.back().x_m, 165.0);
+  EXPECT_EQ(json_of(r->record),
+            json_of(run_parallel_network("  - {kind: loss_burst, from_s: 50, to_s: 110, probability: 0.8}")->record));
+}
+
+TEST(Faults, ParallelReferenceCrashAtZeroIsTheMissingSensor) {
+  // Reference mode's fault model: a crash at 0 is the §5.9.5 missing sensor, on this schedule too.
+  const std::string yaml = R"(
+seed: 1
+sensors: {spacing_m: 15, depths_m: [10, 10, 10, 10, 10, 10, 10, 10, 10, 10]MISSING}
+robot_waypoints: {per_gap: 3, depths_m: 10}
+adaptive: {alpha: 0.1, k: 4000, hops: 1, max_iterations: 100, schedule: parallel}
+robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 165, z_m: 10}}
+)";
+  const auto with = [&](const std::string& missing, const std::string& faults) {
+    std::string y = yaml;
+    y.replace(y.find("MISSING"), 7, missing);
+    return parse_scenario(y + faults, "parallel");
+  };
+  const Report a = run_reference(with(", missing: [4]", ""), Algorithm::kAdaptive);
+  const Report b = run_reference(with("", "faults:\n  - {kind: crash, sensor: 4, at_s: 0}"), Algorithm::kAdaptive);
+  ASSERT_EQ(b.runs.size(), 1u);
+  EXPECT_EQ(b.runs[0].status, "degraded");
+  EXPECT_EQ(b.runs[0].schedule, "parallel");
+  ASSERT_EQ(b.runs[0].lost_sensors.size(), 1u);
+  EXPECT_EQ(b.runs[0].lost_sensors[0].first, 4);
+  EXPECT_EQ(b.runs[0].posterior_final, a.runs[0].posterior_final);
+  EXPECT_EQ(b.runs[0].rounds_to_quiet, a.runs[0].rounds_to_quiet);
+  EXPECT_GT(b.runs[0].rounds_to_quiet, 0);
+}
+
+TEST(Faults, ParallelHostGoneEqualsTheCrashEntryAtThatTime) {
+  expect_host_gone_equals_crash_entry(parallel(""), 120.0, [](const std::string& f) { return parallel(f); });
+}
 }  // namespace
 }  // namespace aquapath::core
