@@ -311,7 +311,7 @@ const std::vector<Entry>& entries() {
                "neighbours know it is alive"),
       key("adaptive.lost_after_heartbeats", K::kInteger)
           .range(ad::kLostAfterHeartbeats)
-          .fallback(3)
+          .fallback(5)
           .to(into(&S::adaptive, &AdaptiveParams::lost_after_heartbeats))
           .doc("parallel: a chain neighbour not known final and unheard for (this · (heartbeat_rounds + 1) + 1) TDMA "
                "cycles is lost and the chain re-linked round it; the robot gives up on a sensor after this many "

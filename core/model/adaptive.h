@@ -35,7 +35,7 @@ struct AdaptiveParams {
   double slot_guard_s = 0.05;  ///< parallel: TDMA slot guard beyond air time and propagation
   /// parallel: a neighbour not known Final and unheard for (lost_after_heartbeats · (heartbeat_rounds
   /// + 1) + 1) cycles is lost (docs/faults.md); the robot gives up on a sensor after this many queries
-  int lost_after_heartbeats = 3;
+  int lost_after_heartbeats = 5;
 };
 
 /// What validate(AdaptiveParams) accepts, field by field; the scenario key table documents these.

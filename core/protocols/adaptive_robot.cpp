@@ -76,6 +76,7 @@ void AdaptiveRobot::on_ack(size_t s, const Ack&, AgentContext& ctx) {
   // again in a timeout (a cycle of the schedule).
   if (!waiting_reply_ || !ask_ || s != *ask_) return;
   retries_ = 0;
+  unheard_queries_ = 0;
   ctx.set_timer(kQueryTimer, plan_.timeout_s);
 }
 
@@ -108,7 +109,7 @@ void AdaptiveRobot::on_heard(size_t s, AgentContext& ctx) {
   poll_heard_s_ = ctx.now();
   // On the parallel schedule the sensor it asks is there while the robot hears its broadcasts
   // (an Active sensor puts its news before the robot's Ack): give up only on a silent one.
-  if (plan_.parallel() && waiting_reply_ && ask_ && s == *ask_) retries_ = 0;
+  if (plan_.parallel() && waiting_reply_ && ask_ && s == *ask_) unheard_queries_ = 0;
 }
 
 void AdaptiveRobot::on_query_exhausted(AgentContext& ctx) {

@@ -154,10 +154,7 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
                        !std::equal(now_entries.begin(), now_entries.end(), last_sent_.begin(),
                                    [](const DepthEntry& a, const DepthEntry& b) { return !differs(a, b); });
   std::optional<std::pair<Frame, Phase>> out;
-  // A heartbeat a robot's frame put off once goes before the next (the neighbours do not get
-  // those): a sensor not settled is heard at least every heartbeat_rounds + 1 turns (lost_after_s()).
-  const bool overdue = !settled() && silent_turns_ >= plan_->params.heartbeat_rounds;
-  if (changed || overdue) {
+  if (changed) {
     out.emplace(state_frame(), Phase::kSetup);
   } else if (handoff_due_) {
     out.emplace(handoff_frame(), Phase::kTraversal);

@@ -68,8 +68,9 @@ class ParallelSensorAgent : public Agent {
   /// The plan as it knows it now: re-linked round the sensors it takes for lost.
   const NetworkPlan& plan() const { return *plan_; }
   /// How long a chain neighbour not known Final may stay unheard before it is lost:
-  /// (lost_after_heartbeats · (heartbeat_rounds + 1) + 1) TDMA cycles (a sensor not settled sends
-  /// a DepthUpdate at least every heartbeat_rounds + 1 of its turns, one turn a cycle).
+  /// (lost_after_heartbeats · (heartbeat_rounds + 1) + 1) TDMA cycles. A sensor not settled sends
+  /// a DepthUpdate at least every heartbeat_rounds of its turns (one turn a cycle) but for the
+  /// turns the robot's Ack or hand-off takes; the robot asks at most every other cycle.
   static double lost_after_s(const NetworkPlan& plan);
 
  private:

@@ -119,15 +119,19 @@ void RobotAgent::query(std::uint8_t want, AgentContext& ctx) {
   if (waiting_reply_ || !ask_) return;
   send_query(want, ctx);
   retries_ = 0;
+  unheard_queries_ = 0;
   arm_query_timer(retries_, ctx);
 }
 
 void RobotAgent::retry_query(std::uint8_t want, AgentContext& ctx) {
   // ask_ is set while a query is outstanding: the answers reset waiting_reply_ before ask_.
   // On the parallel schedule a live sensor in reach answers every query in its next slot (an Ack
-  // until it is Final): lost_after_heartbeats unanswered ones say it is gone (docs/faults.md).
-  const int limit = plan_.parallel() ? plan_.params.lost_after_heartbeats : plan_.max_retries;
-  if (++retries_ > limit) return on_query_exhausted(ctx);
+  // until it is Final) or is heard broadcasting: lost_after_heartbeats queries with neither say
+  // it is gone (docs/faults.md). The back-off still counts every resend.
+  ++unheard_queries_;
+  if (++retries_ > plan_.max_retries || (plan_.parallel() && unheard_queries_ > plan_.params.lost_after_heartbeats)) {
+    return on_query_exhausted(ctx);
+  }
   send_query(want, ctx);
   // The resend arms the timer as a fresh query does (retry 0), then at once for this retry. The
   // first arm is overridden but kept: it draws from the back-off stream, and every later retry

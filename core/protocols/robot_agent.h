@@ -114,6 +114,7 @@ class RobotAgent : public Agent {
   std::optional<size_t> ask_;   // TANBUG / ADAPTIVE: the sensor to ask next
   bool waiting_reply_ = false;  // a query to ask_ is outstanding
   int retries_ = 0;             // resends of the outstanding query
+  int unheard_queries_ = 0;     // parallel: resends since the asked sensor was last heard or answered
   std::uint16_t seq_ = 1;
   int rejected_ = 0;
   std::uint64_t rng_;
