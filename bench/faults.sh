@@ -5,7 +5,7 @@
 # without faults. Network mode, in process.
 #
 #   bench/faults.sh SIM [STEP_S] [SCHEDULE]   (STEP_S: kill times 0, STEP_S, … up to the fault-free
-#                                              run's end; SCHEDULE: sequential)
+#                                              run's end; SCHEDULE: sequential or parallel)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 sim="$1" step="${2:-100}" schedule="${3:-sequential}"
