@@ -92,6 +92,17 @@ assert r['id'] == 4; print(repr(r['lost_at_s']))" "$work/dds/report.json") || fa
     "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs"
     grep -q '"status": "degraded"' "$work/dds/report.json" || fail "the report does not say degraded"
     grep -q "sensor 2 crashed at simulated time 60" "$work/dds/logs/channel.log" || fail "the emulator did not kill sensor 2"
+    # ... and on the parallel schedule (missed heartbeats, docs/faults.md): --kill 3@40 equals the entry.
+    sed 's/adaptive: {min_iterations: 5, max_iterations: 30}/adaptive: {min_iterations: 5, max_iterations: 30, schedule: parallel}/' \
+      "$work/small.yaml" >"$work/parallel.yaml"
+    grep -q "schedule: parallel" "$work/parallel.yaml" || fail "sed"
+    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/parallel.yaml" --algorithm adaptive --run "$run" \
+      --domain "$domain" --kill 3@40 --out "$work/dds" >/dev/null || fail "run.sh (parallel) exited $?"
+    { cat "$work/parallel.yaml"; echo "faults: [{kind: crash, sensor: 3, at_s: 40}]"; } >"$work/crash.yaml"
+    "$sim" run "$work/crash.yaml" --algorithm adaptive --mode network --quiet --out "$work/sim" >/dev/null
+    "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs (parallel)"
+    grep -q '"status": "degraded"' "$work/dds/report.json" || fail "the parallel report does not say degraded"
+    grep -q '"schedule": "parallel"' "$work/dds/report.json" || fail "the report does not name the parallel schedule"
     no_leftovers
     ;;
   foreign)
