@@ -5,8 +5,8 @@
 # without faults. Network mode, in process.
 #
 #   bench/faults.sh SIM [STEP_S] [SCHEDULE] [GIVE_UP_AFTER]
-#     STEP_S: kill times 0, STEP_S, … up to the fault-free run's end; SCHEDULE: sequential;
-#     GIVE_UP_AFTER: faults_detection.give_up_after (default: the key's, 30)
+#     STEP_S: kill times 0, STEP_S, … up to the fault-free run's end; SCHEDULE: sequential or
+#     parallel; GIVE_UP_AFTER: faults_detection.give_up_after (default: the key's, 30)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 sim="$1" step="${2:-100}" schedule="${3:-sequential}" give_up="${4:-}"

@@ -119,12 +119,20 @@ void RobotAgent::query(std::uint8_t want, AgentContext& ctx) {
   if (waiting_reply_ || !ask_) return;
   send_query(want, ctx);
   retries_ = 0;
+  unheard_queries_ = 0;
   arm_query_timer(retries_, ctx);
 }
 
 void RobotAgent::retry_query(std::uint8_t want, AgentContext& ctx) {
   // ask_ is set while a query is outstanding: the answers reset waiting_reply_ before ask_.
-  if (++retries_ > plan_.give_up_after) return on_query_exhausted(ctx);  // it asks sensors only
+  // On the parallel schedule a live sensor in reach answers every query in its next slot (an Ack
+  // until it is Final) or is heard broadcasting: lost_after_heartbeats queries with neither say
+  // it is gone (docs/faults.md). The back-off still counts every resend. It asks sensors only, so
+  // give_up_after bounds the resends.
+  ++unheard_queries_;
+  if (++retries_ > plan_.give_up_after || (plan_.parallel() && unheard_queries_ > plan_.params.lost_after_heartbeats)) {
+    return on_query_exhausted(ctx);
+  }
   send_query(want, ctx);
   // The resend arms the timer as a fresh query does (retry 0), then at once for this retry. The
   // first arm is overridden but kept: it draws from the back-off stream, and every later retry
