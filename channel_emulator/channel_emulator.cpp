@@ -111,6 +111,7 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
         order.per_gap(static_cast<std::uint16_t>(sc.waypoints_per_gap));
         for (const core::Point& p : sc.layout.sensors) order.sensor_depths_m().push_back(p.z_m);
         order.sense_at_x_m(xs);
+        order.x_quantum_m(sc.channel.value_or(core::ChannelConfig{}).x_quantum_m);
         link.order(order);
         const std::vector<core::NodeId> ids = core::node_ids(sc.layout.sensor_ids, a);
         core::RunRecord rec;

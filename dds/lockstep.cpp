@@ -72,6 +72,7 @@ aquapath::RunOrder make_order(OrderCommand command, std::uint32_t run) {
   aquapath::RunOrder o;
   o.run(run);
   o.command(static_cast<std::uint8_t>(command));
+  o.x_quantum_m(core::kDefaultXQuantum_m);  // the emulator sets the run's in a prepare order
   return o;
 }
 

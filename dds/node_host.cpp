@@ -172,6 +172,12 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
                    o.sensor_depths_m().size(), sc.layout.sensors.size());
         continue;
       }
+      const double x_quantum_m = core::protocol_config(sc).channel.x_quantum_m;
+      if (o.x_quantum_m() != x_quantum_m) {
+        log->error("order for sub-run {} has x quantum {} m, this process's scenario channel.x_quantum_m {} m: ignored",
+                   o.run(), o.x_quantum_m(), x_quantum_m);
+        continue;
+      }
       for (size_t i = 0; i < sc.layout.sensors.size(); ++i) sc.layout.sensors[i].z_m = o.sensor_depths_m()[i];
       s->scenario = std::make_unique<core::Scenario>(sc);
       s->objective = std::make_unique<core::SensingObjective>(s->scenario->column, s->scenario->covariance);

@@ -214,8 +214,8 @@ Error bad_id(const char* field, core::NodeId id, const std::string& accepted) {
 }
 
 Error check_point(const core::WirePoint& p, const std::string& field, const Limits& l) {
-  if (p.x_dm > core::x_to_wire(l.max_x_m)) {
-    return field + ".x_dm = " + std::to_string(p.x_dm) + " (" + metres(core::x_from_wire(p.x_dm)) +
+  if (p.x_dm > core::x_to_wire(l.max_x_m, l.x_quantum_m)) {
+    return field + ".x_dm = " + std::to_string(p.x_dm) + " (" + metres(core::x_from_wire(p.x_dm, l.x_quantum_m)) +
            ") exceeds max_x_m " + metres(l.max_x_m);
   }
   if (p.z_cm > core::depth_to_wire(l.max_depth_m)) {

@@ -23,6 +23,9 @@ constexpr std::size_t kEncapsulation_bytes = 4;
 struct Limits {
   double max_depth_m = 655.35;  ///< deepest z of any position or depth entry
   double max_x_m = 6553.5;      ///< largest x of any position
+  /// The run's x quantum (`channel.x_quantum_m`): what WirePoint::x_dm counts. The default limits
+  /// accept every x the wire can carry with the default quantum.
+  double x_quantum_m = core::kDefaultXQuantum_m;
   /// Sensor ids are 1 … max_sensor_id; below kWaypointFlag, so that a DepthEntry can tell them apart.
   core::NodeId max_sensor_id = core::kWaypointFlag - 1;
   std::size_t max_waypoints = core::kWaypointFlag;  ///< waypoint indices are 0 … max_waypoints-1

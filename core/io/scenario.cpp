@@ -126,11 +126,13 @@ const std::vector<Entry>& entries() {
   namespace ch = channel_limits;
   const std::string in_column = "[0, water_column.depth_m]";
   namespace lim = scenario_limits;
-  // Coordinates the nodes send fit the wire (x in [0, 6553.5] m); the grid and the regions may
-  // reach one wire span beyond either end. Scales and levels are bounded so that every square and
+  // Coordinates the nodes send fit the wire (x in [0, 65535 x quanta]: 6553.5 m with the default
+  // channel.x_quantum_m, checked across keys in check_wire_x); the grid and the regions may reach
+  // one wire span beyond either end. Scales and levels are bounded so that every square and
   // exponential stays a finite, normal double.
-  const Interval wire_x = I::closed(0.0, lim::kMaxX_m);
-  const Interval span_x = I::closed(-lim::kMaxX_m, 2.0 * lim::kMaxX_m);
+  const Interval wire_x = I::closed(0.0, lim::kMaxWireX_m);
+  const std::string on_wire = "; at most 65535 x quanta (6553.5 with the default channel.x_quantum_m)";
+  const Interval span_x = I::closed(-lim::kMaxWireX_m, 2.0 * lim::kMaxWireX_m);
   const Interval span_z = I::closed(-lim::kMaxDepth_m, 2.0 * lim::kMaxDepth_m);
   const Interval sigma = I::closed(0.01, 1e5);
   const Interval level_db = I::closed(-1000.0, 1000.0);
@@ -200,10 +202,10 @@ const std::vector<Entry>& entries() {
           .shown_default("covariance.sigma_d")
           .doc("vertical scale inside the region"),
       key("sensors.spacing_m", K::kNumber)
-          .range(length_m)
+          .range(Interval{0.0, lim::kMaxWireX_m, true, false})
           .unit("m")
           .fallback(15)
-          .accepting("(0, 6553.5]; the last sensor's x at most 6553.5 (the wire)")
+          .accepting("> 0; the last sensor's x at most 65535 x quanta (6553.5 with the default channel.x_quantum_m)")
           .doc("sensor i (1-based) at x = spacing_m · i"),
       key("sensors.depths_m", K::kNumberList)
           .unit("m")
@@ -217,6 +219,7 @@ const std::vector<Entry>& entries() {
       key("sensors.positions[].x_m", K::kNumber)
           .range(wire_x)
           .unit("m")
+          .accepting(">= 0" + on_wire)
           .shown_default("required")
           .doc("the sensor's x"),
       key("sensors.positions[].z_m", K::kNumber)
@@ -353,12 +356,14 @@ const std::vector<Entry>& entries() {
       key("robot.start.x_m", K::kNumber)
           .range(wire_x)
           .unit("m")
+          .accepting(">= 0" + on_wire)
           .doc("the robot's start (without `robot.start`: VORONOI takes the first vertex, TANBUG the column's left "
                "end at the first sensor's depth)"),
       key("robot.start.z_m", K::kNumber).unit("m").accepting(in_column).doc("the robot's start depth"),
       key("robot.end.x_m", K::kNumber)
           .range(wire_x)
           .unit("m")
+          .accepting(">= 0" + on_wire)
           .doc("the robot's end (without `robot.end`: the last vertex, or the column's right end at the last "
                "sensor's depth)"),
       key("robot.end.z_m", K::kNumber).unit("m").accepting(in_column).doc("the robot's end depth"),
@@ -429,6 +434,13 @@ const std::vector<Entry>& entries() {
           .to(into(&S::channel, &ChannelConfig::codec))
           .doc("on-air encoding: air time of the CDR sample, or bit-packed fields (core/net/codec.h) that the "
                "receivers decode; see network.md"),
+      key("channel.x_quantum_m", K::kNumber)
+          .range(ch::kXQuantum_m)
+          .unit("m")
+          .fallback(0.1)
+          .to(into(&S::channel, &ChannelConfig::x_quantum_m))
+          .doc("the quantum x travels in: the wire carries 0 … 65535 of them (decimetres: 6553.5 m); a longer "
+               "layout needs a coarser one (see network.md, \"Positions on the wire\")"),
       key("faults", K::kMappingList)
           .shown_default("none")
           .accepting("at most 1000 entries")
@@ -713,10 +725,11 @@ std::vector<Point> read_sensors(const Values& v, Scenario& sc) {
     sc.sensor_spacing_m = v.value("sensors.spacing_m");
     if (v.size("sensors.depths_m") == 0) v.fail("sensors.depths_m", "must be a non-empty list, one depth per sensor");
     const double last_x_m = sc.sensor_spacing_m * static_cast<double>(v.size("sensors.depths_m"));
-    if (v.size("sensors.depths_m") <= scenario_limits::kMaxSensors && last_x_m > scenario_limits::kMaxX_m) {
+    if (v.size("sensors.depths_m") <= scenario_limits::kMaxSensors && last_x_m > scenario_limits::kMaxWireX_m) {
       v.fail("sensors.spacing_m", show(sc.sensor_spacing_m) + " puts sensor " +
                                       std::to_string(v.size("sensors.depths_m")) + " at x = " + show(last_x_m) +
-                                      ": the wire carries x up to 6553.5 m");
+                                      ": the wire carries x up to " + show(scenario_limits::kMaxWireX_m) +
+                                      " m with the coarsest channel.x_quantum_m");
     }
     for (size_t i = 0; i < v.size("sensors.depths_m"); ++i) {
       const std::string k = "sensors.depths_m[" + std::to_string(i) + "]";
@@ -805,6 +818,26 @@ void set_layout(const Values& v, const std::vector<Point>& all, Scenario& sc) {
     sc.layout.sensor_ids.push_back(id);
   }
   sc.layout.waypoints = waypoints;
+}
+
+/// Every x a node sends fits the wire with the run's x quantum: the last deployed sensor (and so
+/// every waypoint) and the robot's route ends. The column's right margin may reach beyond; a robot
+/// there sends the largest x the wire carries, as it always has.
+void check_wire_x(const Values& v, const Scenario& sc) {
+  const double quantum = sc.channel ? sc.channel->x_quantum_m : kDefaultXQuantum_m;
+  const std::string last = std::to_string(sc.deployment_x_m.size());
+  std::string what = sc.sensor_spacing_m == 0.0
+                         ? "sensors.positions[" + std::to_string(sc.deployment_x_m.size() - 1) + "].x_m"
+                         : "sensor " + last + " (sensors.spacing_m x " + last + ")";
+  double x = sc.deployment_x_m.back();
+  for (const auto& [name, end] :
+       {std::pair{"robot.start.x_m", sc.robot.start}, std::pair{"robot.end.x_m", sc.robot.end}}) {
+    if (end && end->x_m > x) what = name, x = end->x_m;
+  }
+  if (x_fits_wire(x, quantum)) return;
+  v.fail("channel.x_quantum_m", show(quantum) + " m carries x up to " + show(max_wire_x(quantum)) +
+                                    " m (65535 quanta), but " + what + " is at x = " + show(x) +
+                                    " m: set channel.x_quantum_m to at least " + show(smallest_x_quantum(x)) + " m");
 }
 
 /// `faults`: each entry's kind, what it hits and its times, checked together.
@@ -1140,6 +1173,7 @@ Scenario parse_root(const YAML::Node& root, const std::string& source) {
   check_posterior_budget(values, sc);
   set_robot_ends(values, sc);
   validate_components(values, sc);
+  check_wire_x(values, sc);
   read_faults(values, sc);
   if (sc.voronoi.spacing_m > 0.0 && sc.voronoi.spacing_m < 0.01) {
     values.fail("voronoi.spacing_m", show(sc.voronoi.spacing_m) + " is out of range: must be 0 (off) or at least 0.01");

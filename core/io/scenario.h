@@ -29,7 +29,10 @@ class ScenarioError : public std::runtime_error {
 /// What a scenario may ask for, so that every problem it states is representable and fits in
 /// memory (docs/scenario.md, "Limits"); checked before anything is allocated.
 namespace scenario_limits {
-inline constexpr double kMaxX_m = 6553.5;       ///< the wire's x: uint16 decimetres
+inline constexpr double kMaxX_m = 6553.5;  ///< the wire's x with the default quantum: uint16 decimetres
+/// The wire's x with the coarsest quantum (channel_limits::kXQuantum_m); each scenario's own
+/// bound is 65535 of its `channel.x_quantum_m`, checked across keys.
+inline constexpr double kMaxWireX_m = 65535.0 * 10.0;
 inline constexpr double kMaxDepth_m = 655.35;   ///< the wire's z: uint16 centimetres
 inline constexpr double kMaxWhole = 9e15;       ///< whole numbers: |v| <= 9e15 (exact in a double)
 inline constexpr double kMaxSensors = 32767;    ///< sensor ids 1 … 32767 (below the wire's waypoint flag)

@@ -17,7 +17,8 @@ std::optional<FieldError> validate(const ChannelConfig& c) {
                      check_field("loss.carrier_khz", c.carrier_khz, lim::kCarrier_khz),
                      check_field("loss.source_level_db", c.source_level_db, Interval::any()),
                      check_field("loss.noise_level_db", c.noise_level_db, Interval::any()),
-                     check_field("loss.snr_threshold_db", c.snr_threshold_db, Interval::any())}) {
+                     check_field("loss.snr_threshold_db", c.snr_threshold_db, Interval::any()),
+                     check_field("x_quantum_m", c.x_quantum_m, lim::kXQuantum_m)}) {
     if (error) return error;
   }
   return std::nullopt;

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "core/geometry/interval.h"
+#include "core/geometry/quanta.h"
 
 namespace aquapath::core {
 
@@ -32,6 +33,10 @@ struct ChannelConfig {
   double noise_level_db = 70.0;    ///< for `snr`: dB re 1 µPa in the band
   double snr_threshold_db = 10.0;  ///< for `snr`: SNR at which half the frames are lost
   Codec codec = Codec::kCdr;       ///< cdr: air time of the CDR sample; packed: the bit-packed frame
+  /// The quantum x travels in (core/geometry/quanta.h): the wire carries 0 … 65535 of them, so the
+  /// default decimetre reaches 6553.5 m; a longer layout takes a coarser one. Not a property of
+  /// the medium but of the run's frames; it lives here as the scenario key `channel.x_quantum_m`.
+  double x_quantum_m = kDefaultXQuantum_m;
 };
 
 /// What validate(ChannelConfig) accepts, field by field; the scenario key table documents these.
@@ -45,6 +50,9 @@ inline constexpr Interval kRange_m = Interval::above(0.0);                ///< r
 inline constexpr Interval kLossProbability = Interval::closed(0.0, 1.0);  ///< loss_probability
 /// Acoustic modems' carriers: 0.1 … 1000 kHz (Thorp's formula is fitted below ~50 kHz).
 inline constexpr Interval kCarrier_khz = Interval::closed(0.1, 1000.0);  ///< carrier_khz
+/// 1 cm (the depth quantum) … 10 m, which reaches 655.35 km (32 767 sensors, the most ids, 15 m
+/// apart take 491.5 km).
+inline constexpr Interval kXQuantum_m = Interval::closed(0.01, 10.0);  ///< x_quantum_m
 }  // namespace channel_limits
 
 /// The first field of `config` that cannot be used (name, value, what is accepted), or nullopt.

@@ -43,11 +43,11 @@ struct CodecBounds {
   std::size_t waypoints = 0;    ///< waypoint indices are below this
   std::size_t max_entries = 1;  ///< DepthUpdate entries, PositionReport and hand-off lengths
   std::uint16_t max_depth_cm = 3000;
-  std::uint16_t max_x_dm = 65535;
+  std::uint16_t max_x_dm = 65535;  ///< in x quanta (WirePoint::x_dm): the codec needs no metres
   std::uint16_t max_iteration = 65535;
   /// Per sensor id: the waypoints it owns, ascending (a DepthUpdate's own block).
   std::vector<std::vector<std::uint16_t>> owned;
-  /// Per waypoint index: its x on the wire (decimetres), from the deployment plan.
+  /// Per waypoint index: its x on the wire (x quanta), from the deployment plan.
   std::vector<std::uint16_t> waypoint_x_dm;
 };
 

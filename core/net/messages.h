@@ -1,7 +1,7 @@
 #pragma once
 /// What travels on the acoustic medium: the in-process mirror of idl/aquapath.idl. Positions and
-/// depths are quantized as on the wire (x in decimetres, z in centimetres) so that the agents
-/// compute on exactly the values a real receiver decodes.
+/// depths are quantized as on the wire (x in the run's x quantum, decimetres by default; z in
+/// centimetres) so that the agents compute on exactly the values a real receiver decodes.
 
 #include <cstdint>
 #include <iterator>
@@ -28,13 +28,17 @@ constexpr std::uint16_t kWaypointFlag = 0x8000;
 
 /// A position on the wire.
 struct WirePoint {
-  std::uint16_t x_dm = 0;
+  std::uint16_t x_dm = 0;  ///< x in quanta of the run's `channel.x_quantum_m` (decimetres by default, hence the name)
   std::uint16_t z_cm = 0;
 };
 
-/// A position as the wire carries it (x in decimetres, z in centimetres), and back.
-inline WirePoint to_wire(const Point& p) { return {x_to_wire(p.x_m), depth_to_wire(p.z_m)}; }
-inline Point from_wire(const WirePoint& w) { return {x_from_wire(w.x_dm), depth_from_wire(w.z_cm)}; }
+/// A position as the wire carries it (x in quanta of `x_quantum_m`, z in centimetres), and back.
+inline WirePoint to_wire(const Point& p, double x_quantum_m) {
+  return {x_to_wire(p.x_m, x_quantum_m), depth_to_wire(p.z_m)};
+}
+inline Point from_wire(const WirePoint& w, double x_quantum_m) {
+  return {x_from_wire(w.x_dm, x_quantum_m), depth_from_wire(w.z_cm)};
+}
 
 /// The token holder's task, DepthUpdate::phase on the wire (the values are the IDL's; 2 is unused).
 enum class TokenPhase : std::uint8_t {

@@ -96,7 +96,7 @@ void AdaptiveRobot::on_protocol_timer(std::uint32_t timer, AgentContext& ctx) {
       poll_heard_s_ = ctx.now();
       go(ctx);
     }
-    transmit(Frame{kRobotId, plan_.sensor_id(poll_), seq_++, RobotQuery{kWantWaypoints, to_wire(from_)}},
+    transmit(Frame{kRobotId, plan_.sensor_id(poll_), seq_++, RobotQuery{kWantWaypoints, plan_.to_wire(from_)}},
              Phase::kTraversal, ctx);
     ctx.set_timer(kPollTimer, 10.0 * plan_.timeout_s);
   } else if (timer == kQueryTimer && waiting_reply_) {

@@ -56,14 +56,15 @@ CodecBounds codec_bounds(const NetworkPlan& p, const SensingObjective& objective
   for (size_t s = 0; s < p.initial.sensors.size(); ++s) {
     for (size_t w : p.shares[s].owned) b.owned[p.sensor_id(s)].push_back(static_cast<std::uint16_t>(w));
   }
-  for (const Point& w : p.initial.waypoints) b.waypoint_x_dm.push_back(x_to_wire(w.x_m));
+  const double q = p.x_quantum_m();
+  for (const Point& w : p.initial.waypoints) b.waypoint_x_dm.push_back(x_to_wire(w.x_m, q));
   b.max_entries = std::max<std::size_t>(1, p.initial.node_count());
   b.max_depth_cm = depth_to_wire(objective.column().depth_m);
   double x_max = objective.column().x_max_m;
   for (const auto& end : {p.config.robot.start, p.config.robot.end}) {
     if (end) x_max = std::max(x_max, end->x_m);
   }
-  b.max_x_dm = x_to_wire(x_max);
+  b.max_x_dm = x_to_wire(x_max, q);
   // The parallel schedule's frames carry the sender's turns, at most max_iterations + the Final wave.
   const long long turns =
       static_cast<long long>(p.params.max_iterations) +

@@ -89,6 +89,11 @@ struct NetworkPlan {
   /// The parallel schedule's sensor agents run (the controller with `schedule: parallel`).
   bool parallel() const { return run_controller && params.schedule == Schedule::kParallel; }
   size_t sensor_count() const { return initial.sensors.size(); }
+  /// The run's x quantum (`channel.x_quantum_m`): every position an agent sends or decodes.
+  double x_quantum_m() const { return config.channel.x_quantum_m; }
+  /// A position as the wire carries it, and back, with the run's x quantum.
+  WirePoint to_wire(const Point& p) const { return core::to_wire(p, x_quantum_m()); }
+  Point from_wire(const WirePoint& w) const { return core::from_wire(w, x_quantum_m()); }
   NodeId sensor_id(size_t s) const { return static_cast<NodeId>(initial.sensor_ids[s]); }
   /// What sensor `s` broadcasts: its own depth and its waypoints', then the depths it relays for
   /// the sensors up to hops - 1 away, each node's depth as `depth_of(node index)` gives it.

@@ -56,7 +56,7 @@ Frame ParallelSensorAgent::handoff_frame() {
   const size_t n = plan_.sensor_count();
   for (size_t w : plan_.shares[index_].owned) {
     h.indices.push_back(static_cast<std::uint16_t>(w));
-    h.waypoints.push_back(to_wire({plan_.initial.waypoints[w].x_m, logic_.depth(n + w)}));
+    h.waypoints.push_back(plan_.to_wire({plan_.initial.waypoints[w].x_m, logic_.depth(n + w)}));
   }
   handoff_due_ = false;
   return Frame{id(), kRobotId, ++seq_, h};

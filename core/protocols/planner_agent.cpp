@@ -22,7 +22,7 @@ void PlannerAgent::on_frame(const Frame& frame, AgentContext& ctx) {
   for (size_t i = 0; i < r->ids.size(); ++i) {
     if (depth_from_wire(r->positions[i].z_cm) > plan_.objective->column().depth_m) continue;
     if (const auto s = plan_.sensor_index(r->ids[i])) {
-      positions_[*s] = from_wire(r->positions[i]);
+      positions_[*s] = plan_.from_wire(r->positions[i]);
       have_[*s] = true;
     }
   }
@@ -49,7 +49,7 @@ void PlannerAgent::plan_path(std::uint16_t seq, AgentContext& ctx) {
   WaypointHandoff plan;
   for (size_t i = 0; i < res.path.size(); ++i) {  // indices: the path points' order (valid on the wire)
     plan.indices.push_back(static_cast<std::uint16_t>(i));
-    plan.waypoints.push_back(to_wire(res.path[i]));
+    plan.waypoints.push_back(plan_.to_wire(res.path[i]));
   }
   ctx.send_surface(Frame{kPlannerId, kRobotId, seq, plan});
 }

@@ -106,7 +106,7 @@ void RobotAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
 void RobotAgent::send_query(std::uint8_t want, AgentContext& ctx) {
   RobotQuery q;
   q.want = want;
-  q.position = to_wire(from_);
+  q.position = plan_.to_wire(from_);
   transmit(Frame{kRobotId, plan_.sensor_id(*ask_), seq_++, q}, Phase::kTraversal, ctx);
   waiting_reply_ = true;
 }

@@ -242,7 +242,7 @@ void SensorAgent::send_report(AgentContext& ctx) {
   // Convergecast towards the planner: append our own position and pass it one hop shorewards.
   const Point me{plan_->initial.sensors[index_].x_m, table_[index_].cur};
   report_ids_.push_back(id());
-  report_points_.push_back(to_wire(me));
+  report_points_.push_back(plan_->to_wire(me));
   PositionReport r;
   const auto prev = live_before(index_);
   r.relay_to = prev ? plan_->sensor_id(*prev) : kPlannerId;
@@ -259,7 +259,7 @@ void SensorAgent::handoff(NodeId to, AgentContext& ctx) {
   const size_t n = plan_->sensor_count();
   for (size_t w : plan_->shares[index_].owned) {
     h.indices.push_back(static_cast<std::uint16_t>(w));
-    h.waypoints.push_back(to_wire({plan_->initial.waypoints[w].x_m, table_[n + w].cur}));
+    h.waypoints.push_back(plan_->to_wire({plan_->initial.waypoints[w].x_m, table_[n + w].cur}));
   }
   // No Ack: a robot that misses it asks again (AdaptiveRobot polls the first sensor, queries the rest).
   ctx.send(Frame{id(), to, next_seq_++, h}, Phase::kTraversal);
@@ -415,7 +415,7 @@ void SensorAgent::on_robot_query(const Frame& frame, const RobotQuery& q, AgentC
     NextSensor next;
     if (const auto t = live_after(index_)) {
       next.next_id = plan_->sensor_id(*t);
-      next.position = to_wire({plan_->initial.sensors[*t].x_m, table_[*t].cur});
+      next.position = plan_->to_wire({plan_->initial.sensors[*t].x_m, table_[*t].cur});
     }
     ctx.send(Frame{id(), frame.src, frame.seq, next}, Phase::kTraversal);
   } else if (controller_finished()) {  // waypoints are final only once the network has stopped

@@ -8,11 +8,11 @@ void VoronoiRobot::on_plan(const WaypointHandoff& plan, AgentContext& ctx) {
   if (state_ == State::kNotStarted || !queue_.empty() || travelled_.size() != 1) return;
   if (!plan_.config.robot.start && !plan.waypoints.empty()) {
     // No start given: the plan's first vertex is where the robot dives (CHOOSE POINTS).
-    from_ = from_wire(plan.waypoints.front());
+    from_ = plan_.from_wire(plan.waypoints.front());
     travelled_ = {from_};
   }
   for (const WirePoint& w : plan.waypoints) {
-    const Point q = from_wire(w);
+    const Point q = plan_.from_wire(w);
     if (q != from_) queue_.push_back(q);
   }
   dive_time_ = ctx.now();

@@ -83,7 +83,7 @@ Frame frame(core::NodeId src, core::NodeId dst, std::uint16_t seq, core::Payload
   return f;
 }
 
-WirePoint at(double x_m, double z_m) { return core::to_wire({x_m, z_m}); }
+WirePoint at(double x_m, double z_m) { return core::to_wire({x_m, z_m}, core::kDefaultXQuantum_m); }
 
 // The typical case: 10 sensors 15 m apart, 30 m deep, V = 3 waypoints between neighbours.
 Limits scenario_limits() {
@@ -365,6 +365,24 @@ TEST(WireValidate, RejectsDepthsAndPositionsOutOfRange) {
   auto report = position_report(3);
   report.positions[2].z_cm = 0xFFFF;
   expect_rejected(frame(1, core::kPlannerId, 1, report), "positions[2].z_cm");
+}
+
+TEST(WireValidate, PositionsAreCheckedInTheRunsXQuantum) {
+  // channel.x_quantum_m = 0.25: x_dm counts quarter metres; a 15 000 m layout is 60 000 of them.
+  Limits l = scenario_limits();
+  l.max_x_m = 15000.0;
+  l.x_quantum_m = 0.25;
+  const auto query = [](std::uint16_t x) {
+    return frame(core::kRobotId, 3, 1, core::RobotQuery{0, WirePoint{x, 500}});
+  };
+  EXPECT_EQ(validate(query(60000), l), std::nullopt);
+  const auto error = validate(query(60001), l);
+  ASSERT_TRUE(error.has_value());
+  EXPECT_NE(error->find("RobotQuery.position.x_dm = 60001 (15000.25 m) exceeds max_x_m 15000.00 m"), std::string::npos)
+      << *error;
+  EXPECT_EQ(deserialize(query(60001).payload.index(), serialize(query(60001)), l).error, *error);
+  // The bytes do not depend on the quantum: a WirePoint is two uint16 either way.
+  EXPECT_EQ(cdr_size(query(60000)), cdr_size(query(600)));
 }
 
 TEST(WireValidate, RejectsIdsBeyondTheScenario) {

@@ -267,9 +267,33 @@ TEST(Scenario, RefusesProblemsTooLargeToRepresent) {
   expect_refused(kMinimal + "tanbug: {interval_m: 1e-300}", "tanbug.interval_m");
   expect_refused(kMinimal + "voronoi: {spacing_m: 1e-300}", "voronoi.spacing_m");
   expect_refused(kMinimal + "robot: {start: {x_m: -5, z_m: 10}}", "robot.start.x_m", "-5");
+  // Every x a node sends fits the wire: 65535 quanta of channel.x_quantum_m, decimetres by default.
   expect_refused("sensors: {positions: [{x_m: 7000, z_m: 10}]}", "sensors.positions[0].x_m", "7000");
-  // Every sensor's x fits the wire's uint16 decimetres.
+  expect_refused("sensors: {positions: [{x_m: 7000, z_m: 10}]}", "channel.x_quantum_m", "at least 0.107 m");
   expect_refused("sensors: {spacing_m: 3000, depths_m: [10, 10, 10]}", "sensors.spacing_m", "6553.5");
+  expect_refused("sensors: {spacing_m: 3000, depths_m: [10, 10, 10]}", "channel.x_quantum_m", "at least 0.138 m");
+  expect_refused("sensors: {spacing_m: 7e6, depths_m: [10]}", "sensors.spacing_m", "7e+06");
+  expect_refused(kMinimal + "robot: {end: {x_m: 7000, z_m: 10}}", "robot.end.x_m", "at least 0.107 m");
+}
+
+TEST(Scenario, XQuantumWidensTheWireAndIsCheckedAgainstTheLayout) {
+  // 1 000 sensors 15 m apart (the last at 15 000 m): beyond the default decimetres, so refused with
+  // the smallest quantum that fits; accepted with it and with any coarser one.
+  std::string depths = "10";
+  for (int i = 1; i < 1000; ++i) depths += ", 10";
+  const std::string wide = "sensors: {spacing_m: 15, depths_m: [" + depths + "]}\nrobot_waypoints: {per_gap: 1}\n";
+  expect_refused(wide, "channel.x_quantum_m", "0.1 m carries x up to 6553.5 m");
+  expect_refused(wide, "channel.x_quantum_m", "set channel.x_quantum_m to at least 0.229 m");
+  expect_refused(wide + "channel: {x_quantum_m: 0.228}", "channel.x_quantum_m", "0.228 m carries x up to 14942");
+  const Scenario s = parse_scenario(wide + "channel: {x_quantum_m: 0.229}", "test");
+  ASSERT_TRUE(s.channel.has_value());
+  EXPECT_EQ(s.channel->x_quantum_m, 0.229);
+  EXPECT_EQ(s.layout.sensors.back().x_m, 15000.0);
+  EXPECT_EQ(parse_scenario(wide + "channel: {x_quantum_m: 1}", "test").channel->x_quantum_m, 1.0);
+  // The default is decimetres, with or without a channel section; the quantum's own range.
+  EXPECT_EQ(parse_scenario(kMinimal + "channel: {range_m: 40}", "test").channel->x_quantum_m, 0.1);
+  expect_refused(kMinimal + "channel: {x_quantum_m: 0}", "channel.x_quantum_m", "0");
+  expect_refused(kMinimal + "channel: {x_quantum_m: 11}", "channel.x_quantum_m", "11");
 }
 
 TEST(Scenario, RefusesGridsBeyondTheCellBudgetNamingTheKey) {

@@ -377,3 +377,68 @@ TEST(Remote, MissingReportMarksTheRunFailed) {
 
 }  // namespace
 }  // namespace aquapath::core
+
+namespace aquapath::core {
+namespace {
+
+/// Beyond the default wire's 6553.5 m (issue 10): ten sensors at x = 6 500 … 6 635 m on a small
+/// grid, the robot from 6 490 to 6 650 m. The default decimetres refuse the layout; with
+/// `channel.x_quantum_m: 0.2` every position crosses the wire in 0.2 m quanta (32 450 … 33 250).
+Scenario beyond_decimetres(const std::string& channel) {
+  std::string positions;
+  for (int i = 0; i < 10; ++i) positions += (i ? ", " : "") + ("{x_m: " + std::to_string(6500 + 15 * i) + ", z_m: 10}");
+  return parse_scenario("seed: 7\nwater_column: {x_min_m: 6490, x_max_m: 6655}\nsensors: {positions: [" + positions +
+                            "]}\nrobot_waypoints: {per_gap: 3, depths_m: 10}\n"
+                            "robot: {start: {x_m: 6490, z_m: 10}, end: {x_m: 6650, z_m: 10}}\n" +
+                            channel,
+                        "test");
+}
+
+TEST(Network, BeyondTheDecimetreWireTheDefaultQuantumIsRefusedACoarserOneRuns) {
+  try {
+    beyond_decimetres("channel: {ideal: true}");
+    ADD_FAILURE() << "a layout beyond 6553.5 m was accepted with decimetres";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("channel.x_quantum_m"), std::string::npos) << e.what();
+  }
+  // On the ideal channel the protocols give the reference's results, as with decimetres.
+  const Scenario s = beyond_decimetres("channel: {ideal: true, x_quantum_m: 0.2}");
+  const auto& l = s.layout;
+  expect_same_outcome(run_network_one(s, Algorithm::kAdaptive, {}, wire::cdr_size), run_adaptive_path(s));
+  expect_same_outcome(run_network_one(s, Algorithm::kDepth, {}, wire::cdr_size), run_depth(s));
+  const RunRecord voronoi = run_network_one(s, Algorithm::kVoronoi, {}, wire::cdr_size);
+  expect_same_outcome(voronoi, run_voronoi(s, l.sensors, l.sensor_ids));
+  // The planner decoded the sensors' positions beyond 6553.5 m (none saturated at the old bound):
+  // its sensing points span the layout, each within half a quantum of the reference's.
+  ASSERT_FALSE(voronoi.sensing_points.empty());
+  EXPECT_GT(voronoi.sensing_points.back().x_m, 6600.0);
+  expect_same_outcome(run_network_one(s, Algorithm::kTanBug, {}, wire::cdr_size),
+                      run_tanbug(s, l.sensors, l.sensor_ids));
+}
+
+TEST(Remote, LockStepReplayEqualsTheInProcessRunBeyondTheDecimetreWire) {
+  // The nodes build their own plan from the scenario, so they quantize x as the simulator does:
+  // every algorithm, with loss, over CDR and packed frames.
+  for (const char* codec : {"cdr", "packed"}) {
+    const Scenario s = beyond_decimetres(
+        std::string("channel: {range_m: 40, x_quantum_m: 0.2, loss: {model: fixed, probability: 0.1}, codec: ") +
+        codec + "}");
+    for (Algorithm a : {Algorithm::kDepth, Algorithm::kVoronoi, Algorithm::kTanBug, Algorithm::kAdaptive}) {
+      const SensingObjective objective(s.column, s.covariance);
+      const NetworkPlan plan = make_run_plan(s, objective, a, {}, wire::cdr_size);
+      EXPECT_EQ(plan.x_quantum_m(), 0.2);
+      LoopbackNodes loop(plan);
+      const RunRecord remote = run_network_one(s, a, {}, wire::cdr_size, &loop.remote);
+      const RunRecord local = run_network_one(s, a, {}, wire::cdr_size);
+      ASSERT_EQ(local.status, "ok") << codec << " " << to_string(a) << ": " << local.message;
+      if (a != Algorithm::kDepth) EXPECT_NEAR(local.robot_path.back().x_m, 6650.0, 1e-9) << to_string(a);
+      Report ra, rb;
+      ra.runs = {remote};
+      rb.runs = {local};
+      EXPECT_EQ(to_json(ra), to_json(rb)) << codec << " " << to_string(a);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace aquapath::core
