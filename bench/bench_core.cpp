@@ -88,11 +88,22 @@ BENCHMARK(BM_Posterior37)->Unit(benchmark::kMillisecond);
 // --- Scale (issue 10): families over the number of sensors N, with their BigO fit. ---
 
 /// The scale family (bench/scale_scenario.sh, deploy/scenarios/scale-*.yaml): N sensors 15 m
-/// apart at 10 m, V = 1, the 300 b/s modem with 40 m range. The wire's x (uint16 dm, 6553.5 m)
-/// holds at most 435 sensors at 15 m.
+/// apart at 10 m, V = 1, the 300 b/s modem with 40 m range. Beyond 435 sensors the robot's end is
+/// past the decimetre wire's 6553.5 m, so x travels in the finest of the script's coarser quanta
+/// that carries it (channel.x_quantum_m; 0.25 m for 1 000 sensors).
 Scenario scale_scenario(int n) {
   std::string depths = "10";
   for (int i = 1; i < n; ++i) depths += ", 10";
+  std::string quantum;
+  const double end_m = 15.0 * (n + 1);
+  if (end_m > 6553.5) {
+    for (const char* q : {"0.2", "0.25", "0.5", "1", "2", "2.5", "5", "10"}) {
+      if (end_m / std::stod(q) <= 65535.0) {
+        quantum = std::string(", x_quantum_m: ") + q;
+        break;
+      }
+    }
+  }
   return parse_scenario(
       "seed: 1\nwater_column: {depth_m: 30, grid_m: 1}\ncovariance: {sigma_s: 5, sigma_d: 4}\n"
       "sensors: {spacing_m: 15, depths_m: [" +
@@ -103,15 +114,17 @@ Scenario scale_scenario(int n) {
           "robot: {start: {x_m: 0, z_m: 10}, end: {x_m: " +
           std::to_string(15 * (n + 1)) +
           ", z_m: 10}}\n"
-          "channel: {bit_rate_bps: 300, frame_overhead_bytes: 8, sound_speed_mps: 1500, range_m: 40}\n",
+          "channel: {bit_rate_bps: 300, frame_overhead_bytes: 8, sound_speed_mps: 1500, range_m: 40" +
+          quantum + "}\n",
       "scale-" + std::to_string(n));
 }
 
 /// A whole `--mode network` run of one algorithm on the scale family (the report's run record:
 /// the protocol to its end, then the posterior errors).
-void scale_network_run(benchmark::State& state, Algorithm algorithm) {
+void scale_network_run(benchmark::State& state, Algorithm algorithm, Schedule schedule = Schedule::kSequential) {
   const int n = static_cast<int>(state.range(0));
-  const Scenario sc = scale_scenario(n);
+  Scenario sc = scale_scenario(n);
+  sc.adaptive.schedule = schedule;
   for (auto _ : state) {
     const RunRecord rec = run_network_one(sc, algorithm, {}, aquapath::wire::cdr_size);
     benchmark::DoNotOptimize(rec.ledger);
@@ -127,6 +140,19 @@ BENCHMARK(BM_ScaleDepthNetwork)
     ->Arg(100)
     ->Arg(200)
     ->Arg(400)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
+/// ADAPTIVE on the parallel schedule (spatial-reuse TDMA rounds, local termination).
+void BM_ScaleAdaptiveParallelNetwork(benchmark::State& state) {
+  scale_network_run(state, Algorithm::kAdaptive, Schedule::kParallel);
+}
+BENCHMARK(BM_ScaleAdaptiveParallelNetwork)
+    ->Arg(20)
+    ->Arg(100)
+    ->Arg(400)
+    ->Arg(1000)
     ->Unit(benchmark::kMillisecond)
     ->Complexity();
 /// ADAPTIVE: Alg. 4, then the robot's traversal.
@@ -137,6 +163,7 @@ BENCHMARK(BM_ScaleAdaptiveNetwork)
     ->Arg(100)
     ->Arg(200)
     ->Arg(400)
+    ->Arg(1000)
     ->Unit(benchmark::kMillisecond)
     ->Complexity();
 

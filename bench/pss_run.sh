@@ -44,3 +44,10 @@ biggest=$(tail -1 "$work/samples" | tr ' ' '\n' | grep '^aquapath-node' | sort -
 printf 'run.sh exit %s; wall %.1f s; %s samples; peak PSS of all processes %s MB; channel %s; %s %s\n' \
   "$rc" "$wall" "$n" "$peak" "$(first_last aquapath-channel)" "${biggest:-node}" "$(first_last "${biggest:-none}")"
 grep -h "mean occupancy" "$work/out/logs/channel.log" 2>/dev/null | sed 's/^.*\] //' || true
+# The report's own verdict on each run (its status, iterations, simulated time, frames).
+[[ -f "$work/out/report.json" ]] && python3 -c '
+import json, sys
+for r in json.load(open(sys.argv[1]))["runs"]:
+    print("report: %s %s, %s iterations, %.1f s simulated, %d frames, %d bytes" % (r["algorithm"], r["status"],
+          r.get("iterations"), r.get("sim_time_s", 0.0), r["ledger"]["frames_sent"], r["ledger"]["bytes_sent"]))
+' "$work/out/report.json" || true
