@@ -40,7 +40,8 @@ first_last() {  # the PSS (MB) of process NAME at its first and last sample
   awk -v name="$1" '{for (i = 3; i <= NF; ++i) {split($i, kv, "="); if (kv[1] == name) {if (f == "") f = kv[2]; l = kv[2]}}}
     END {if (f != "") printf "%.1f -> %.1f MB", f / 1024, l / 1024; else printf "-"}' "$work/samples"
 }
-biggest=$(tail -1 "$work/samples" | tr ' ' '\n' | grep '^aquapath-node' | sort -t= -k2 -n | tail -1 | cut -d= -f1)
+# (|| true: when every node process has ended by the last sample, grep finds none.)
+biggest=$(tail -1 "$work/samples" | tr ' ' '\n' | { grep '^aquapath-node' || true; } | sort -t= -k2 -n | tail -1 | cut -d= -f1)
 printf 'run.sh exit %s; wall %.1f s; %s samples; peak PSS of all processes %s MB; channel %s; %s %s\n' \
   "$rc" "$wall" "$n" "$peak" "$(first_last aquapath-channel)" "${biggest:-node}" "$(first_last "${biggest:-none}")"
 grep -h "mean occupancy" "$work/out/logs/channel.log" 2>/dev/null | sed 's/^.*\] //' || true

@@ -1,6 +1,7 @@
 # Scale test (issue 10): 1 000 sensors 15 m apart, V = 1, on the 300 b/s modem with 40 m range;
 # beyond the decimetre wire's 6553.5 m, so x travels in 0.25 m quanta (docs/network.md).
-# deploy/run.sh deploy/scenarios/scale-1000.yaml --algorithm depth --per-process 20
+# deploy/run.sh deploy/scenarios/scale-1000.yaml --algorithm depth --per-process 20 (README, "1 000 sensors
+# distributed": it did not complete on the loaded 2-core machine)
 seed: 1
 water_column: {depth_m: 30, grid_m: 1}
 covariance: {sigma_s: 5, sigma_d: 4}
