@@ -113,7 +113,8 @@ void ParallelSensorAgent::watch_neighbours(AgentContext& ctx) {
   const double limit = lost_after_s(*plan_);
   // Heard nobody for half of it: it may be the one cut off (a silent window), so wait three times as long.
   const double wait = ctx.now() - heard_any_at_ > 0.5 * limit ? 3.0 * limit : limit;
-  const ChannelConfig& c = plan_->config.channel;
+  // The channel from base_: set_lost() below replaces a re-linked plan_, and what pointed into it.
+  const ChannelConfig& c = base_.config.channel;
   const double x = plan_->initial.sensors[index_].x_m;
   for (bool changed = true; changed;) {
     changed = false;
