@@ -32,14 +32,13 @@ SensorAgent::SensorAgent(const NetworkPlan& plan, size_t index)
       index_(index),
       rule_(plan.params),
       rng_(detail::backoff_seed(plan.config.seed, plan.sensor_id(index))) {
-  table_.resize(plan.initial.node_count());
-  for (size_t k = 0; k < table_.size(); ++k) table_[k].cur = table_[k].prev = plan.initial.node(k).z_m;
   z_from_ = z_to_ = plan.initial.sensors[index].z_m;
 }
 
 std::unique_ptr<SensorAgent> SensorAgent::restarted(const NetworkPlan& plan, size_t index, double depth_m) {
   auto a = std::make_unique<SensorAgent>(plan, index);
-  a->table_[index].cur = a->table_[index].prev = depth_m;
+  Known& own = a->known_mut(index);
+  own.cur = own.prev = depth_m;
   a->z_from_ = a->z_to_ = depth_m;
   a->restarted_[index] = true;
   a->relink();
@@ -51,13 +50,25 @@ Motion SensorAgent::motion() const {
   return {t_cmd_, {x, z_from_}, t_cmd_ + std::abs(z_to_ - z_from_) / plan_->sensor_speed_mps, {x, z_to_}};
 }
 
+SensorAgent::Known SensorAgent::known(size_t k) const {
+  if (const auto it = table_.find(k); it != table_.end()) return it->second;
+  const double z = base_.initial.node(k).z_m;
+  return Known{z, z};
+}
+
+SensorAgent::Known& SensorAgent::known_mut(size_t k) {
+  const auto [it, fresh] = table_.try_emplace(k);
+  if (fresh) it->second.cur = it->second.prev = base_.initial.node(k).z_m;
+  return it->second;
+}
+
 double SensorAgent::view(size_t k) const {
-  const Known& e = table_[k];
+  const Known e = known(k);
   return plan_->params.schedule == Schedule::kSynchronous && e.cur_iter == iteration_ ? e.prev : e.cur;
 }
 
 void SensorAgent::set_own(size_t k, double z, SimTime now) {
-  Known& e = table_[k];
+  Known& e = known_mut(k);
   if (e.cur_iter != iteration_) {
     e.prev = e.cur;
     e.cur_iter = iteration_;
@@ -72,7 +83,7 @@ void SensorAgent::set_own(size_t k, double z, SimTime now) {
 }
 
 std::vector<DepthEntry> SensorAgent::entries() const {
-  return plan_->depth_entries(index_, [this](size_t k) { return table_[k].cur; });
+  return plan_->depth_entries(index_, [this](size_t k) { return known(k).cur; });
 }
 
 bool SensorAgent::valid(const Frame& f) const {
@@ -110,14 +121,14 @@ void SensorAgent::learn(const Frame& frame, const DepthUpdate& update) {
     if (mine) continue;
     // First-hand news (the sender's own nodes) always wins over relayed news.
     const bool direct = k == *sender || (k >= n && plan_->owners[k - n] == *sender);
-    Known& known = table_[k];
-    if (!direct && known.direct) continue;
-    if (update.iteration > known.cur_iter) {
-      known.prev = known.cur;
-      known.cur_iter = update.iteration;
+    Known& entry = known_mut(k);
+    if (!direct && entry.direct) continue;
+    if (update.iteration > entry.cur_iter) {
+      entry.prev = entry.cur;
+      entry.cur_iter = update.iteration;
     }
-    known.cur = depth_from_wire(e.depth_cm);
-    known.direct = known.direct || direct;
+    entry.cur = depth_from_wire(e.depth_cm);
+    entry.direct = entry.direct || direct;
   }
 }
 
@@ -194,17 +205,17 @@ void SensorAgent::turn_back(float partial, AgentContext& ctx) {
   const auto& owned = plan_->shares[index_].owned;
   for (auto w = owned.rbegin(); w != owned.rend(); ++w) move_node(n + *w, ctx);
   // This sensor's term of the sweep objective, from what it knows now.
-  std::vector<Point> known;
-  for (size_t j : plan_->hoods[index_].known) known.push_back({plan_->initial.node(j).x_m, table_[j].cur});
+  std::vector<Point> hood;
+  for (size_t j : plan_->hoods[index_].known) hood.push_back({plan_->initial.node(j).x_m, known(j).cur});
   std::vector<std::pair<Point, Point>> pairs;
   for (size_t w : owned) {
     if (w + 1 < plan_->initial.waypoints.size()) {
-      pairs.emplace_back(Point{plan_->initial.waypoints[w].x_m, table_[n + w].cur},
-                         Point{plan_->initial.waypoints[w + 1].x_m, table_[n + w + 1].cur});
+      pairs.emplace_back(Point{plan_->initial.waypoints[w].x_m, known(n + w).cur},
+                         Point{plan_->initial.waypoints[w + 1].x_m, known(n + w + 1).cur});
     }
   }
   const SensorShare& share = plan_->shares[index_];
-  partial = accumulate_objective(partial, local_objective(*plan_->objective, plan_->params, plan_->norm, known,
+  partial = accumulate_objective(partial, local_objective(*plan_->objective, plan_->params, plan_->norm, hood,
                                                           share.slab_lo_m, share.slab_hi_m, pairs));
   if (const auto prev = live_before(index_)) return pass_token(*prev, TokenPhase::kWaypointsMove, partial, ctx);
   close_sweep(partial, ctx);
@@ -253,7 +264,7 @@ void SensorAgent::after_stop(AgentContext& ctx) {
 
 void SensorAgent::send_report(AgentContext& ctx) {
   // Convergecast towards the planner: append our own position and pass it one hop shorewards.
-  const Point me{plan_->initial.sensors[index_].x_m, table_[index_].cur};
+  const Point me{plan_->initial.sensors[index_].x_m, known(index_).cur};
   report_ids_.push_back(id());
   report_points_.push_back(plan_->to_wire(me));
   PositionReport r;
@@ -272,7 +283,7 @@ void SensorAgent::handoff(NodeId to, AgentContext& ctx) {
   const size_t n = plan_->sensor_count();
   for (size_t w : plan_->shares[index_].owned) {
     h.indices.push_back(static_cast<std::uint16_t>(w));
-    h.waypoints.push_back(plan_->to_wire({plan_->initial.waypoints[w].x_m, table_[n + w].cur}));
+    h.waypoints.push_back(plan_->to_wire({plan_->initial.waypoints[w].x_m, known(n + w).cur}));
   }
   // No Ack: a robot that misses it asks again (AdaptiveRobot polls the first sensor, queries the rest).
   ctx.send(Frame{id(), to, next_seq_++, h}, Phase::kTraversal);
@@ -286,7 +297,7 @@ void SensorAgent::on_start(AgentContext& ctx) {
     // A join: who it is and where it is now; nobody is handed the token (token_to names itself).
     DepthUpdate u;
     u.token_to = id();
-    u.entries.push_back({id(), depth_to_wire(table_[index_].cur)});
+    u.entries.push_back({id(), depth_to_wire(known(index_).cur)});
     ctx.send(Frame{id(), kBroadcast, turn_seq_, u}, Phase::kSetup);
     if (!plan_->run_controller) {
       // VORONOI and TANBUG: it relays and answers the robot; the convergecast it missed is not rerun.
@@ -463,7 +474,7 @@ void SensorAgent::on_robot_query(const Frame& frame, const RobotQuery& q, AgentC
     NextSensor next;
     if (const auto t = live_after(index_)) {
       next.next_id = plan_->sensor_id(*t);
-      next.position = plan_->to_wire({plan_->initial.sensors[*t].x_m, table_[*t].cur});
+      next.position = plan_->to_wire({plan_->initial.sensors[*t].x_m, known(*t).cur});
     }
     ctx.send(Frame{id(), frame.src, frame.seq, next}, Phase::kTraversal);
   } else if (controller_finished()) {  // waypoints are final only once the network has stopped

@@ -34,6 +34,7 @@
 
 #include <memory>
 #include <optional>
+#include <unordered_map>
 #include <vector>
 
 #include "core/net/agent.h"
@@ -72,7 +73,7 @@ class SensorAgent : public Agent {
   /// The controller's state.
   State state() const { return state_; }
   /// The depth this sensor believes node k has (its own nodes: exact).
-  double known_depth(size_t k) const { return table_[k].cur; }
+  double known_depth(size_t k) const { return known(k).cur; }
   /// The network stopped (converged or at max_iterations), as far as this sensor knows.
   bool controller_finished() const { return state_ == State::kStopping || state_ == State::kStopped; }
   /// It gave up on a node that never answered (see unanswered()).
@@ -155,7 +156,14 @@ class SensorAgent : public Agent {
   std::vector<bool> restarted_;  // sensors known to have restarted (in the chain, owning no waypoints)
   std::vector<std::pair<NodeId, SimTime>> lost_at_;
   size_t index_;
-  std::vector<Known> table_;
+  // What it knows of each node's depth, kept only for the nodes it has heard of or moved: a node
+  // it never heard of is at the plan's initial depth (Known's defaults). A dense table of every
+  // node in every sensor grew as N^2: 2.4 GB for 10 000 sensors.
+  std::unordered_map<size_t, Known> table_;
+  /// Node k as this sensor knows it (the plan's initial depth if it never heard of it).
+  Known known(size_t k) const;
+  /// Node k's entry, made from the plan's initial depth on first use.
+  Known& known_mut(size_t k);
   // the winch: from z_from_ at t_cmd_ towards z_to_; moving_ until the motion timer fires
   double z_from_ = 0.0, z_to_ = 0.0;
   SimTime t_cmd_ = 0.0;

@@ -431,7 +431,9 @@ TEST(Remote, LockStepReplayEqualsTheInProcessRunBeyondTheDecimetreWire) {
       const RunRecord remote = run_network_one(s, a, {}, wire::cdr_size, &loop.remote);
       const RunRecord local = run_network_one(s, a, {}, wire::cdr_size);
       ASSERT_EQ(local.status, "ok") << codec << " " << to_string(a) << ": " << local.message;
-      if (a != Algorithm::kDepth) EXPECT_NEAR(local.robot_path.back().x_m, 6650.0, 1e-9) << to_string(a);
+      if (a != Algorithm::kDepth) {
+        EXPECT_NEAR(local.robot_path.back().x_m, 6650.0, 1e-9) << to_string(a);
+      }
       Report ra, rb;
       ra.runs = {remote};
       rb.runs = {local};
