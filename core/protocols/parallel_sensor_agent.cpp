@@ -67,6 +67,7 @@ Frame ParallelSensorAgent::handoff_frame() {
 }
 
 void ParallelSensorAgent::on_start(AgentContext& ctx) {
+  begin_callback();
   round_ = colour_of(index_) - 2;
   ctx.set_timer(kPRoundTimer, plan_->tdma.round_start(round_ + 2) - ctx.now());
 }
@@ -93,6 +94,7 @@ void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now) {
     marked_.erase(it, marked_.end());
   }
   const bool any = std::find(lost_.begin(), lost_.end(), true) != lost_.end();
+  if (relinked_) retired_.push_back(std::move(relinked_));  // freed when the next callback begins
   relinked_ = any ? std::make_shared<const NetworkPlan>(base_.relinked(lost_)) : nullptr;
   plan_ = any ? relinked_.get() : &base_;
   const bool was_first = !logic_.live_prev();
@@ -113,7 +115,8 @@ void ParallelSensorAgent::watch_neighbours(AgentContext& ctx) {
   const double limit = lost_after_s(*plan_);
   // Heard nobody for half of it: it may be the one cut off (a silent window), so wait three times as long.
   const double wait = ctx.now() - heard_any_at_ > 0.5 * limit ? 3.0 * limit : limit;
-  // The channel from base_: set_lost() below replaces a re-linked plan_, and what pointed into it.
+  // The channel is the deployment's (re-linking leaves it as it is); a plan set_lost() replaces
+  // stays alive until the next callback, so this reference would be safe through plan_ as well.
   const ChannelConfig& c = base_.config.channel;
   const double x = plan_->initial.sensors[index_].x_m;
   for (bool changed = true; changed;) {
@@ -181,6 +184,7 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
 }
 
 void ParallelSensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
+  begin_callback();
   if (timer == kPRoundTimer) {
     take_round(ctx);
   } else if (timer == kPSlotTimer && slot_frame_) {
@@ -229,6 +233,7 @@ void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate&
 }
 
 void ParallelSensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
+  begin_callback();
   if (!valid(frame)) {
     ++rejected_;
     return;

@@ -65,7 +65,9 @@ class ParallelSensorAgent : public Agent {
   /// The sensors it found lost (and when), in the order it found them; a sensor that rejoined
   /// stays listed.
   const std::vector<std::pair<NodeId, SimTime>>& lost() const { return lost_at_; }
-  /// The plan as it knows it now: re-linked round the sensors it takes for lost.
+  /// The plan as it knows it now: re-linked round the sensors it takes for lost. A re-link
+  /// replaces it; the replaced plan stays alive until the next callback (on_start, on_frame,
+  /// on_timer) begins, so a reference taken in (or before) a callback lives through that callback.
   const NetworkPlan& plan() const { return *plan_; }
   /// How long a chain neighbour not known Final may stay unheard before it is lost:
   /// (lost_after_heartbeats · (heartbeat_rounds + 1) + 1) TDMA cycles. A sensor not settled sends
@@ -89,6 +91,11 @@ class ParallelSensorAgent : public Agent {
   const NetworkPlan& base_;
   const NetworkPlan* plan_;  // base_, or relinked_ once a sensor is lost
   std::shared_ptr<const NetworkPlan> relinked_;
+  // The plans set_lost() replaced in the current callback: kept alive until the next one starts
+  // (begin_callback), so a reference into plan_ taken before a re-link stays valid to its end.
+  std::vector<std::shared_ptr<const NetworkPlan>> retired_;
+  /// Frees the plans retired in the previous callback; first thing in every callback.
+  void begin_callback() { retired_.clear(); }
   std::vector<bool> lost_;
   std::vector<size_t> marked_;  // the sensors lost_ marks, in the order it found them
   std::vector<std::pair<NodeId, SimTime>> lost_at_;

@@ -293,6 +293,7 @@ void SensorAgent::handoff(NodeId to, AgentContext& ctx) {
 // Events
 
 void SensorAgent::on_start(AgentContext& ctx) {
+  begin_callback();
   if (rejoined()) {
     // A join: who it is and where it is now; nobody is handed the token (token_to names itself).
     DepthUpdate u;
@@ -379,6 +380,7 @@ void SensorAgent::mark_lost(size_t s, SimTime now) {
 }
 
 void SensorAgent::relink() {
+  if (relinked_) retired_.push_back(std::move(relinked_));  // freed when the next callback begins
   relinked_ = std::make_shared<const NetworkPlan>(base_.relinked(lost_, restarted_));
   plan_ = relinked_.get();
 }
@@ -398,6 +400,7 @@ void SensorAgent::on_join(size_t s, AgentContext& ctx) {
 }
 
 void SensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
+  begin_callback();
   if (!valid(frame)) {
     ++rejected_;
     return;
@@ -483,6 +486,7 @@ void SensorAgent::on_robot_query(const Frame& frame, const RobotQuery& q, AgentC
 }
 
 void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
+  begin_callback();
   if (timer == kMotionTimer) {
     moving_ = false;
   } else if (timer == kSelfTimer && state_ == State::kNextTurn) {

@@ -409,6 +409,69 @@ std::map<NodeId, SimTime> finders(const ParallelRun& r, NodeId id) {
   return out;
 }
 
+/// A context that only records: the test sets the time.
+struct ClockContext : AgentContext {
+  SimTime t = 0.0;
+  int sent = 0;
+  SimTime now() const override { return t; }
+  void send(const Frame&, Phase) override { ++sent; }
+  void set_timer(std::uint32_t, SimTime) override {}
+  void cancel_timer(std::uint32_t) override {}
+  void send_surface(const Frame&) override {}
+};
+
+// The plan a sensor agent re-links away stays alive until its next callback begins, so a
+// reference taken before a re-link is valid through the callback that re-links. Under ASan
+// (deploy/fuzz.sh --tests) a plan freed at the re-link is a heap-use-after-free here.
+TEST(Faults, ARelinkedAwayPlanLivesUntilTheNextCallback) {
+  {
+    const Scenario s = network("");
+    const SensingObjective objective(s.column, s.covariance);
+    const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
+    ClockContext ctx;
+    SensorAgent agent(plan, 4);  // sensor 5
+    agent.on_start(ctx);
+    DepthUpdate out;  // the token from sensor 1: sensors 2, 3 and 4 are gone (three re-links)
+    out.iteration = 1;
+    out.token_to = 5;
+    out.entries = {{1, 1000}};
+    agent.on_frame(Frame{1, kBroadcast, 1, out}, ctx);
+    ASSERT_EQ(agent.lost().size(), 3u);
+    const NetworkPlan& held = agent.plan();
+    const std::vector<size_t> owners = held.owners;
+    DepthUpdate back;  // the token back from sensor 8: sensors 6 and 7 are gone too
+    back.iteration = 1;
+    back.phase = static_cast<std::uint8_t>(TokenPhase::kWaypointsMove);
+    back.token_to = 5;
+    back.entries = {{8, 1000}};
+    agent.on_frame(Frame{8, kBroadcast, 10, back}, ctx);
+    ASSERT_EQ(agent.lost().size(), 5u);
+    EXPECT_NE(&held, &agent.plan());
+    EXPECT_EQ(held.owners, owners);  // the replaced plan, still whole
+    EXPECT_NE(agent.plan().owners, owners);
+  }
+  {
+    const Scenario s = network("", "", "parallel");
+    const SensingObjective objective(s.column, s.covariance);
+    const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
+    ClockContext ctx;
+    ParallelSensorAgent agent(plan, 4);  // sensor 5
+    agent.on_start(ctx);
+    ctx.t = 10.0 * ParallelSensorAgent::lost_after_s(plan);
+    agent.on_timer(1, ctx);  // its round, having heard nobody: sensor 4 is lost
+    ASSERT_EQ(agent.lost().size(), 1u);
+    const NetworkPlan& held = agent.plan();
+    const std::vector<size_t> owners = held.owners;
+    DepthUpdate back;  // sensor 4 is heard again: it rejoins, and the re-linked plan is replaced
+    back.phase = static_cast<std::uint8_t>(TokenPhase::kActive);
+    back.entries = {{4, 1000}};
+    agent.on_frame(Frame{4, kBroadcast, 1, back}, ctx);
+    EXPECT_NE(&held, &agent.plan());
+    EXPECT_EQ(held.owners, owners);
+    EXPECT_EQ(agent.plan().owners, plan.owners);
+  }
+}
+
 TEST(Faults, ParallelNeighboursFindACrashedSensorWithinTheBoundAndReLink) {
   const auto clean = run_parallel_network("");
   ASSERT_EQ(clean->record.status, "ok") << clean->record.message;
