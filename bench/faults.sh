@@ -1,12 +1,17 @@
 #!/usr/bin/env bash
 # Kill sensors at many times in the 10-sensor ADAPTIVE run (thesis §5.9.5 live) and compare the
-# degraded runs' posterior error with the missing-sensor scenario's reference run
-# (deploy/scenarios/thesis-5-9-5-missing.yaml, sensors 4 and 9 absent) and with the same run
-# without faults. Network mode, in process.
+# degraded runs' posterior error with (a) each killed set's own missing-sensor reference (the same
+# network in reference mode with those sensors crashed at 0 s, i.e. never there: §5.9.5), (b) the
+# shipped missing-sensor scenario's reference run (deploy/scenarios/thesis-5-9-5-missing.yaml,
+# sensors 4 and 9 absent) and (c) the same run without faults. Network mode, in process.
 #
 #   bench/faults.sh SIM [STEP_S] [SCHEDULE] [GIVE_UP_AFTER]
 #     STEP_S: kill times 0, STEP_S, … up to the fault-free run's end; SCHEDULE: sequential or
 #     parallel; GIVE_UP_AFTER: faults_detection.give_up_after (default: the key's, 30)
+#
+# Per comparison it prints how many runs are worse / better and the worst margin (the largest
+# amount by which a run is worse), for every kill and split at the fault-free run's convergence
+# (a kill after it finds the network stopped: see docs/faults.md, "re-opening the adaptation").
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 sim="$1" step="${2:-100}" schedule="${3:-sequential}" give_up="${4:-}"
@@ -18,40 +23,76 @@ sed "s/^adaptive: {\(.*\)}/adaptive: {\1, schedule: $schedule}\nchannel: {bit_ra
 if [[ -n "$give_up" ]]; then echo "faults_detection: {give_up_after: $give_up}" >>"$base"; fi
 "$sim" run "$here/deploy/scenarios/thesis-5-9-5-missing.yaml" --mode reference --out "$work/ref" --quiet >/dev/null
 "$sim" run "$base" --mode network --out "$work/clean" --quiet >/dev/null
-run() {  # NAME FAULT-LINES...
-  local name="$1"
-  shift
+run() {  # MODE NAME FAULT-LINES...
+  local mode="$1" name="$2"
+  shift 2
   { cat "$base"; echo "faults:"; printf '  - %s\n' "$@"; } >"$work/$name.yaml"
-  "$sim" run "$work/$name.yaml" --mode network --out "$work/$name" --quiet >/dev/null || true
+  "$sim" run "$work/$name.yaml" --mode "$mode" --out "$work/$name" --quiet >/dev/null || true
 }
+pairs=("1 2" "4 5" "4 9" "9 10")
+# Each killed set's own missing-sensor reference: crashed at 0 in reference mode.
+for s in 1 2 3 4 5 6 7 8 9 10; do run reference "ref-one-$s" "{kind: crash, sensor: $s, at_s: 0}"; done
+for pair in "${pairs[@]}"; do
+  set -- $pair
+  run reference "ref-two-$1-$2" "{kind: crash, sensor: $1, at_s: 0}" "{kind: crash, sensor: $2, at_s: 0}"
+done
 end="$(python3 -c "import json;print(int(json.load(open('$work/clean/report.json'))['runs'][0]['sim_time_s']))")"
 for ((t = 0; t <= end; t += step)); do
-  for s in 1 2 3 4 5 6 7 8 9 10; do run "one-$s-$t" "{kind: crash, sensor: $s, at_s: $t}"; done
-  for pair in "1 2" "4 5" "4 9" "9 10"; do
+  for s in 1 2 3 4 5 6 7 8 9 10; do run network "one-$s-$t" "{kind: crash, sensor: $s, at_s: $t}"; done
+  for pair in "${pairs[@]}"; do
     set -- $pair
-    run "two-$1-$2-$t" "{kind: crash, sensor: $1, at_s: $t}" "{kind: crash, sensor: $2, at_s: $t}"
+    run network "two-$1-$2-$t" "{kind: crash, sensor: $1, at_s: $t}" "{kind: crash, sensor: $2, at_s: $t}"
   done
 done
 python3 - "$work" <<'PY'
-import glob, json, os, sys
+import glob, json, os, re, sys
 work = sys.argv[1]
 def run(path):
     return json.load(open(os.path.join(path, "report.json")))["runs"][0]
 ref = run(os.path.join(work, "ref"))["posterior_error"]["final"]
 clean = run(os.path.join(work, "clean"))
+clean_post = clean["posterior_error"]["final"]
+converged_s = clean["sim_time_converged_s"]
+own_ref = {}
+for p in glob.glob(os.path.join(work, "ref-*")):
+    if os.path.isdir(p):
+        own_ref[os.path.basename(p)[4:]] = run(p)["posterior_error"]["final"]
 print(f"missing-sensor reference (sensors 4, 9 absent): posterior {ref:.4f}")
-print(f"no faults, network mode: posterior {clean['posterior_error']['final']:.4f}, {clean['sim_time_s']:.0f} s simulated")
+print(f"no faults, network mode: posterior {clean_post:.4f}, converged at {converged_s:.0f} s, "
+      f"{clean['sim_time_s']:.0f} s simulated")
+print("own missing-sensor references (crashed at 0, reference mode): " +
+      ", ".join(f"{k} {v:.4f}" for k, v in sorted(own_ref.items(), key=lambda kv: [int(x) for x in kv[0].split('-')[1:]])))
+def compare(label, pairs):  # pairs: (posterior, reference)
+    if not pairs:
+        return f"{label}: no runs"
+    worse = sum(1 for p, r in pairs if p > r)
+    better = sum(1 for p, r in pairs if p < r)
+    margin = max(p - r for p, r in pairs)
+    return f"{label}: worse {worse}, better {better}, worst margin {margin:+.4f}"
 for kind in ("one", "two"):
-    rows = [run(p) for p in sorted(glob.glob(os.path.join(work, kind + "-*"))) if os.path.isdir(p)]
+    rows = []
+    for p in sorted(glob.glob(os.path.join(work, kind + "-*"))):
+        if not os.path.isdir(p):
+            continue
+        name = os.path.basename(p)
+        killed, t = name.rsplit("-", 1)
+        rows.append((run(p), own_ref[killed], int(t)))
     status = {}
-    for r in rows:
+    for r, _, _ in rows:
         status[r["status"]] = status.get(r["status"], 0) + 1
-    post = [r["posterior_error"]["final"] for r in rows if r["status"] == "degraded"]
-    sim_s = sorted(r["sim_time_s"] for r in rows if r["status"] == "degraded")
-    worse = sum(1 for p in post if p > ref)
-    worse_clean = sum(1 for p in post if p > clean["posterior_error"]["final"])
+    deg = [(r, own, t) for r, own, t in rows if r["status"] == "degraded"]
+    post = [r["posterior_error"]["final"] for r, _, _ in deg]
+    sim_s = sorted(r["sim_time_s"] for r, _, _ in deg)
     print(f"{kind} sensor(s) killed: {len(rows)} runs, status {status}; degraded posterior "
           f"min {min(post):.4f} mean {sum(post)/len(post):.4f} max {max(post):.4f}; "
-          f"worse than the missing reference: {worse}; worse than no faults: {worse_clean}; "
           f"simulated s min {sim_s[0]:.0f} median {sim_s[len(sim_s) // 2]:.0f} max {sim_s[-1]:.0f}")
+    for when, sel in (("all kills", lambda t: True), (f"kills before {converged_s:.0f} s", lambda t: t < converged_s),
+                      (f"kills from {converged_s:.0f} s", lambda t: t >= converged_s)):
+        part = [(r["posterior_error"]["final"], own) for r, own, t in deg if sel(t)]
+        if not part:
+            continue
+        print(f"  {when} ({len(part)}): " + "; ".join([
+            compare("vs own reference", part),
+            compare(f"vs 4-and-9 reference {ref:.4f}", [(p, ref) for p, _ in part]),
+            compare(f"vs no faults {clean_post:.4f}", [(p, clean_post) for p, _ in part])]))
 PY

@@ -33,10 +33,27 @@ ParallelSensor::ParallelSensor(const SensingObjective& objective, const Adaptive
 
 void ParallelSensor::relink(const std::vector<Neighbourhood>& hoods, const std::vector<SensorShare>& shares,
                             const std::vector<bool>& lost) {
+  const auto prev = live_prev(), next = live_next();
   hoods_ = &hoods;
   shares_ = &shares;
   lost_.assign(states_.size(), false);
   for (size_t s = 0; s < lost.size() && s < lost_.size(); ++s) lost_[s] = lost[s] && s != index_;
+  if (live_prev() == prev && live_next() == next) return;
+  // Its chain neighbours changed (it is a neighbour of a sensor lost or back). It moves the
+  // waypoints it owns now (adopted ones too: from the depth it knows; it does not send them, its
+  // slot holds its deployment's entries) and adapts again under the re-linked chain, whatever its
+  // state (Final too), with its rule and step caps afresh: the rule's best and the halved caps
+  // belong to the old chain. min_iterations counts from here; max_iterations stays its total turns.
+  own_.assign(1, index_);
+  for (size_t w : shares[index_].owned) own_.push_back(initial_.sensors.size() + w);
+  cap_.assign(own_.size(), params_.max_step_m);
+  last_step_.assign(own_.size(), 0.0);
+  if (turns_ >= params_.max_iterations) return;
+  state_ = QuietState::kActive;
+  rule_ = ConvergenceRule(params_);
+  rule_from_ = turns_;
+  converged_ = false;
+  ++reopened_;
 }
 
 std::optional<size_t> ParallelSensor::live_prev() const {
@@ -131,7 +148,7 @@ ParallelSensor::Turn ParallelSensor::take_turn() {
   for (size_t k : own_) turn.largest_move_m = std::max(turn.largest_move_m, move(k));
   const double j = term();
   terms_.push_back(j);
-  const bool converged = rule_.update(turns_, j);
+  const bool converged = rule_.update(turns_ - rule_from_, j);
   if (converged || turns_ >= params_.max_iterations) {
     state_ = QuietState::kQuiet;
     converged_ = converged;

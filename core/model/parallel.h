@@ -68,7 +68,9 @@ class ParallelSensor {
   /// slab and waypoints; its neighbours on the chain are the nearest live sensors. It moves the
   /// nodes it moved before (own_nodes()); the waypoints it adopted count in its term at the depth
   /// it knows for them (its TDMA slot holds its own nodes' news only). Its state is kept (a Quiet
-  /// sensor whose term changed works again).
+  /// sensor whose term changed works again). A sensor whose chain neighbours changed re-opens:
+  /// it becomes Active (Final included) with a fresh rule (min_iterations from this turn) and
+  /// fresh step caps, unless it has taken max_iterations turns.
   void relink(const std::vector<Neighbourhood>& hoods, const std::vector<SensorShare>& shares,
               const std::vector<bool>& lost);
   /// The nearest live sensor before / after it on the chain (none: it is the first / last).
@@ -91,6 +93,8 @@ class ParallelSensor {
   bool converged() const { return converged_; }
   /// Its term of the objective after each turn it moved in.
   const std::vector<double>& terms() const { return terms_; }
+  /// Times a re-link re-opened it (see relink()).
+  int reopened() const { return reopened_; }
 
  private:
   double move(size_t k);
@@ -111,6 +115,8 @@ class ParallelSensor {
   std::vector<QuietState> states_;  // every sensor, as known
   QuietState state_ = QuietState::kActive;
   ConvergenceRule rule_;
+  int rule_from_ = 0;  // its turns before the rule's re-opening (relink): the rule counts from here
+  int reopened_ = 0;
   double quiet_term_ = 0.0;  // its term when it went quiet
   int turns_ = 0;
   int final_turn_ = 0;

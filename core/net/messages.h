@@ -44,8 +44,11 @@ inline Point from_wire(const WirePoint& w, double x_quantum_m) {
 enum class TokenPhase : std::uint8_t {
   kSensorsMove = 0,    ///< outwards: each sensor moves itself
   kWaypointsMove = 1,  ///< back: each sensor moves its waypoints and adds its objective term
-  kConverged = 3,      ///< outwards: the first sensor decided the network converged
-  kStopped = 4,        ///< outwards: max_iterations reached without converging
+  /// back, as kWaypointsMove, and a sensor found a loss in this sweep (the chain was re-linked):
+  /// the first sensor re-opens its convergence test (docs/faults.md, "re-opening")
+  kWaypointsMoveRelinked = 2,
+  kConverged = 3,  ///< outwards: the first sensor decided the network converged
+  kStopped = 4,    ///< outwards: max_iterations reached without converging
   // The parallel schedule has no token: the phase is the sender's state (core/model/parallel.h).
   kActive = 5,  ///< parallel: still moving
   kQuiet = 6,   ///< parallel: its term stopped improving

@@ -16,6 +16,7 @@ constexpr std::uint32_t kIdleTimer = 5;
 
 std::uint8_t wire(TokenPhase p) { return static_cast<std::uint8_t>(p); }
 bool is_stop(TokenPhase p) { return p == TokenPhase::kConverged || p == TokenPhase::kStopped; }
+bool is_back(TokenPhase p) { return p == TokenPhase::kWaypointsMove || p == TokenPhase::kWaypointsMoveRelinked; }
 /// A restarted sensor's announcement (SensorAgent::restarted): iteration 0, naming itself. No
 /// token has iteration 0, and no sensor hands itself the token.
 bool is_join(const Frame& f, const DepthUpdate& u) { return u.iteration == 0 && u.token_to == f.src; }
@@ -136,6 +137,12 @@ void SensorAgent::learn(const Frame& frame, const DepthUpdate& update) {
 // The token: a turn, and what it hands on
 
 void SensorAgent::pass_token(size_t to, TokenPhase phase, float partial, AgentContext& ctx) {
+  if (is_back(phase) && reopen_) {
+    // A loss found in this sweep travels back with the token to the first sensor, which re-opens
+    // its convergence test (close_sweep).
+    phase = TokenPhase::kWaypointsMoveRelinked;
+    reopen_ = false;
+  }
   Frame f;
   f.src = id();
   f.dst = kBroadcast;  // everyone in range learns the depths; `token_to` names who acts next
@@ -196,7 +203,7 @@ void SensorAgent::take_turn(TokenPhase phase, float partial, AgentContext& ctx) 
       if (const auto next = live_after(index_)) return pass_token(*next, TokenPhase::kSensorsMove, 0.0f, ctx);
       return turn_back(0.0f, ctx);  // the last sensor turns the token round
     default:
-      return turn_back(partial, ctx);  // kWaypointsMove (and the unused 2, which valid() lets through)
+      return turn_back(partial, ctx);  // kWaypointsMove, kWaypointsMoveRelinked
   }
 }
 
@@ -226,7 +233,15 @@ void SensorAgent::close_sweep(float partial, AgentContext& ctx) {
   const auto next = live_after(index_);
   const double objective = finish_objective(partial, plan_->params, plan_->norm);
   objectives_.push_back(objective);
-  const bool converged = rule_.update(iteration_, objective);
+  if (reopen_) {
+    // The chain was re-linked in this sweep (a loss it found, or one the token brought back):
+    // the convergence test starts afresh under the new topology, min_iterations counted from here.
+    rule_ = ConvergenceRule(plan_->params);
+    rule_from_ = iteration_ - 1;
+    reopen_ = false;
+    ++reopened_;
+  }
+  const bool converged = rule_.update(iteration_ - rule_from_, objective);
   if (converged || iteration_ >= plan_->params.max_iterations) {
     converged_at_ = ctx.now();
     return stop(converged ? TokenPhase::kConverged : TokenPhase::kStopped, ctx);
@@ -377,6 +392,9 @@ void SensorAgent::mark_lost(size_t s, SimTime now) {
   lost_[s] = true;
   lost_at_.emplace_back(base_.sensor_id(s), now);
   relink();
+  // While the network adapts, a loss re-opens the convergence test (close_sweep); after the stop
+  // the layout stays as it is (the robot has it).
+  if (plan_->run_controller && !controller_finished()) reopen_ = true;
 }
 
 void SensorAgent::relink() {
@@ -461,9 +479,10 @@ void SensorAgent::on_depth_update(const Frame& frame, const DepthUpdate& u, Agen
   }
   turn_seq_ = frame.seq;
   const auto phase = static_cast<TokenPhase>(u.phase);
+  if (phase == TokenPhase::kWaypointsMoveRelinked) reopen_ = true;  // passed on back (pass_token)
   // The first (live) sensor counts the iterations.
   // (a restarted one counts on from the token's).
-  if (live_before(index_) || phase != TokenPhase::kWaypointsMove || iteration_ == 0) iteration_ = u.iteration;
+  if (live_before(index_) || !is_back(phase) || iteration_ == 0) iteration_ = u.iteration;
   take_turn(phase, u.objective_partial, ctx);
   if (state_ == State::kStopped || state_ == State::kStopping) {
     ctx.cancel_timer(kIdleTimer);

@@ -95,6 +95,8 @@ class SensorAgent : public Agent {
   /// The sensors it found lost (a neighbour that never answered the token, or that the token
   /// skipped), with the simulated time it found out.
   const std::vector<std::pair<NodeId, SimTime>>& lost() const { return lost_at_; }
+  /// Times this sensor, as the first, re-opened its convergence test after a loss (docs/faults.md).
+  int reopened() const { return reopened_; }
   /// It is a restarted sensor (see restarted()).
   bool rejoined() const { return restarted_[index_]; }
 
@@ -183,6 +185,9 @@ class SensorAgent : public Agent {
   bool converged_ = false;      // which stop: converged, or max_iterations reached
   SimTime converged_at_ = 0.0;
   ConvergenceRule rule_;
+  int rule_from_ = 0;    // the iterations before the rule's (re)start: it counts from rule_from_ + 1
+  bool reopen_ = false;  // a loss found in this sweep, not yet passed back (or, the first: not yet acted on)
+  int reopened_ = 0;     // times the first sensor re-opened its convergence test
   std::vector<double> objectives_;
   std::optional<NodeId> unanswered_;  // set when it gave up on a node
   // relays

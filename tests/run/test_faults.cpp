@@ -370,12 +370,16 @@ struct ParallelRun {
   const ParallelSensorAgent& sensor(int id) const {
     return dynamic_cast<const ParallelSensorAgent&>(*nodes.sensors[static_cast<size_t>(id - 1)]);
   }
+  /// Sensor `id` on the sequential schedule (the token chain).
+  const SensorAgent& chain_sensor(int id) const {
+    return dynamic_cast<const SensorAgent&>(*nodes.sensors[static_cast<size_t>(id - 1)]);
+  }
 };
 
-std::unique_ptr<ParallelRun> run_parallel_network(const std::string& faults,
-                                                  Algorithm algorithm = Algorithm::kAdaptive) {
+/// A run of `scenario` in process with its agents at hand (either schedule).
+std::unique_ptr<ParallelRun> run_with_agents(const Scenario& scenario, Algorithm algorithm = Algorithm::kAdaptive) {
   auto r = std::make_unique<ParallelRun>();
-  r->scenario = parallel(faults);
+  r->scenario = scenario;
   r->objective = std::make_unique<SensingObjective>(r->scenario.column, r->scenario.covariance);
   r->plan = make_run_plan(r->scenario, *r->objective, algorithm, {}, wire::cdr_size);
   r->nodes = make_nodes(r->plan);
@@ -396,6 +400,11 @@ std::unique_ptr<ParallelRun> run_parallel_network(const std::string& faults,
   // The in-process runner builds the same record.
   EXPECT_EQ(json_of(r->record), json_of(run_network_one(r->scenario, algorithm, {}, wire::cdr_size)));
   return r;
+}
+
+std::unique_ptr<ParallelRun> run_parallel_network(const std::string& faults,
+                                                  Algorithm algorithm = Algorithm::kAdaptive) {
+  return run_with_agents(parallel(faults), algorithm);
 }
 
 /// Who found sensor `id` lost, and when.
@@ -469,6 +478,69 @@ TEST(Faults, ARelinkedAwayPlanLivesUntilTheNextCallback) {
     EXPECT_NE(&held, &agent.plan());
     EXPECT_EQ(held.owners, owners);
     EXPECT_EQ(agent.plan().owners, plan.owners);
+  }
+}
+
+/// The posterior error of the network with `killed` never there: the §5.9.5 missing-sensor
+/// reference run (reference mode, crashed at 0 s).
+double missing_reference(const std::vector<int>& killed, const std::string& schedule) {
+  std::string faults;
+  for (int k : killed) faults += "  - {kind: crash, sensor: " + std::to_string(k) + ", at_s: 0}\n";
+  const Report r = run_reference(network(faults, "", schedule), Algorithm::kAdaptive);
+  return r.runs.at(0).posterior_final;
+}
+
+std::string kills(const std::vector<int>& killed, int at_s) {
+  std::string faults;
+  for (int k : killed) {
+    faults += "  - {kind: crash, sensor: " + std::to_string(k) + ", at_s: " + std::to_string(at_s) + "}\n";
+  }
+  return faults;
+}
+
+// A loss found while the network adapts re-opens the convergence test (docs/faults.md,
+// "re-opening the adaptation"): the sweeps go on under the re-linked chain until the test holds
+// again, and the run ends within 0.002 of its missing-sensor reference (measured: 0.0025, 0.0044
+// and 0.0059 below it). Without the re-opening these runs stopped at min_iterations or soon after,
+// 0.0080 (sensor 7), 0.0037 (sensor 3) and 0.0223 (sensors 4 and 9) above it (bench/faults.sh).
+TEST(Faults, ALateLossReOpensTheAdaptationOnTheTokenChain) {
+  const std::vector<std::pair<std::vector<int>, int>> cases = {{{7}, 900}, {{3}, 600}, {{4, 9}, 900}};
+  for (const auto& [killed, at_s] : cases) {
+    const auto r = run_with_agents(network(kills(killed, at_s)));
+    ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+    const double ref = missing_reference(killed, "");
+    EXPECT_LE(r->record.posterior_final, ref + 0.002) << "killed " << killed[0] << " at " << at_s << " s";
+    // The first sensor re-opened its test, and ran at least min_iterations sweeps after the loss.
+    const SensorAgent& first = r->chain_sensor(1);
+    EXPECT_GE(first.reopened(), 1);
+    const int min_iterations = r->plan.params.min_iterations;
+    EXPECT_GT(r->record.iterations, min_iterations + 10) << "killed " << killed[0] << " at " << at_s << " s";
+  }
+  // A loss the stop finds (after convergence) does not re-open: the robot has the layout.
+  const auto after = run_with_agents(network(kills({7}, 1400)));
+  ASSERT_EQ(after->record.status, "degraded");
+  EXPECT_EQ(after->chain_sensor(1).reopened(), 0);
+  EXPECT_EQ(after->record.iterations, run_with_agents(network(""))->record.iterations);
+}
+
+// On the parallel schedule the lost sensor's neighbours re-open (Active again, a fresh rule and
+// step caps, the adopted waypoints moved too) and the run ends within 0.003 of its missing-sensor
+// reference (measured: 0.0001 above, 0.0016 below). Before, they went quiet again after patience
+// turns without moving the adopted waypoints: 0.0094 and 0.0089 above it.
+TEST(Faults, ParallelNeighboursOfALossReOpen) {
+  for (int killed : {5, 2}) {
+    const auto r = run_parallel_network(kills({killed}, 200));
+    ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+    EXPECT_LE(r->record.posterior_final, missing_reference({killed}, "parallel") + 0.003) << "sensor " << killed;
+    for (int nb : {killed - 1, killed + 1}) {
+      EXPECT_GE(r->sensor(nb).logic().reopened(), 1) << "sensor " << nb;
+      EXPECT_EQ(r->sensor(nb).logic().state(), QuietState::kFinal) << "sensor " << nb;
+    }
+    for (int other = 1; other <= 10; ++other) {
+      if (std::abs(other - killed) > 1) {
+        EXPECT_EQ(r->sensor(other).logic().reopened(), 0) << "sensor " << other;
+      }
+    }
   }
 }
 
