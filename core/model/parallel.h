@@ -63,6 +63,8 @@ class ParallelSensor {
   void learn_depth(size_t k, double z_m);
   /// News of sensor s's state.
   void learn_state(size_t s, QuietState state);
+  /// A restarted sensor (docs/faults.md, "restart"): its own depth is where its winch stopped.
+  void set_own_depth(double z_m) { depth_[index_] = z_m; }
   /// The chain re-linked (docs/faults.md): `lost` marks the sensors gone, `hoods` and `shares`
   /// (NetworkPlan::relinked's, outliving the sensor) give each live sensor its new neighbourhood,
   /// slab and waypoints; its neighbours on the chain are the nearest live sensors. It moves the

@@ -19,16 +19,36 @@ bool parallel_phase(std::uint8_t p) {
 bool differs(const DepthEntry& a, const DepthEntry& b) { return a.node != b.node || a.depth_cm != b.depth_cm; }
 }  // namespace
 
-ParallelSensorAgent::ParallelSensorAgent(const NetworkPlan& plan, size_t index)
+ParallelSensorAgent::ParallelSensorAgent(const NetworkPlan& plan, size_t index, std::shared_ptr<const NetworkPlan> own)
     : base_(plan),
-      plan_(&plan),
+      plan_(own ? own.get() : &plan),
+      relinked_(std::move(own)),
       lost_(plan.sensor_count(), false),
+      restarted_(plan.sensor_count(), false),
       heard_at_(plan.sensor_count(), 0.0),
       index_(index),
-      logic_(*plan.objective, plan.params, plan.norm, plan.initial, plan.hoods, plan.shares, index) {
+      // The base plan's objective, parameters and layout (they outlive every re-linked plan); the
+      // neighbourhoods and shares of plan_ (relink() hands the logic each new plan's).
+      logic_(*plan.objective, plan.params, plan.norm, plan.initial, plan_->hoods, plan_->shares, index) {
   direct_.assign(plan.initial.node_count(), false);
   z_from_ = z_to_ = plan.initial.sensors[index].z_m;
   last_sent_ = entries();
+}
+
+std::unique_ptr<ParallelSensorAgent> ParallelSensorAgent::restarted(const NetworkPlan& plan, size_t index,
+                                                                    double depth_m) {
+  // In the chain (neighbourhoods, slabs) but owning no waypoints: its logic moves itself only.
+  std::vector<bool> self(plan.sensor_count(), false);
+  self.at(index) = true;
+  auto own = std::make_shared<const NetworkPlan>(plan.relinked(std::vector<bool>(plan.sensor_count(), false), self));
+  std::unique_ptr<ParallelSensorAgent> a(new ParallelSensorAgent(plan, index, std::move(own)));
+  a->restarted_ = std::move(self);
+  a->heard_.assign(plan.sensor_count(), false);
+  a->logic_.set_own_depth(depth_m);
+  a->z_from_ = a->z_to_ = depth_m;
+  a->join_due_ = true;
+  a->last_sent_ = a->entries();
+  return a;
 }
 
 Motion ParallelSensorAgent::motion() const {
@@ -37,6 +57,8 @@ Motion ParallelSensorAgent::motion() const {
 }
 
 std::vector<DepthEntry> ParallelSensorAgent::entries() const {
+  // A restarted sensor: its own depth (it owns no waypoints, and what it had of theirs is gone).
+  if (rejoined()) return plan_->depth_entries(index_, [this](size_t k) { return logic_.depth(k); });
   // The deployment's entries, adopted waypoints or not: the TDMA slot is sized for them.
   return base_.depth_entries(index_, [this](size_t k) { return logic_.depth(k); });
 }
@@ -45,7 +67,12 @@ Frame ParallelSensorAgent::state_frame() {
   DepthUpdate u;
   // No token: iteration stays 0 (the packed codec spends one bit on it). A Final sensor names in
   // token_to a chain neighbour whose Final it has not heard, which then repeats its own.
-  if (logic_.state() == QuietState::kFinal) u.token_to = waiting_for();
+  if (logic_.state() == QuietState::kFinal) {
+    u.token_to = waiting_for();
+  } else if (rejoined()) {
+    u.token_to = id();  // a join: "I restarted" (no sensor names itself otherwise)
+  }
+  join_due_ = false;
   u.phase = phase_of(logic_.state());
   u.entries = entries();
   last_sent_ = u.entries;
@@ -68,6 +95,16 @@ Frame ParallelSensorAgent::handoff_frame() {
 
 void ParallelSensorAgent::on_start(AgentContext& ctx) {
   round_ = colour_of(index_) - 2;
+  if (rejoined()) {
+    // Restarted now: its colour's next round, and everyone counts as heard now (none is lost
+    // before a full lost_after_s()).
+    const double now = ctx.now();
+    int r = 2 * std::max(0, static_cast<int>(std::floor(now / plan_->tdma.cycle_s())) - 1) + colour_of(index_);
+    while (plan_->tdma.round_start(r) < now) r += 2;
+    round_ = r - 2;
+    std::fill(heard_at_.begin(), heard_at_.end(), now);
+    heard_any_at_ = now;
+  }
   ctx.set_timer(kPRoundTimer, plan_->tdma.round_start(round_ + 2) - ctx.now());
 }
 
@@ -92,8 +129,13 @@ void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now) {
     }
     marked_.erase(it, marked_.end());
   }
-  const bool any = std::find(lost_.begin(), lost_.end(), true) != lost_.end();
-  relinked_ = any ? std::make_shared<const NetworkPlan>(base_.relinked(lost_)) : nullptr;
+  relink(now);
+}
+
+void ParallelSensorAgent::relink(SimTime now) {
+  const auto set = [](const std::vector<bool>& v) { return std::find(v.begin(), v.end(), true) != v.end(); };
+  const bool any = set(lost_) || set(restarted_);
+  relinked_ = any ? std::make_shared<const NetworkPlan>(base_.relinked(lost_, restarted_)) : nullptr;
   plan_ = any ? relinked_.get() : &base_;
   const bool was_first = !logic_.live_prev();
   logic_.relink(plan_->hoods, plan_->shares, lost_);
@@ -105,6 +147,13 @@ void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now) {
       logic_.state() == QuietState::kFinal) {
     handoff_due_ = true;
   }
+}
+
+bool ParallelSensorAgent::heard_neighbours() const {
+  for (const auto nb : {logic_.live_prev(), logic_.live_next()}) {
+    if (nb && !heard_.at(*nb)) return false;
+  }
+  return true;
 }
 
 void ParallelSensorAgent::watch_neighbours(AgentContext& ctx) {
@@ -135,7 +184,8 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
   if (plan_->parallel()) watch_neighbours(ctx);
   const bool was_final = logic_.state() == QuietState::kFinal;
   const double z_before = logic_.depth(index_);
-  logic_.take_turn();
+  // A restarted sensor knows nothing of its neighbours' depths until it hears them.
+  if (!rejoined() || heard_neighbours()) logic_.take_turn();
   if (!was_final && logic_.state() == QuietState::kFinal) {
     final_round_ = round_ + 1;  // rounds count from 1, as run_parallel's
     final_at_ = ctx.now();
@@ -155,7 +205,7 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
                        !std::equal(now_entries.begin(), now_entries.end(), last_sent_.begin(),
                                    [](const DepthEntry& a, const DepthEntry& b) { return !differs(a, b); });
   std::optional<std::pair<Frame, Phase>> out;
-  if (changed) {
+  if (changed || join_due_) {
     out.emplace(state_frame(), Phase::kSetup);
   } else if (handoff_due_) {
     out.emplace(handoff_frame(), Phase::kTraversal);
@@ -213,7 +263,15 @@ void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate&
   const size_t sender = *plan_->sensor_index(frame.src);
   const size_t n = plan_->sensor_count();
   heard_at_[sender] = now;
-  if (lost_[sender]) set_lost(sender, false, now);  // it was silent, not gone: it rejoins
+  if (!heard_.empty()) heard_[sender] = true;  // a restarted sensor: it heard this one
+  // A join (a restarted sensor names itself): it is back, owning no waypoints.
+  const bool join = u.token_to == frame.src && !restarted_[sender];
+  if (join) restarted_[sender] = true;
+  if (lost_[sender]) {
+    set_lost(sender, false, now);  // it was silent, or it restarted: it rejoins
+  } else if (join) {
+    relink(now);
+  }
   for (const DepthEntry& e : u.entries) {
     const size_t k = (e.node & kWaypointFlag) ? n + (e.node & ~kWaypointFlag) : *plan_->sensor_index(e.node);
     if (k < n && lost_[k]) continue;  // relayed news of a sensor we re-linked round

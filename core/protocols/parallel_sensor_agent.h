@@ -48,7 +48,14 @@ namespace aquapath::core {
 /// A sensor on the parallel schedule (see above).
 class ParallelSensorAgent : public Agent {
  public:
-  ParallelSensorAgent(const NetworkPlan& plan, size_t index);
+  ParallelSensorAgent(const NetworkPlan& plan, size_t index) : ParallelSensorAgent(plan, index, nullptr) {}
+  /// A sensor that restarts after a crash (docs/faults.md, "restart"): a fresh agent at its
+  /// anchored x and the depth `depth_m` its winch stopped at, with no memory of the protocol. It
+  /// owns no waypoints (the sensors that adopted them keep them: NetworkPlan::relinked's
+  /// `restarted`), starts at its colour's next round, announces itself (a join: its DepthUpdates
+  /// name itself as token_to until it is Final) and takes no turn before it has heard each of its
+  /// chain neighbours.
+  static std::unique_ptr<ParallelSensorAgent> restarted(const NetworkPlan& plan, size_t index, double depth_m);
   NodeId id() const override { return base_.sensor_id(index_); }
   Point position(SimTime t) const override { return motion().at(t); }
   Motion motion() const override;
@@ -65,6 +72,10 @@ class ParallelSensorAgent : public Agent {
   /// The sensors it found lost (and when), in the order it found them; a sensor that rejoined
   /// stays listed.
   const std::vector<std::pair<NodeId, SimTime>>& lost() const { return lost_at_; }
+  /// It is a restarted sensor (see restarted()).
+  bool rejoined() const { return restarted_[index_]; }
+  /// The sensors it knows restarted (it heard their join), itself included if it is one.
+  const std::vector<bool>& restarted_sensors() const { return restarted_; }
   /// The plan as it knows it now: re-linked round the sensors it takes for lost.
   const NetworkPlan& plan() const { return *plan_; }
   /// How long a chain neighbour not known Final may stay unheard before it is lost:
@@ -74,6 +85,8 @@ class ParallelSensorAgent : public Agent {
   static double lost_after_s(const NetworkPlan& plan);
 
  private:
+  /// `own`: the plan it starts from (a restarted sensor's: itself restarted), null: `plan`.
+  ParallelSensorAgent(const NetworkPlan& plan, size_t index, std::shared_ptr<const NetworkPlan> own);
   bool valid(const Frame& frame) const;
   void on_depth_update(const Frame& frame, const DepthUpdate& update, SimTime now);
   void take_round(AgentContext& ctx);
@@ -85,12 +98,18 @@ class ParallelSensorAgent : public Agent {
   void watch_neighbours(AgentContext& ctx);
   /// Sensor s lost (true) or back (false): re-link.
   void set_lost(size_t s, bool lost, SimTime now);
+  /// Recomputes plan_ from lost_ and restarted_ and re-links the logic to it.
+  void relink(SimTime now);
+  /// A restarted sensor has heard each of its chain neighbours since its restart.
+  bool heard_neighbours() const;
 
   const NetworkPlan& base_;
   const NetworkPlan* plan_;  // base_, or relinked_ once a sensor is lost
   std::shared_ptr<const NetworkPlan> relinked_;
   std::vector<bool> lost_;
-  std::vector<size_t> marked_;  // the sensors lost_ marks, in the order it found them
+  std::vector<bool> restarted_;  // sensors whose join it heard (and itself, restarted): own no waypoints
+  std::vector<bool> heard_;      // a restarted sensor: per sensor, heard since its restart
+  std::vector<size_t> marked_;   // the sensors lost_ marks, in the order it found them
   std::vector<std::pair<NodeId, SimTime>> lost_at_;
   std::vector<SimTime> heard_at_;  // per sensor: its last frame heard, or when it became a neighbour
   SimTime heard_any_at_ = 0.0;     // the last frame heard from anyone
@@ -106,6 +125,7 @@ class ParallelSensorAgent : public Agent {
   bool settled() const;
   NodeId waiting_for() const;
   bool repeat_final_ = false;
+  bool join_due_ = false;  // a restarted sensor's first round: announce itself
   bool handoff_due_ = false;
   std::optional<std::uint16_t> ack_due_;  // the robot's query to acknowledge (not final yet)
   std::optional<Frame> slot_frame_;       // to send at its slot

@@ -112,10 +112,13 @@ namespace {
 Agent* restart_sensor(const NetworkPlan& plan, NodeId id, Point at, NetworkNodes& nodes,
                       std::vector<std::unique_ptr<Agent>>& retired) {
   const auto s = plan.sensor_index(id);
-  // The parallel schedule's sensors do not rejoin (yet): a restart leaves them crashed.
-  if (!s || plan.parallel() || *s >= nodes.sensors.size()) return nullptr;
+  if (!s || *s >= nodes.sensors.size()) return nullptr;
   retired.push_back(std::move(nodes.sensors[*s]));
-  nodes.sensors[*s] = SensorAgent::restarted(plan, *s, quantize_depth(at.z_m));
+  if (plan.parallel()) {
+    nodes.sensors[*s] = ParallelSensorAgent::restarted(plan, *s, quantize_depth(at.z_m));
+  } else {
+    nodes.sensors[*s] = SensorAgent::restarted(plan, *s, quantize_depth(at.z_m));
+  }
   return nodes.sensors[*s].get();
 }
 

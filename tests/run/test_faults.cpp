@@ -365,6 +365,7 @@ struct ParallelRun {
   std::unique_ptr<SensingObjective> objective;
   NetworkPlan plan;
   NetworkNodes nodes;
+  std::vector<std::unique_ptr<Agent>> retired;  // crashed agents that a restart replaced
   SimResult result;
   RunRecord record;
   const ParallelSensorAgent& sensor(int id) const {
@@ -382,6 +383,12 @@ std::unique_ptr<ParallelRun> run_parallel_network(const std::string& faults,
   SimOptions options;
   options.faults = r->scenario.faults;
   options.fault_seed = r->scenario.seed;
+  options.on_restart = [&r](NodeId id, Point at, SimTime) -> Agent* {
+    const size_t s = *r->plan.sensor_index(id);
+    r->retired.push_back(std::move(r->nodes.sensors[s]));
+    r->nodes.sensors[s] = ParallelSensorAgent::restarted(r->plan, s, quantize_depth(at.z_m));
+    return r->nodes.sensors[s].get();
+  };
   NetworkSimulator sim(AcousticChannel(r->plan.config.channel, r->scenario.seed), r->plan.sizer(wire::cdr_size),
                        options);
   for (auto& a : r->nodes.sensors) sim.add_agent(a.get());
@@ -520,6 +527,85 @@ TEST(Faults, ParallelSilentWindowShortIsNothingLongRejoins) {
   }
   EXPECT_EQ(b->record.robot_path.back().x_m, 165.0);
   EXPECT_EQ(json_of(b->record), json_of(run_parallel_network(longer.str())->record));
+}
+
+TEST(Faults, ParallelRestartAfterTheNeighboursFoundItLostRejoins) {
+  // ADAPTIVE, parallel: sensor 4 crashes at 60 s; its neighbours 3 and 5 find it lost (275 s
+  // later at most) and re-link; it restarts at 400 s, before the network has settled (the
+  // fault-free run ends at ~435 s), announces itself, is taken back and settles with the others.
+  const std::string crash = "  - {kind: crash, sensor: 4, at_s: 60}";
+  const auto lost = run_parallel_network(crash);
+  const auto r = run_parallel_network(crash + "\n  - {kind: restart, sensor: 4, at_s: 400}");
+  const RunRecord& rec = r->record;
+  ASSERT_EQ(rec.status, "degraded") << rec.message;
+  ASSERT_EQ(rec.restarted_sensors.size(), 1u);
+  EXPECT_EQ(rec.restarted_sensors[0], std::make_pair(4, 400.0));
+  EXPECT_NE(rec.message.find("sensor 4 restarted at 400 s"), std::string::npos) << rec.message;
+  ASSERT_EQ(finders(*r, 4).size(), 2u);  // 3 and 5 had found it lost
+  EXPECT_LT(finders(*r, 4).at(3), 400.0);
+  const ParallelSensorAgent& s4 = r->sensor(4);
+  EXPECT_TRUE(s4.rejoined());
+  EXPECT_EQ(s4.logic().state(), QuietState::kFinal);
+  EXPECT_GT(s4.logic().turns(), 0);  // it worked again after its restart
+  // Its neighbours took it back: it is their chain neighbour again, marked restarted, and owns no
+  // waypoints in anyone's plan (the adopter keeps them).
+  for (int n : {3, 5}) {
+    const ParallelSensorAgent& p = r->sensor(n);
+    EXPECT_TRUE(p.restarted_sensors()[3]) << "sensor " << n;
+    EXPECT_EQ(n == 3 ? p.logic().live_next() : p.logic().live_prev(), std::optional<size_t>(3)) << "sensor " << n;
+    EXPECT_TRUE(p.plan().shares[3].owned.empty()) << "sensor " << n;
+    EXPECT_EQ(p.logic().state(), QuietState::kFinal) << "sensor " << n;
+  }
+  EXPECT_TRUE(s4.plan().shares[3].owned.empty());
+  EXPECT_EQ(s4.plan().owners, r->sensor(3).plan().owners);
+  EXPECT_TRUE(r->result.all_done);
+  EXPECT_GT(rec.sim_time_end_s, 400.0);
+  EXPECT_EQ(rec.robot_path.back().x_m, 165.0);
+  // Its own report is taken: its depth is where its turns after the restart took it, not the
+  // deployment's (the crash-only run reports the plan's), and it senses again.
+  EXPECT_EQ(lost->record.sensors[3].z_m, 10.0);
+  EXPECT_NE(rec.sensors[3].z_m, lost->record.sensors[3].z_m);
+  EXPECT_LT(rec.posterior_final_without_robot, lost->record.posterior_final_without_robot);
+  EXPECT_LT(rec.posterior_final, rec.posterior_initial);
+  EXPECT_EQ(json_of(rec), json_of(run_parallel_network(crash + "\n  - {kind: restart, sensor: 4, at_s: 400}")->record));
+}
+
+TEST(Faults, ParallelRestartBeforeItWasFoundLostAndAfterTheEnd) {
+  // Back before anyone found it lost (60 s < 275 s): nobody re-links past it; its neighbours
+  // hear the join and mark it restarted, and it settles with them.
+  const auto r =
+      run_parallel_network("  - {kind: crash, sensor: 7, at_s: 60}\n  - {kind: restart, sensor: 7, at_s: 120}");
+  ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+  EXPECT_TRUE(finders(*r, 7).empty());
+  EXPECT_TRUE(r->sensor(6).restarted_sensors()[6]);
+  EXPECT_TRUE(r->sensor(8).restarted_sensors()[6]);
+  for (const auto& a : r->nodes.sensors) {
+    EXPECT_EQ(dynamic_cast<const ParallelSensorAgent&>(*a).logic().state(), QuietState::kFinal) << "sensor " << a->id();
+  }
+  EXPECT_EQ(r->record.robot_path.back().x_m, 165.0);
+  EXPECT_LT(r->record.posterior_final, r->record.posterior_initial);
+  // The first sensor, lost and back: it takes part again (the robot still reaches the end).
+  const auto first =
+      run_parallel_network("  - {kind: crash, sensor: 1, at_s: 30}\n  - {kind: restart, sensor: 1, at_s: 350}");
+  ASSERT_EQ(first->record.status, "degraded") << first->record.message;
+  EXPECT_EQ(first->sensor(2).logic().live_prev(), std::optional<size_t>(0));
+  EXPECT_EQ(first->sensor(1).logic().state(), QuietState::kFinal);
+  EXPECT_EQ(first->record.robot_path.back().x_m, 165.0);
+}
+
+TEST(Faults, ParallelAlg1RestartRejoins) {
+  const std::string crash = "  - {kind: crash, sensor: 5, at_s: 50}";
+  const auto lost = run_parallel_network(crash, Algorithm::kDepth);
+  const auto r = run_parallel_network(crash + "\n  - {kind: restart, sensor: 5, at_s: 400}", Algorithm::kDepth);
+  ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+  ASSERT_EQ(r->record.restarted_sensors.size(), 1u);
+  EXPECT_EQ(finders(*r, 5).size(), 2u);
+  EXPECT_TRUE(r->result.all_done);
+  EXPECT_EQ(r->sensor(5).logic().state(), QuietState::kFinal);
+  EXPECT_EQ(r->sensor(4).logic().live_next(), std::optional<size_t>(4));
+  EXPECT_EQ(r->sensor(6).logic().live_prev(), std::optional<size_t>(4));
+  EXPECT_NE(r->record.sensors[4].z_m, lost->record.sensors[4].z_m);
+  EXPECT_GT(r->record.sim_time_end_s, 400.0);
 }
 
 TEST(Faults, ParallelLossBurstIsSurvived) {
