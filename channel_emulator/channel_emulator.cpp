@@ -1,8 +1,10 @@
 #include "channel_emulator/channel_emulator.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -27,6 +29,17 @@ namespace {
 using std::chrono::milliseconds;
 milliseconds ms(double s) { return milliseconds(static_cast<long long>(s * 1000.0)); }
 
+/// Asks run.sh to start sensor `id`'s process again: a line on its pipe (opened, written, closed).
+void respawn(const std::string& fifo, core::NodeId id) {
+  // Non-blocking: run.sh holds the pipe open for reading; if it does not, nobody will respawn it.
+  const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+  if (fd < 0) throw std::runtime_error("cannot ask for sensor " + std::to_string(id) + "'s restart on " + fifo);
+  const std::string line = std::to_string(id) + "\n";
+  const bool ok = ::write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size());
+  ::close(fd);
+  if (!ok) throw std::runtime_error("cannot ask for sensor " + std::to_string(id) + "'s restart on " + fifo);
+}
+
 /// The record of a sub-run that did not end by itself: `status` failed or interrupted, and why.
 core::RunRecord unfinished(core::Algorithm a, const core::Scenario& sc, const std::string& status,
                            const std::string& message) {
@@ -41,31 +54,67 @@ core::RunRecord unfinished(core::Algorithm a, const core::Scenario& sc, const st
 }
 }  // namespace
 
+namespace {
+/// NODE@T of --kill / --restart: the node (a present sensor id, or robot where `robot_ok`) and T.
+core::NodeFault node_at(const std::string& option, const std::string& k, const core::Scenario& scenario,
+                        bool robot_ok) {
+  const auto bad = [&](const std::string& why) { throw core::ScenarioError(option + " " + k + ": " + why); };
+  const size_t at = k.find('@');
+  if (at == std::string::npos) {
+    bad(robot_ok ? "must be NODE@T (a sensor id or robot, @ a simulated time in s)"
+                 : "must be SENSOR@T (a sensor id, @ a simulated time in s)");
+  }
+  const std::string node = k.substr(0, at), time = k.substr(at + 1);
+  core::NodeFault f;
+  if (robot_ok && node == "robot") {
+    f.node = core::kRobotId;
+  } else {
+    const bool digits = !node.empty() && node.size() <= 5 && node.find_first_not_of("0123456789") == std::string::npos;
+    const int id = digits ? std::stoi(node) : -1;
+    const auto& ids = scenario.layout.sensor_ids;
+    if (std::find(ids.begin(), ids.end(), id) == ids.end())
+      bad("'" + node + "' is not a present sensor id" + (robot_ok ? " or robot" : ""));
+    f.node = static_cast<core::NodeId>(id);
+  }
+  char* end = nullptr;
+  const double t = std::strtod(time.c_str(), &end);
+  if (time.empty() || end != time.c_str() + time.size() || !(t >= 0.0 && t <= 1e7)) {
+    bad("'" + time + "' is not a simulated time in [0, 1e7] s");
+  }
+  f.from_s = f.to_s = t;
+  return f;
+}
+}  // namespace
+
 std::vector<core::NodeFault> kill_faults(const std::vector<std::string>& kills, const core::Scenario& scenario) {
   std::vector<core::NodeFault> out;
   for (const std::string& k : kills) {
-    const auto bad = [&](const std::string& why) { throw core::ScenarioError("--kill " + k + ": " + why); };
-    const size_t at = k.find('@');
-    if (at == std::string::npos) bad("must be NODE@T (a sensor id or robot, @ a simulated time in s)");
-    const std::string node = k.substr(0, at), time = k.substr(at + 1);
-    core::NodeFault f;
+    core::NodeFault f = node_at("--kill", k, scenario, true);
     f.kind = core::NodeFault::Kind::kCrash;
-    if (node == "robot") {
-      f.node = core::kRobotId;
-    } else {
-      const bool digits =
-          !node.empty() && node.size() <= 5 && node.find_first_not_of("0123456789") == std::string::npos;
-      const int id = digits ? std::stoi(node) : -1;
-      const auto& ids = scenario.layout.sensor_ids;
-      if (std::find(ids.begin(), ids.end(), id) == ids.end()) bad("'" + node + "' is not a present sensor id or robot");
-      f.node = static_cast<core::NodeId>(id);
+    out.push_back(f);
+  }
+  return out;
+}
+
+std::vector<core::NodeFault> restart_faults(const std::vector<std::string>& restarts, const core::Scenario& scenario,
+                                            const std::vector<core::NodeFault>& faults) {
+  std::vector<core::NodeFault> all = faults, out;
+  for (const std::string& k : restarts) {
+    core::NodeFault f = node_at("--restart", k, scenario, false);
+    f.kind = core::NodeFault::Kind::kRestart;
+    // As the scenario's parser: the sensor's latest crash before T, with no restart between.
+    double crashed_at = -1.0, restarted_at = -1.0;
+    for (const core::NodeFault& e : all) {
+      if (e.node != f.node || !(e.from_s < f.from_s)) continue;
+      if (e.kind == core::NodeFault::Kind::kCrash) crashed_at = std::max(crashed_at, e.from_s);
+      if (e.kind == core::NodeFault::Kind::kRestart) restarted_at = std::max(restarted_at, e.from_s);
     }
-    char* end = nullptr;
-    const double t = std::strtod(time.c_str(), &end);
-    if (time.empty() || end != time.c_str() + time.size() || !(t >= 0.0 && t <= 1e7)) {
-      bad("'" + time + "' is not a simulated time in [0, 1e7] s");
+    if (crashed_at < 0.0 || restarted_at >= crashed_at) {
+      throw core::ScenarioError(
+          "--restart " + k + ": sensor " + std::to_string(f.node) +
+          " has no crash before it to restart from (a faults entry or --kill at an earlier time)");
     }
-    f.from_s = f.to_s = t;
+    all.push_back(f);
     out.push_back(f);
   }
   return out;
@@ -76,13 +125,8 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
   log->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
   core::Scenario scenario = core::load_scenario(config.scenario_path);
   for (const core::NodeFault& f : kill_faults(config.kills, scenario)) scenario.faults.push_back(f);
-  for (size_t i = 0; i < scenario.faults.size(); ++i) {
-    // The emulator cannot start a node process again yet (docs/faults.md, "restart").
-    if (scenario.faults[i].kind == core::NodeFault::Kind::kRestart) {
-      throw core::ScenarioError(scenario.source + ": faults[" + std::to_string(i) +
-                                "]: restart is not built for the distributed run yet; run aquapath-sim --mode network");
-    }
-  }
+  for (const core::NodeFault& f : restart_faults(config.restarts, scenario, scenario.faults))
+    scenario.faults.push_back(f);
   const core::Algorithm alg =
       config.algorithm.empty() ? scenario.algorithm : core::parse_algorithm(config.algorithm, "--algorithm");
 
@@ -150,6 +194,29 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
             if (pid != link.pids().end() && pid->second > 0) ::kill(static_cast<pid_t>(pid->second), SIGKILL);
             log->warn("{} crashed at simulated time {} s: its process is killed, the run goes on",
                       std::string(core::to_string(core::role_of(id))) + " " + std::to_string(id), t);
+          };
+          // A restart (a `faults` entry or --restart): the sensor's process is started again
+          // (run.sh, asked through --respawn's pipe; or by hand) and hosts the restarted agent.
+          remote.restart = [&](core::NodeId id, double depth_m, core::SimTime t, std::uint32_t steps_before) {
+            const auto pid = link.pids().find(id);
+            for (const auto& [other, p] : link.pids()) {
+              if (pid != link.pids().end() && other != id && p == pid->second) {
+                throw std::runtime_error("sensor " + std::to_string(id) + " restarts at " + std::to_string(t) +
+                                         " s, but its process also hosted node " + std::to_string(other) +
+                                         ": a restart needs one sensor per process (run.sh --per-process 1)");
+              }
+            }
+            log->warn("sensor {} restarts at simulated time {} s at depth {} m: {}", id, t, depth_m,
+                      config.respawn_fifo.empty() ? "waiting for a new process of it (aquapath-node --respawned)"
+                                                  : "its process is started again");
+            if (!config.respawn_fifo.empty()) respawn(config.respawn_fifo, id);
+            aquapath::RunOrder again = order;
+            again.depth_m(depth_m);
+            again.steps_before(steps_before);
+            const core::Motion m = link.restart(id, again, ms(config.startup_timeout_s));
+            gone.erase(id);
+            log->info("sensor {} is back (pid {})", id, link.pids().at(id));
+            return m;
           };
           remote.reports = [&](std::vector<core::SensorReport>& s, std::optional<core::RobotReport>& r,
                                std::optional<core::PlannerReport>& p) {

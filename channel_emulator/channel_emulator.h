@@ -32,11 +32,24 @@ struct EmulatorConfig {
   /// `--kill NODE@T`: a sensor id (or `robot`) whose process is killed at simulated time T, as the
   /// scenario entry {kind: crash, sensor: NODE, at_s: T} (docs/faults.md).
   std::vector<std::string> kills;
+  /// `--restart NODE@T`: a sensor whose process is started again at simulated time T, as the
+  /// scenario entry {kind: restart, sensor: NODE, at_s: T} (after a crash or kill of it).
+  std::vector<std::string> restarts;
+  /// `--respawn FIFO`: where the emulator asks for a crashed sensor's process to be started again
+  /// (deploy/run.sh reads it: a line "SENSOR_ID"). Empty: the emulator only says so in its log, and
+  /// waits for a process started by hand (`aquapath-node --sensors ID --respawned ...`).
+  std::string respawn_fifo;
 };
 
 /// The crash faults of `--kill NODE@T` options, checked against the scenario's nodes; throws
 /// core::ScenarioError naming the option.
 std::vector<core::NodeFault> kill_faults(const std::vector<std::string>& kills, const core::Scenario& scenario);
+
+/// The restart faults of `--restart NODE@T` options (sensors only), each after a crash of that
+/// sensor in `faults` (the scenario's and the kills') with no restart between, as the scenario's
+/// parser asks of a restart entry; throws core::ScenarioError naming the option.
+std::vector<core::NodeFault> restart_faults(const std::vector<std::string>& restarts, const core::Scenario& scenario,
+                                            const std::vector<core::NodeFault>& faults);
 
 /// Runs the scenario's algorithms over the node processes; returns the exit code
 /// (dds/exit_codes.h: 0 all ok, 3 a run failed, 128 + signal when `stop` was set, which ends the

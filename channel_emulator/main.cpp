@@ -30,6 +30,11 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--kill", config.kills,
                  "NODE@T: kill that node's process (a sensor id, or robot) at simulated time T s, as a crash fault");
+  app.add_option(
+      "--restart", config.restarts,
+      "SENSOR@T: start that sensor's process again at simulated time T s (after its crash), as a restart fault");
+  app.add_option("--respawn", config.respawn_fifo,
+                 "pipe on which to ask for a crashed sensor's process to be started again (deploy/run.sh makes it)");
   bool one_at_a_time = false;
   app.add_flag("--no-lookahead", one_at_a_time,
                "step one node at a time instead of in lookahead windows (for comparison; same results)");

@@ -27,6 +27,7 @@ using Clock = std::chrono::steady_clock;
 static_assert(static_cast<std::uint8_t>(OrderCommand::kPrepare) == aquapath::ORDER_PREPARE);
 static_assert(static_cast<std::uint8_t>(OrderCommand::kReport) == aquapath::ORDER_REPORT);
 static_assert(static_cast<std::uint8_t>(OrderCommand::kShutdown) == aquapath::ORDER_SHUTDOWN);
+static_assert(static_cast<std::uint8_t>(OrderCommand::kRestart) == aquapath::ORDER_RESTART);
 static_assert(static_cast<std::uint8_t>(core::Algorithm::kDepth) == aquapath::ALGORITHM_DEPTH);
 static_assert(static_cast<std::uint8_t>(core::Algorithm::kAdaptive) == aquapath::ALGORITHM_ADAPTIVE);
 static_assert(static_cast<std::uint8_t>(core::Algorithm::kVoronoi) == aquapath::ALGORITHM_VORONOI);
@@ -78,7 +79,8 @@ aquapath::RunOrder make_order(OrderCommand command, std::uint32_t run) {
 }
 
 std::optional<OrderCommand> command_of(const aquapath::RunOrder& order) {
-  for (OrderCommand c : {OrderCommand::kPrepare, OrderCommand::kReport, OrderCommand::kShutdown}) {
+  for (OrderCommand c :
+       {OrderCommand::kPrepare, OrderCommand::kReport, OrderCommand::kShutdown, OrderCommand::kRestart}) {
     if (order.command() == static_cast<std::uint8_t>(c)) return c;
   }
   return std::nullopt;
@@ -452,6 +454,42 @@ std::map<core::NodeId, core::Motion> EmulatorLink::wait_hellos(std::uint32_t run
                              (run == kProcessUp ? " (process not up)" : " for sub-run " + std::to_string(run)));
   }
   return out;
+}
+
+core::Motion EmulatorLink::restart(core::NodeId id, aquapath::RunOrder o, std::chrono::milliseconds timeout) {
+  const auto old = pids_.find(id);
+  const std::uint32_t old_pid = old == pids_.end() ? 0 : old->second;
+  const auto deadline = Clock::now() + timeout;
+  const auto left = [&] {
+    return std::max(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()),
+                    std::chrono::milliseconds(0));
+  };
+  // The new process says it is up (its hello writer is new: this is not the crashed one's).
+  auto up = wait_for(signal_, left(), stop_, [&] {
+    return hellos_.try_take(
+        [&](const aquapath::NodeHello& x) { return x.run() == kProcessUp && x.node() == id && x.pid() != old_pid; });
+  });
+  check_stop("interrupted while " + node_name(id) + "'s process started again");
+  if (!up) {
+    throw std::runtime_error(node_name(id) + " did not come back for its restart: no new process of it in " +
+                             std::to_string(timeout.count() / 1000) + " s");
+  }
+  pids_[id] = up->pid();
+  ended_.erase(id);
+  o.command(static_cast<std::uint8_t>(OrderCommand::kRestart));
+  o.node(id);
+  o.pid(up->pid());
+  order(o);
+  auto h = wait_for(signal_, left(), stop_, [&] {
+    return hellos_.try_take(
+        [&](const aquapath::NodeHello& x) { return x.run() == o.run() && x.node() == id && x.pid() == up->pid(); });
+  });
+  check_stop("interrupted while " + node_name(id) + " restarted");
+  if (!h) {
+    throw std::runtime_error(node_name(id) + "'s new process (pid " + std::to_string(up->pid()) +
+                             ") did not take up its restart in sub-run " + std::to_string(o.run()));
+  }
+  return from_idl(h->motion());
 }
 
 core::StepTransport& EmulatorLink::transport(std::uint32_t run, core::NodeId id) {

@@ -40,7 +40,7 @@ class RunCollision : public std::runtime_error {
 };
 
 /// What a RunOrder tells the node processes (RunOrder.command, the IDL's ORDER_* constants).
-enum class OrderCommand : std::uint8_t { kPrepare = 0, kReport = 1, kShutdown = 2 };
+enum class OrderCommand : std::uint8_t { kPrepare = 0, kReport = 1, kShutdown = 2, kRestart = 3 };
 
 /// An order with `command` for sub-run `run`; the other fields are left to the caller.
 aquapath::RunOrder make_order(OrderCommand command, std::uint32_t run = 0);
@@ -104,6 +104,12 @@ class EmulatorLink {
   void order(const aquapath::RunOrder& order);
   /// Node `id`'s process has ended (crashed and killed): no goodbye is waited for from it.
   void ended(core::NodeId id) { ended_.insert(id); }
+  /// A `restart` of sensor `id` in sub-run `order.run()` (docs/faults.md): waits up to `timeout`
+  /// for a new process of it (a kProcessUp hello from another pid than the crashed one), orders it
+  /// to host the restarted agent (`order`: the sub-run's prepare order, made an ORDER_RESTART
+  /// here), and waits for its hello of the sub-run; returns the agent's motion. Throws
+  /// std::runtime_error naming the sensor when no process comes back in time.
+  core::Motion restart(core::NodeId id, aquapath::RunOrder order, std::chrono::milliseconds timeout);
   /// Waits for the hello of each id for sub-run `run`; returns their initial motions and the
   /// pids; throws std::runtime_error naming the nodes that did not answer in time.
   std::map<core::NodeId, core::Motion> wait_hellos(std::uint32_t run, const std::vector<core::NodeId>& ids,

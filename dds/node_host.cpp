@@ -13,6 +13,8 @@
 #include <sstream>
 
 #include "core/io/scenario.h"
+#include "core/protocols/parallel_sensor_agent.h"
+#include "core/protocols/sensor_agent.h"
 #include "core/run/network_runner.h"
 #include "dds/exit_codes.h"
 #include "dds/lockstep.h"
@@ -70,6 +72,8 @@ int node_process_main(int argc, char** argv, core::Role role, const std::string&
   app.add_option("--domain", config.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--idle-timeout", config.idle_timeout_s, "seconds of silence from the emulator before giving up")
       ->check(CLI::PositiveNumber);
+  app.add_flag("--respawned", config.respawned,
+               "started again for a restart fault: ignore the orders before the restart addressed to this process");
   app.add_flag("--hold", config.hold,
                "join the run's topics only once stdin has closed (deploy/run.sh: once the emulator claimed the run)");
   std::string sensors;
@@ -141,6 +145,7 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
   std::unique_ptr<SubRun> sub;
   std::uint32_t current = 0;
   std::map<core::NodeId, std::uint32_t> next_step;
+  bool waiting_restart = config.respawned;  // ignore the past until our restart order
   auto last_contact = std::chrono::steady_clock::now();
 
   while (!stop) {
@@ -167,7 +172,7 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
         return exit_code::kOk;
       }
       if (*command == OrderCommand::kReport) {
-        if (!sub || o.run() != current) continue;
+        if (!sub || o.run() != current || waiting_restart) continue;
         for (auto& [id, host] : sub->hosts) {
           if (id == core::kRobotId) {
             link.report(current, core::report_of(*sub->nodes.robot));
@@ -181,7 +186,11 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
         }
         continue;
       }
-      // OrderCommand::kPrepare
+      // OrderCommand::kPrepare, or kRestart: a sensor of ours starts again in the sub-run.
+      const bool restart = *command == OrderCommand::kRestart;
+      const bool ours = restart && o.pid() == static_cast<std::uint32_t>(::getpid()) &&
+                        std::find(hosted.begin(), hosted.end(), o.node()) != hosted.end();
+      if (restart ? !ours : waiting_restart) continue;  // another process's restart; or the past
       auto s = std::make_unique<SubRun>();
       core::Scenario sc =
           o.per_gap() == scenario.waypoints_per_gap ? scenario : core::with_waypoints_per_gap(scenario, o.per_gap());
@@ -203,9 +212,24 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
       s->plan = std::make_unique<core::NetworkPlan>(
           core::make_run_plan(*s->scenario, *s->objective, algorithm, o.sense_at_x_m(), wire::cdr_size));
       s->nodes = core::make_nodes(*s->plan);
+      if (restart) {
+        // The restarted agent in the plan's agent's place (core/run/network_runner.cpp does the same in process).
+        const auto index = s->plan->sensor_index(o.node());
+        if (!index) {
+          log->error("restart order for sub-run {} names sensor {}, not in the plan: ignored", o.run(), o.node());
+          continue;
+        }
+        auto& slot = s->nodes.sensors.at(*index);
+        if (s->plan->parallel()) {
+          slot = core::ParallelSensorAgent::restarted(*s->plan, *index, o.depth_m());
+        } else {
+          slot = core::SensorAgent::restarted(*s->plan, *index, o.depth_m());
+        }
+        waiting_restart = false;
+      }
       next_step.clear();
       for (auto& a : s->nodes.sensors) {
-        if (std::find(hosted.begin(), hosted.end(), a->id()) != hosted.end())
+        if (restart ? a->id() == o.node() : std::find(hosted.begin(), hosted.end(), a->id()) != hosted.end())
           s->hosts[a->id()] = std::make_unique<core::AgentHost>(*a);
       }
       if (s->nodes.robot && config.role == core::Role::kRobot) {
@@ -217,8 +241,12 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
       sub = std::move(s);
       current = o.run();
       for (auto& [id, host] : sub->hosts) {
-        next_step[id] = 1;
+        next_step[id] = restart ? o.steps_before() + 1 : 1;
         link.hello(id, current, host->agent().motion());
+      }
+      if (restart) {
+        log->info("sub-run {}: sensor {} restarted at depth {} m (its steps go on from {})", current, o.node(),
+                  o.depth_m(), o.steps_before() + 1);
       }
       log->debug("sub-run {}: {} of my nodes take part", current, sub->hosts.size());
       continue;

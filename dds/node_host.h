@@ -23,6 +23,9 @@ struct NodeProcessConfig {
   /// emulator claims the run, and closes their stdin once it has): the process loads, reads the
   /// scenario and creates its participant meanwhile.
   bool hold = false;
+  /// Started again for a `restart` fault (docs/faults.md): the run is under way, so every order
+  /// before the ORDER_RESTART addressed to this process (its pid) is the past and ignored.
+  bool respawned = false;
 };
 
 /// Runs until shutdown; returns the process exit code (dds/exit_codes.h). `stop` is set by the

@@ -6,11 +6,16 @@
 #                 [--step-timeout S] [--real-time SCALE] [--discovery-server [HOST:PORT] | --no-discovery-server]
 #                 [--secure]
 #                 [--profiles FILE] [--interface ADDR] [--peers ADDR,...] [--hosts FILE] [--ros2]
-#                 [--kill NODE@T]...
+#                 [--kill NODE@T]... [--restart SENSOR@T]...
 #
 # --kill NODE@T: kill that node's process (a sensor id, or robot) at simulated time T s; the run
 # goes on without it, as the scenario entry {kind: crash, sensor: NODE, at_s: T} (docs/faults.md).
 # A sensor process killed by hand is found gone after --step-timeout and taken as crashed then.
+# --restart SENSOR@T: start that sensor's process again at simulated time T s (after its --kill or
+# crash entry), as the entry {kind: restart, sensor: SENSOR, at_s: T}. For a restart (this option
+# or the scenario's entry) the emulator asks run.sh on the pipe DIR/logs/respawn.fifo, and run.sh
+# starts the sensor's process again, on the same host, with --respawned (log node-ID.restartN.log).
+# --kill and --restart need --per-process 1.
 #
 # Discovery: a run of more than 8 processes on this host uses fastdds-tools' discovery server when
 # it is installed (every participant talks to the server instead of to every other: the default
@@ -46,10 +51,10 @@ bad() { echo "run.sh: $*" >&2; exit 2; }
 scenario="$1"; shift
 algorithm="" out="$here/out" per_process=1 run="aq$$" domain="" step_timeout=30 real_time=0 discovery_server=auto secure=0
 profiles="${FASTRTPS_DEFAULT_PROFILES_FILE:-$here/deploy/fastdds_profiles.xml}" interface="" peers="" ds_address="" hosts_file="" ros2=0
-kills=()
+kills=() restarts=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
-    --algorithm|--out|--per-process|--run|--domain|--step-timeout|--real-time|--profiles|--interface|--peers|--hosts|--kill)
+    --algorithm|--out|--per-process|--run|--domain|--step-timeout|--real-time|--profiles|--interface|--peers|--hosts|--kill|--restart)
       [[ $# -ge 2 && "$2" != --* ]] || bad "$1 needs a value"
       case "$1" in
         --algorithm) algorithm="$2" ;;
@@ -64,6 +69,7 @@ while [[ $# -gt 0 ]]; do
         --peers) peers="$2" ;;
         --hosts) hosts_file="$2" ;;
         --kill) kills+=(--kill "$2") ;;
+        --restart) restarts+=(--restart "$2") ;;
       esac
       shift 2 ;;
     --discovery-server)
@@ -83,6 +89,10 @@ for ((k = 1; k < ${#kills[@]}; k += 2)); do
   [[ "${kills[$k]}" =~ ^([0-9]+|robot)@([0-9]+([.][0-9]*)?|[.][0-9]+)([eE][+-]?[0-9]+)?$ ]] ||
     bad "--kill must be NODE@T (a sensor id or robot, @ a simulated time in s), not '${kills[$k]}'"
 done
+for ((k = 1; k < ${#restarts[@]}; k += 2)); do
+  [[ "${restarts[$k]}" =~ ^[0-9]+@([0-9]+([.][0-9]*)?|[.][0-9]+)([eE][+-]?[0-9]+)?$ ]] ||
+    bad "--restart must be SENSOR@T (a sensor id, @ a simulated time in s), not '${restarts[$k]}'"
+done
 [[ -f "$scenario" && -r "$scenario" ]] || bad "no readable scenario file '$scenario'"
 [[ "$per_process" =~ ^[1-9][0-9]{0,3}$ ]] || bad "--per-process must be a whole number from 1 to 9999, not '$per_process'"
 if [[ -z "$domain" && $ros2 -eq 1 && -n "${ROS_DOMAIN_ID:-}" ]]; then
@@ -92,6 +102,7 @@ if [[ -z "$domain" && $ros2 -eq 1 && -n "${ROS_DOMAIN_ID:-}" ]]; then
 fi
 [[ -n "$domain" ]] || domain=$(( $$ % 100 + 100 ))
 (( ${#kills[@]} == 0 || per_process == 1 )) || bad "--kill needs --per-process 1 (a process hosting several sensors would take them all)"
+(( ${#restarts[@]} == 0 || per_process == 1 )) || bad "--restart needs --per-process 1 (a process hosting several sensors would take them all)"
 [[ "$domain" =~ ^[0-9]{1,3}$ && $((10#$domain)) -le 232 ]] || bad "--domain must be a whole number from 0 to 232 (DDS over UDP), not '$domain'"
 domain=$((10#$domain))
 [[ "$run" =~ ^[A-Za-z0-9_.-]{1,64}$ ]] || bad "--run must be 1 to 64 letters, digits, '_', '.' or '-' (it prefixes the DDS partitions), not '$run'"
@@ -235,7 +246,7 @@ start() {  # start HOST NAME LOG IDENTITY COMMAND...: runs COMMAND on HOST in th
   on "$h" "$id" "$1" --hold "${@:2}"  # --hold first: the command line still ends as given (pgrep -f)
   # stdin: the hold pipe, which run.sh closes once the emulator has claimed the run (fd 8 is
   # run.sh's own end of it: not inherited, or the pipe would never close).
-  "${cmd[@]}" <"$hold" 8>&- 2>"$log" &
+  "${cmd[@]}" <"$hold" 8>&- 7>&- 2>"$log" &
   local where=""; [[ "$h" -ge 0 ]] && where=" on ${host_names[$h]}"
   note "$!" "$name$where" "$log"
 }
@@ -315,6 +326,7 @@ finish() {  # finish CODE: waits for what is left (bounded), says what went wron
     esac
   done
   trap - EXIT
+  [[ -n "${respawn:-}" ]] && rm -f "$respawn"
   if [[ -n "$signal" ]]; then
     [[ "$signal" == INT ]] && rc=130 || rc=143
     echo "run.sh: interrupted (SIG$signal)$([[ -f "$out/report.json" ]] && echo "; report: $out/report.json")" >&2
@@ -404,6 +416,16 @@ if [[ $secure -eq 1 ]]; then
   "$here/deploy/pki.sh" "$out/pki" "$domain" "$run" "${identities[@]}" || { echo "run.sh: deploy/pki.sh failed" >&2; finish 1; }
   AQUAPATH_SECURE_DIR="$(cd "$out/pki" && pwd)"  # absolute: a file:// URI
 fi
+# A restart fault: the emulator asks here for a sensor's process to be started again (a line with
+# its id). run.sh holds the pipe open (fd 7) for as long as it runs, so a write never blocks.
+respawn="$out/logs/respawn.fifo"
+rm -f "$respawn"
+mkfifo "$respawn" && exec 7<>"$respawn" || { echo "run.sh: cannot make the pipe $respawn" >&2; finish 1; }
+# Restarts may come when the scenario or the options name one: then run.sh also looks at the pipe
+# while it waits (every 0.25 s instead of sleeping up to 1 s between ends of processes).
+respawns=0
+[[ ${#restarts[@]} -gt 0 ]] || grep -q 'restart' "$scenario" && respawns=1
+declare -A node_host=() node_id=() restarted_n=()
 # The emulator's table goes to channel.out (printed at the end), its log to channel.log.
 # On another host (an ssh launcher), the emulator writes the report into the same path there.
 [[ "$channel_host" -ge 0 && -n "${host_launchers[$channel_host]}" ]] && ${host_launchers[$channel_host]} mkdir -p "$out"
@@ -414,8 +436,9 @@ fi
 claim_window=()
 [[ -n "${ds_pid:-}" ]] && claim_window=(--claim-window 1.5)
 on "$channel_host" channel "$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" \
-  --step-timeout "$step_timeout" --real-time "$real_time" "${claim_window[@]}" "${kills[@]}"
-"${cmd[@]}" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &
+  --step-timeout "$step_timeout" --real-time "$real_time" "${claim_window[@]}" "${kills[@]}" "${restarts[@]}" \
+  --respawn "$respawn"
+"${cmd[@]}" >"$out/logs/channel.out" 2>"$out/logs/channel.log" 7>&- &
 channel=$!
 note "$channel" "aquapath-channel$(at "$channel_host")" "$out/logs/channel.log"
 # The nodes start now, while the emulator makes sure that no other run of this name is on the
@@ -439,6 +462,7 @@ if needs sensor; then
     k=$((k + 1))
     start "$h" "aquapath-node --sensors $group" "$out/logs/node-${group//,/_}.log" "node-${group//,/_}" \
       "$node_exe" "${common[@]}" --sensors "$group"
+    node_host[$group]="$h" node_id[$group]="node-${group//,/_}"
   done
 fi
 claimed() { grep -q "claimed on domain" "$out/logs/channel.log" 2>/dev/null; }
@@ -465,6 +489,27 @@ exec 8>&-  # releases the nodes
 rm -f "$hold"
 echo "run.sh: run '$run' on domain $domain: ${#pids[@]} processes (channel pid $channel); logs in $out/logs" >&2
 
+# respawn ID: sensor ID's process, started again for a restart fault (the emulator killed the
+# old one at its crash): as at the start, on the same host, but not held, and --respawned.
+respawn_node() {
+  local id="$1" h
+  [[ -n "${node_host[$id]+x}" ]] || { echo "run.sh: the emulator asked to restart '$id', which is no sensor process of this run" >&2; return; }
+  h="${node_host[$id]}"
+  restarted_n[$id]=$(( ${restarted_n[$id]:-0} + 1 ))
+  local log="$out/logs/node-$id.restart${restarted_n[$id]}.log"
+  on "$h" "${node_id[$id]}" "$(exe aquapath-node)" --respawned "${common[@]}" --sensors "$id"
+  "${cmd[@]}" </dev/null 7>&- 2>"$log" &
+  note "$!" "aquapath-node --sensors $id (restart ${restarted_n[$id]})$(at "$h")" "$log"
+  echo "run.sh: sensor $id restarts: pid $!" >&2
+}
+take_respawns() {  # take_respawns S: starts the processes the emulator asks for, waiting up to S seconds for a request
+  local line
+  while read -r -t "$1" -u 7 line; do
+    [[ "$line" =~ ^[0-9]+$ ]] && respawn_node "$line"
+    set -- 0
+  done
+}
+
 # The emulator decides when the run ends; a signal ends it sooner (every process stops within a
 # second; after 5 s run.sh kills what is left). A process that ends early is named at once.
 while poll && [[ -z "${code[$channel]+x}" ]]; do
@@ -481,7 +526,11 @@ while poll && [[ -z "${code[$channel]+x}" ]]; do
       told[$p]=1
     fi
   done
-  wait_event 1  # a process ending (the emulator at the end of the run) or a signal wakes it at once
+  if [[ $respawns -eq 1 ]]; then
+    take_respawns 0.25  # a process ending is seen within 0.25 s
+  else
+    wait_event 1  # a process ending (the emulator at the end of the run) or a signal wakes it at once
+  fi
 done
 poll
 rc="${code[$channel]:-1}"

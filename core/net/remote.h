@@ -121,8 +121,11 @@ class StepWindows {
 class RemoteAgent : public Agent {
  public:
   /// `windows`: steps go through the lookahead's windows (else one at a time over `transport`).
-  RemoteAgent(NodeId id, Motion initial, StepTransport& transport, StepWindows* windows = nullptr)
-      : id_(id), motion_(initial), transport_(transport), windows_(windows) {}
+  /// `steps_before`: the steps an earlier proxy of the node took (a restarted node's process goes
+  /// on with the numbering: steps still in the transport's history are not taken for its own).
+  RemoteAgent(NodeId id, Motion initial, StepTransport& transport, StepWindows* windows = nullptr,
+              std::uint32_t steps_before = 0)
+      : id_(id), motion_(initial), transport_(transport), windows_(windows), step_(steps_before) {}
   NodeId id() const override { return id_; }
   Point position(SimTime t) const override { return motion_.at(t); }
   Motion motion() const override { return motion_; }

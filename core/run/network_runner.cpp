@@ -146,8 +146,25 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
   if (plan.codec) options.on_air = [c = plan.codec](const Frame& f) { return c->carry(f); };
   NetworkNodes nodes;
   std::vector<std::unique_ptr<Agent>> retired;  // crashed agents that a restart replaced
-  if (!remote)
+  // Distributed: the same simulator, with proxies in the nodes' place (in the order the local run
+  // adds them); a restarted node gets a new proxy.
+  std::vector<std::unique_ptr<RemoteAgent>> proxies;
+  std::optional<StepWindows> steps;
+  if (!remote) {
     options.on_restart = [&](NodeId id, Point at, SimTime) { return restart_sensor(plan, id, at, nodes, retired); };
+  } else if (remote->restart) {
+    options.on_restart = [&](NodeId id, Point at, SimTime t) -> Agent* {
+      RemoteAgent* old = nullptr;
+      for (const auto& p : proxies) {
+        if (p->id() == id) old = p.get();  // the latest proxy of the node
+      }
+      if (!old || !plan.sensor_index(id)) return nullptr;
+      const std::uint32_t before = old->steps();
+      const Motion m = remote->restart(id, quantize_depth(at.z_m), t, before);
+      proxies.push_back(std::make_unique<RemoteAgent>(id, m, remote->transport(id), steps ? &*steps : nullptr, before));
+      return proxies.back().get();
+    };
+  }
   NetworkSimulator sim(AcousticChannel(plan.config.channel, scenario.seed), plan.sizer(payload_bytes), options);
   std::vector<SensorReport> sensor_reports;
   std::optional<RobotReport> robot_report;
@@ -164,9 +181,6 @@ RunRecord run_network_one(const Scenario& scenario, Algorithm algorithm, const s
     return make_network_record(scenario, algorithm, plan, sensor_reports, robot_report, planner_report, res,
                                sim.ledger());
   }
-  // The same simulator, with proxies in the nodes' place (in the order the local run adds them).
-  std::vector<std::unique_ptr<RemoteAgent>> proxies;
-  std::optional<StepWindows> steps;
   if (windows) steps.emplace(sim, remote->transport);
   for (NodeId id : node_ids(plan.initial.sensor_ids, algorithm)) {
     proxies.push_back(std::make_unique<RemoteAgent>(id, remote->initial_motion(id), remote->transport(id),

@@ -91,6 +91,11 @@ struct RemoteNodes {
   /// Optional: a node crashed at a simulated time (a `faults` crash, or its process is gone):
   /// the emulator kills its process and collects no report from it.
   std::function<void(NodeId, SimTime)> crashed;
+  /// Optional: a crashed sensor restarts (a `restart` fault) at a simulated time, at depth_m (its
+  /// winch's, quantized), after its proxy took `steps_before` steps: the emulator has its process
+  /// started again, hosting SensorAgent::restarted (or the parallel one); returns the new agent's
+  /// motion. Without it a restart leaves the sensor crashed.
+  std::function<Motion(NodeId, double depth_m, SimTime, std::uint32_t steps_before)> restart;
   /// Step the nodes in lookahead windows (StepWindows; not with `pace`, which paces one event at
   /// a time); false: one step at a time.
   bool lookahead = true;
