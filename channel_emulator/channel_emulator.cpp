@@ -154,6 +154,8 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
   eprosima::fastdds::dds::DataWriter* stats =
       participant.writer<aquapath::LinkStatsPubSubType>(dds::topic::kLinkStats, dds::ctl(config.run));
   std::uint32_t sub_run = 0;
+  // Sensors whose process crashed (killed) and did not restart: a later sub-run starts them again.
+  std::set<core::NodeId> dead;
   const core::Report report = core::run_scenario(
       scenario, alg, [&](core::Algorithm a, const core::Scenario& sc, const std::vector<double>& xs) {
         if (stop || !interrupted.empty()) {
@@ -170,6 +172,17 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
         const std::vector<core::NodeId> ids = core::node_ids(sc.layout.sensor_ids, a);
         core::RunRecord rec;
         try {
+          // Every sensor takes part in every sub-run (as in process): one killed in an earlier
+          // sub-run has its process started again, which prepares this one.
+          for (core::NodeId id : ids) {
+            if (!dead.count(id)) continue;
+            log->info("sensor {} crashed in an earlier sub-run: {}", id,
+                      config.respawn_fifo.empty() ? "waiting for a new process of it (aquapath-node --respawned)"
+                                                  : "its process is started again");
+            if (!config.respawn_fifo.empty()) respawn(config.respawn_fifo, id);
+            link.rejoin(id, order, ms(config.startup_timeout_s));
+            dead.erase(id);
+          }
           const auto motions = link.wait_hellos(k, ids, ms(config.startup_timeout_s));
           core::RemoteNodes remote;
           remote.transport = [&](core::NodeId id) -> core::StepTransport& { return link.transport(k, id); };
@@ -189,6 +202,7 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
           std::set<core::NodeId> gone;
           remote.crashed = [&](core::NodeId id, core::SimTime t) {
             gone.insert(id);
+            if (core::role_of(id) == core::Role::kSensor) dead.insert(id);
             link.ended(id);
             const auto pid = link.pids().find(id);
             if (pid != link.pids().end() && pid->second > 0) ::kill(static_cast<pid_t>(pid->second), SIGKILL);
@@ -215,6 +229,7 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
             again.steps_before(steps_before);
             const core::Motion m = link.restart(id, again, ms(config.startup_timeout_s));
             gone.erase(id);
+            dead.erase(id);
             log->info("sensor {} is back (pid {})", id, link.pids().at(id));
             return m;
           };

@@ -28,6 +28,7 @@ static_assert(static_cast<std::uint8_t>(OrderCommand::kPrepare) == aquapath::ORD
 static_assert(static_cast<std::uint8_t>(OrderCommand::kReport) == aquapath::ORDER_REPORT);
 static_assert(static_cast<std::uint8_t>(OrderCommand::kShutdown) == aquapath::ORDER_SHUTDOWN);
 static_assert(static_cast<std::uint8_t>(OrderCommand::kRestart) == aquapath::ORDER_RESTART);
+static_assert(static_cast<std::uint8_t>(OrderCommand::kJoin) == aquapath::ORDER_JOIN);
 static_assert(static_cast<std::uint8_t>(core::Algorithm::kDepth) == aquapath::ALGORITHM_DEPTH);
 static_assert(static_cast<std::uint8_t>(core::Algorithm::kAdaptive) == aquapath::ALGORITHM_ADAPTIVE);
 static_assert(static_cast<std::uint8_t>(core::Algorithm::kVoronoi) == aquapath::ALGORITHM_VORONOI);
@@ -79,8 +80,8 @@ aquapath::RunOrder make_order(OrderCommand command, std::uint32_t run) {
 }
 
 std::optional<OrderCommand> command_of(const aquapath::RunOrder& order) {
-  for (OrderCommand c :
-       {OrderCommand::kPrepare, OrderCommand::kReport, OrderCommand::kShutdown, OrderCommand::kRestart}) {
+  for (OrderCommand c : {OrderCommand::kPrepare, OrderCommand::kReport, OrderCommand::kShutdown, OrderCommand::kRestart,
+                         OrderCommand::kJoin}) {
     if (order.command() == static_cast<std::uint8_t>(c)) return c;
   }
   return std::nullopt;
@@ -456,40 +457,48 @@ std::map<core::NodeId, core::Motion> EmulatorLink::wait_hellos(std::uint32_t run
   return out;
 }
 
-core::Motion EmulatorLink::restart(core::NodeId id, aquapath::RunOrder o, std::chrono::milliseconds timeout) {
+std::uint32_t EmulatorLink::respawned(core::NodeId id, aquapath::RunOrder& o, OrderCommand command,
+                                      std::chrono::milliseconds timeout) {
   const auto old = pids_.find(id);
   const std::uint32_t old_pid = old == pids_.end() ? 0 : old->second;
-  const auto deadline = Clock::now() + timeout;
-  const auto left = [&] {
-    return std::max(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()),
-                    std::chrono::milliseconds(0));
-  };
   // The new process says it is up (its hello writer is new: this is not the crashed one's).
-  auto up = wait_for(signal_, left(), stop_, [&] {
+  auto up = wait_for(signal_, timeout, stop_, [&] {
     return hellos_.try_take(
         [&](const aquapath::NodeHello& x) { return x.run() == kProcessUp && x.node() == id && x.pid() != old_pid; });
   });
   check_stop("interrupted while " + node_name(id) + "'s process started again");
   if (!up) {
-    throw std::runtime_error(node_name(id) + " did not come back for its restart: no new process of it in " +
-                             std::to_string(timeout.count() / 1000) + " s");
+    throw std::runtime_error("no new process of " + node_name(id) + " came up in " +
+                             std::to_string(timeout.count() / 1000) + " s (it crashed before)");
   }
   pids_[id] = up->pid();
   ended_.erase(id);
-  o.command(static_cast<std::uint8_t>(OrderCommand::kRestart));
+  o.command(static_cast<std::uint8_t>(command));
   o.node(id);
   o.pid(up->pid());
   order(o);
-  auto h = wait_for(signal_, left(), stop_, [&] {
+  return up->pid();
+}
+
+core::Motion EmulatorLink::restart(core::NodeId id, aquapath::RunOrder o, std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  const std::uint32_t pid = respawned(id, o, OrderCommand::kRestart, timeout);
+  const auto left = std::max(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()),
+                             std::chrono::milliseconds(0));
+  auto h = wait_for(signal_, left, stop_, [&] {
     return hellos_.try_take(
-        [&](const aquapath::NodeHello& x) { return x.run() == o.run() && x.node() == id && x.pid() == up->pid(); });
+        [&](const aquapath::NodeHello& x) { return x.run() == o.run() && x.node() == id && x.pid() == pid; });
   });
   check_stop("interrupted while " + node_name(id) + " restarted");
   if (!h) {
-    throw std::runtime_error(node_name(id) + "'s new process (pid " + std::to_string(up->pid()) +
+    throw std::runtime_error(node_name(id) + "'s new process (pid " + std::to_string(pid) +
                              ") did not take up its restart in sub-run " + std::to_string(o.run()));
   }
   return from_idl(h->motion());
+}
+
+void EmulatorLink::rejoin(core::NodeId id, aquapath::RunOrder o, std::chrono::milliseconds timeout) {
+  respawned(id, o, OrderCommand::kJoin, timeout);
 }
 
 core::StepTransport& EmulatorLink::transport(std::uint32_t run, core::NodeId id) {

@@ -40,7 +40,7 @@ class RunCollision : public std::runtime_error {
 };
 
 /// What a RunOrder tells the node processes (RunOrder.command, the IDL's ORDER_* constants).
-enum class OrderCommand : std::uint8_t { kPrepare = 0, kReport = 1, kShutdown = 2, kRestart = 3 };
+enum class OrderCommand : std::uint8_t { kPrepare = 0, kReport = 1, kShutdown = 2, kRestart = 3, kJoin = 4 };
 
 /// An order with `command` for sub-run `run`; the other fields are left to the caller.
 aquapath::RunOrder make_order(OrderCommand command, std::uint32_t run = 0);
@@ -110,6 +110,10 @@ class EmulatorLink {
   /// here), and waits for its hello of the sub-run; returns the agent's motion. Throws
   /// std::runtime_error naming the sensor when no process comes back in time.
   core::Motion restart(core::NodeId id, aquapath::RunOrder order, std::chrono::milliseconds timeout);
+  /// Sensor `id`'s process crashed in an earlier sub-run: waits up to `timeout` for a new process
+  /// of it and orders it to prepare sub-run `order.run()` (`order`: its prepare order, made an
+  /// ORDER_JOIN here); its hello then comes as the others' (wait_hellos). Throws as restart().
+  void rejoin(core::NodeId id, aquapath::RunOrder order, std::chrono::milliseconds timeout);
   /// Waits for the hello of each id for sub-run `run`; returns their initial motions and the
   /// pids; throws std::runtime_error naming the nodes that did not answer in time.
   std::map<core::NodeId, core::Motion> wait_hellos(std::uint32_t run, const std::vector<core::NodeId>& ids,
@@ -136,6 +140,10 @@ class EmulatorLink {
  private:
   class NodeTransport;
   class ClaimWatch;
+  /// Waits for a new process of `id` (a kProcessUp hello from another pid than its last), then
+  /// publishes `order` (with `command`, the node and the new pid); returns the new pid.
+  std::uint32_t respawned(core::NodeId id, aquapath::RunOrder& order, OrderCommand command,
+                          std::chrono::milliseconds timeout);
   /// Throws Interrupted with `what` when a stop was asked for.
   void check_stop(const std::string& what) const;
   /// The writers to node `id` (created on first use).

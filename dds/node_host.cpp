@@ -145,7 +145,7 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
   std::unique_ptr<SubRun> sub;
   std::uint32_t current = 0;
   std::map<core::NodeId, std::uint32_t> next_step;
-  bool waiting_restart = config.respawned;  // ignore the past until our restart order
+  bool waiting_restart = config.respawned;  // ignore the past until an order addressed to us
   auto last_contact = std::chrono::steady_clock::now();
 
   while (!stop) {
@@ -186,11 +186,14 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
         }
         continue;
       }
-      // OrderCommand::kPrepare, or kRestart: a sensor of ours starts again in the sub-run.
+      // OrderCommand::kPrepare; kRestart: a sensor of ours starts again in the sub-run; kJoin:
+      // this process, started again, takes part in the sub-run from its start.
       const bool restart = *command == OrderCommand::kRestart;
-      const bool ours = restart && o.pid() == static_cast<std::uint32_t>(::getpid()) &&
+      const bool addressed = restart || *command == OrderCommand::kJoin;
+      const bool ours = addressed && o.pid() == static_cast<std::uint32_t>(::getpid()) &&
                         std::find(hosted.begin(), hosted.end(), o.node()) != hosted.end();
-      if (restart ? !ours : waiting_restart) continue;  // another process's restart; or the past
+      if (addressed ? !ours : waiting_restart) continue;  // another process's; or the past
+      waiting_restart = false;
       auto s = std::make_unique<SubRun>();
       core::Scenario sc =
           o.per_gap() == scenario.waypoints_per_gap ? scenario : core::with_waypoints_per_gap(scenario, o.per_gap());
@@ -225,7 +228,6 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
         } else {
           slot = core::SensorAgent::restarted(*s->plan, *index, o.depth_m());
         }
-        waiting_restart = false;
       }
       next_step.clear();
       for (auto& a : s->nodes.sensors) {

@@ -23,8 +23,9 @@ struct NodeProcessConfig {
   /// emulator claims the run, and closes their stdin once it has): the process loads, reads the
   /// scenario and creates its participant meanwhile.
   bool hold = false;
-  /// Started again for a `restart` fault (docs/faults.md): the run is under way, so every order
-  /// before the ORDER_RESTART addressed to this process (its pid) is the past and ignored.
+  /// Started again (a `restart` fault, or a sub-run after the one it crashed in; docs/faults.md):
+  /// the run is under way, so every order before the ORDER_RESTART or ORDER_JOIN addressed to this
+  /// process (its pid) is the past and ignored.
   bool respawned = false;
 };
 
