@@ -70,7 +70,7 @@ if(AQUAPATH_BUILD_PROCESSES)
   # its own run name and domain).
   add_executable(aquapath-inject system/inject.cpp)
   target_link_libraries(aquapath-inject PRIVATE aquapath_dds)
-  foreach(case equality parallel fault kill foreign realtime)
+  foreach(case equality parallel fault kill restart foreign realtime)
     add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/distributed.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
     set_tests_properties(system.${case} PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
   endforeach()

@@ -6,6 +6,8 @@
 #           at the time the report gives reproduces it
 # kill:     run.sh --kill 2@60 equals the in-process run with that crash entry (and a silent
 #           sensor that its live neighbours re-link past: their give-ups are in the report)
+# restart:  a crashed sensor restarts (docs/faults.md, "restart"): run.sh starts its process again
+#           and the report equals the in-process run with the same entries, on both schedules
 # foreign:  malformed samples from a foreign participant are refused and counted; results unchanged
 # realtime: --real-time paces the virtual clock and changes no result
 # parallel: the parallel schedule with the packed codec, with loss: run.sh equals aquapath-sim
@@ -113,6 +115,40 @@ assert r['id'] == 4; print(repr(r['lost_at_s']))" "$work/dds/report.json") || fa
     "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs (parallel)"
     grep -q '"status": "degraded"' "$work/dds/report.json" || fail "the parallel report does not say degraded"
     grep -q '"schedule": "parallel"' "$work/dds/report.json" || fail "the report does not name the parallel schedule"
+    no_leftovers
+    ;;
+  restart)
+    # The scenario's entries: sensor 3 crashes at 40 s, restarts at 200 s, crashes at 300 s and
+    # restarts at 400 s, in each of the four sub-runs of --algorithm all (VORONOI ends before the
+    # first restart: its next sub-run starts sensor 3's process again). Equal to aquapath-sim.
+    { cat "$work/small.yaml"
+      echo "faults: [{kind: crash, sensor: 3, at_s: 40}, {kind: restart, sensor: 3, at_s: 200},"
+      echo "         {kind: crash, sensor: 3, at_s: 300}, {kind: restart, sensor: 3, at_s: 400}]"; } >"$work/restart.yaml"
+    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/restart.yaml" --algorithm all --run "$run" \
+      --domain "$domain" --out "$work/dds" >/dev/null || fail "run.sh exited $?"
+    "$sim" run "$work/restart.yaml" --algorithm all --mode network --quiet --out "$work/sim" >/dev/null
+    "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs"
+    grep -q '"restarted_at_s": 400' "$work/dds/report.json" || fail "the report does not list the second restart"
+    [[ $(grep -c "sensor 3 is back" "$work/dds/logs/channel.log") -eq 5 ]] || fail "sensor 3 did not come back 5 times"
+    grep -q "sensor 3 crashed in an earlier sub-run" "$work/dds/logs/channel.log" || fail "no new process for the next sub-run"
+    no_leftovers
+    # ... on the parallel schedule, by run.sh's options: --kill 3@40 --restart 3@150.
+    sed 's/adaptive: {min_iterations: 5, max_iterations: 30}/adaptive: {min_iterations: 5, max_iterations: 30, schedule: parallel}/' \
+      "$work/small.yaml" >"$work/parallel.yaml"
+    grep -q "schedule: parallel" "$work/parallel.yaml" || fail "sed"
+    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/parallel.yaml" --algorithm adaptive --run "$run" \
+      --domain "$domain" --kill 3@40 --restart 3@150 --out "$work/dds" >/dev/null || fail "run.sh (parallel) exited $?"
+    { cat "$work/parallel.yaml"; echo "faults: [{kind: crash, sensor: 3, at_s: 40}, {kind: restart, sensor: 3, at_s: 150}]"; } >"$work/crash.yaml"
+    "$sim" run "$work/crash.yaml" --algorithm adaptive --mode network --quiet --out "$work/sim" >/dev/null
+    "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs (parallel)"
+    grep -q '"restarted_at_s": 150' "$work/dds/report.json" || fail "the parallel report does not list the restart"
+    # A restart needs a crash before it, and one sensor per process: refused (bad input, exit 2).
+    AQUAPATH_BIN="$build" "$src/deploy/run.sh" "$work/restart.yaml" --run "$run" --domain "$domain" \
+      --restart 3@500 --per-process 2 --out "$work/refused" 2>"$work/err" >/dev/null
+    [[ $? -eq 2 ]] && grep -q "restart needs --per-process 1" "$work/err" || fail "--restart with --per-process 2 not refused"
+    AQUAPATH_BIN="$build" "$src/deploy/run.sh" "$work/parallel.yaml" --run "$run" --domain "$domain" --kill 3@40 \
+      --restart 2@150 --out "$work/refused" 2>"$work/err" >/dev/null
+    [[ $? -eq 2 ]] && grep -q "sensor 2 has no crash before it" "$work/err" || fail "--restart without a crash not refused"
     no_leftovers
     ;;
   foreign)
