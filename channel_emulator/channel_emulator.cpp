@@ -174,12 +174,15 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
         try {
           // Every sensor takes part in every sub-run (as in process): one killed in an earlier
           // sub-run has its process started again, which prepares this one.
+          std::set<std::uint32_t> asked;  // old pids: a process of several sensors is asked for once
           for (core::NodeId id : ids) {
             if (!dead.count(id)) continue;
+            const auto old = link.pids().find(id);
+            const bool ask = old == link.pids().end() || asked.insert(old->second).second;
             log->info("sensor {} crashed in an earlier sub-run: {}", id,
                       config.respawn_fifo.empty() ? "waiting for a new process of it (aquapath-node --respawned)"
                                                   : "its process is started again");
-            if (!config.respawn_fifo.empty()) respawn(config.respawn_fifo, id);
+            if (ask && !config.respawn_fifo.empty()) respawn(config.respawn_fifo, id);
             link.rejoin(id, order, ms(config.startup_timeout_s));
             dead.erase(id);
           }

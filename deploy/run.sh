@@ -421,11 +421,12 @@ fi
 respawn="$out/logs/respawn.fifo"
 rm -f "$respawn"
 mkfifo "$respawn" && exec 7<>"$respawn" || { echo "run.sh: cannot make the pipe $respawn" >&2; finish 1; }
-# Restarts may come when the scenario or the options name one: then run.sh also looks at the pipe
-# while it waits (every 0.25 s instead of sleeping up to 1 s between ends of processes).
+# Requests come for a restart, or for the next sub-run of a sensor killed in this one. When the
+# options or the scenario name a kill, crash or restart, run.sh waits on the pipe (a process that
+# ends is then seen within 0.25 s); else it looks at it once a second, between ends of processes.
 respawns=0
-[[ ${#restarts[@]} -gt 0 ]] || grep -q 'restart' "$scenario" && respawns=1
-declare -A node_host=() node_id=() restarted_n=()
+[[ ${#restarts[@]} -gt 0 || ${#kills[@]} -gt 0 ]] || grep -Eq 'restart|crash' "$scenario" && respawns=1
+declare -A node_group=() group_host=() group_id=() group_pid=() restarted_n=()
 # The emulator's table goes to channel.out (printed at the end), its log to channel.log.
 # On another host (an ssh launcher), the emulator writes the report into the same path there.
 [[ "$channel_host" -ge 0 && -n "${host_launchers[$channel_host]}" ]] && ${host_launchers[$channel_host]} mkdir -p "$out"
@@ -462,7 +463,8 @@ if needs sensor; then
     k=$((k + 1))
     start "$h" "aquapath-node --sensors $group" "$out/logs/node-${group//,/_}.log" "node-${group//,/_}" \
       "$node_exe" "${common[@]}" --sensors "$group"
-    node_host[$group]="$h" node_id[$group]="node-${group//,/_}"
+    group_host[$group]="$h" group_id[$group]="node-${group//,/_}" group_pid[$group]="${pids[-1]}"
+    for g in "${group_ids[@]}"; do node_group[$g]="$group"; done
   done
 fi
 claimed() { grep -q "claimed on domain" "$out/logs/channel.log" 2>/dev/null; }
@@ -489,24 +491,32 @@ exec 8>&-  # releases the nodes
 rm -f "$hold"
 echo "run.sh: run '$run' on domain $domain: ${#pids[@]} processes (channel pid $channel); logs in $out/logs" >&2
 
-# respawn ID: sensor ID's process, started again for a restart fault (the emulator killed the
-# old one at its crash): as at the start, on the same host, but not held, and --respawned.
+# respawn ID: the process of sensor ID (and of the sensors it hosts with it), started again for a
+# restart fault or a later sub-run (the emulator killed the old one at its crash): as at the
+# start, on the same host, but not held, and --respawned. Once for a process of several sensors:
+# the process of the group must have ended (a request for each of its sensors comes).
 respawn_node() {
-  local id="$1" h
-  [[ -n "${node_host[$id]+x}" ]] || { echo "run.sh: the emulator asked to restart '$id', which is no sensor process of this run" >&2; return; }
-  h="${node_host[$id]}"
-  restarted_n[$id]=$(( ${restarted_n[$id]:-0} + 1 ))
-  local log="$out/logs/node-$id.restart${restarted_n[$id]}.log"
-  on "$h" "${node_id[$id]}" "$(exe aquapath-node)" --respawned "${common[@]}" --sensors "$id"
+  local id="$1" g h w log
+  [[ -n "${node_group[$id]+x}" ]] || { echo "run.sh: the emulator asked to start sensor '$id' again, which no process of this run hosts" >&2; return; }
+  g="${node_group[$id]}" h="${group_host[$g]}"
+  for ((w = 0; w < 10; ++w)); do  # the emulator's SIGKILL (before it asks) may not have landed yet
+    poll; [[ -n "${code[${group_pid[$g]}]+x}" ]] && break
+    sleep 0.05
+  done
+  [[ -n "${code[${group_pid[$g]}]+x}" ]] || return 0  # started again already (another of its sensors asked)
+  restarted_n[$g]=$(( ${restarted_n[$g]:-0} + 1 ))
+  log="$out/logs/${group_id[$g]}.restart${restarted_n[$g]}.log"
+  on "$h" "${group_id[$g]}" "$(exe aquapath-node)" --respawned "${common[@]}" --sensors "$g"
   "${cmd[@]}" </dev/null 7>&- 2>"$log" &
-  note "$!" "aquapath-node --sensors $id (restart ${restarted_n[$id]})$(at "$h")" "$log"
-  echo "run.sh: sensor $id restarts: pid $!" >&2
+  group_pid[$g]=$!
+  note "$!" "aquapath-node --sensors $g (restart ${restarted_n[$g]})$(at "$h")" "$log"
+  echo "run.sh: sensor $id: its process started again, pid $!" >&2
 }
 take_respawns() {  # take_respawns S: starts the processes the emulator asks for, waiting up to S seconds for a request
   local line
   while read -r -t "$1" -u 7 line; do
     [[ "$line" =~ ^[0-9]+$ ]] && respawn_node "$line"
-    set -- 0
+    set -- 0.01  # what else is there (read -t 0 would not read it)
   done
 }
 
@@ -530,6 +540,7 @@ while poll && [[ -z "${code[$channel]+x}" ]]; do
     take_respawns 0.25  # a process ending is seen within 0.25 s
   else
     wait_event 1  # a process ending (the emulator at the end of the run) or a signal wakes it at once
+    take_respawns 0.01  # a sensor killed by hand, asked for again for the next sub-run
   fi
 done
 poll
