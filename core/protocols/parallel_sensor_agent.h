@@ -34,6 +34,8 @@
 /// finds it so itself (nothing is relayed), and a frame from a sensor it found lost (a silent
 /// window that ended) re-links it back in: the sensor rejoins. A sensor that has heard nobody at
 /// all (it is the one cut off, or alone) waits three times as long before it declares anyone lost.
+/// A restarted sensor (restarted()) names itself in token_to until it is Final (a join); who hears
+/// one takes it back, owning no waypoints (NetworkPlan::relinked's `restarted`).
 
 #include <memory>
 #include <optional>
