@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "core/protocols/agents.h"
@@ -347,6 +348,69 @@ void expect_host_gone_equals_crash_entry(const Scenario& s, SimTime gone_at_s,
   EXPECT_EQ(json_of(distributed), json_of(local));
 }
 
+/// The run of `s` (whose faults restart a sensor) through proxies, as the emulator steps it: at a
+/// restart the "process" hosts a fresh restarted agent at the depth the proxy had, and the new
+/// proxy's steps go on from the old one's. Equal to the in-process run to the bit.
+void expect_restart_through_proxies_equals_in_process(const Scenario& s) {
+  const SensingObjective objective(s.column, s.covariance);
+  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
+  NetworkNodes nodes = make_nodes(plan);
+  std::vector<std::unique_ptr<Agent>> retired;
+  std::vector<std::unique_ptr<AgentHost>> hosts;
+  std::vector<std::unique_ptr<StepTransport>> transports;
+  std::map<NodeId, StepTransport*> by_id;
+  std::map<NodeId, Agent*> agents;
+  auto host = [&](Agent& a) {
+    hosts.push_back(std::make_unique<AgentHost>(a));
+    transports.push_back(std::make_unique<LoopbackTransport>(*hosts.back()));
+    by_id[a.id()] = transports.back().get();
+    agents[a.id()] = &a;
+  };
+  for (auto& a : nodes.sensors) host(*a);
+  host(*nodes.robot);
+  std::set<NodeId> gone;
+  std::vector<std::pair<NodeId, std::uint32_t>> restarts;
+  RemoteNodes remote;
+  remote.transport = [&](NodeId id) -> StepTransport& { return *by_id.at(id); };
+  remote.initial_motion = [&](NodeId id) { return agents.at(id)->motion(); };
+  remote.crashed = [&](NodeId id, SimTime) { gone.insert(id); };
+  remote.restart = [&](NodeId id, double depth_m, SimTime, std::uint32_t steps_before) {
+    const size_t i = *plan.sensor_index(id);
+    retired.push_back(std::move(nodes.sensors[i]));
+    if (plan.parallel()) {
+      nodes.sensors[i] = ParallelSensorAgent::restarted(plan, i, depth_m);
+    } else {
+      nodes.sensors[i] = SensorAgent::restarted(plan, i, depth_m);
+    }
+    host(*nodes.sensors[i]);
+    gone.erase(id);
+    restarts.emplace_back(id, steps_before);
+    return nodes.sensors[i]->motion();
+  };
+  remote.reports = [&](std::vector<SensorReport>& sr, std::optional<RobotReport>& rr, std::optional<PlannerReport>&) {
+    for (auto& a : nodes.sensors) {
+      if (!gone.count(a->id())) sr.push_back(report_of(*a, plan));
+    }
+    rr = report_of(*nodes.robot);
+  };
+  const RunRecord distributed = run_network_one(s, Algorithm::kAdaptive, {}, wire::cdr_size, &remote);
+  const RunRecord local = run_network_one(s, Algorithm::kAdaptive, {}, wire::cdr_size);
+  ASSERT_EQ(local.restarted_sensors.size(), 1u);
+  ASSERT_EQ(restarts.size(), 1u);
+  EXPECT_EQ(static_cast<int>(restarts[0].first), local.restarted_sensors[0].first);
+  EXPECT_GT(restarts[0].second, 0u);  // the crashed proxy had stepped; the new one numbers on
+  EXPECT_EQ(json_of(distributed), json_of(local));
+}
+
+TEST(Faults, ARestartThroughProxiesEqualsTheInProcessRun) {
+  // What the emulator does at a restart (a new proxy, the restarted agent in a new host), on both
+  // schedules, through loopback transports: the report is the in-process run's.
+  expect_restart_through_proxies_equals_in_process(
+      network("  - {kind: crash, sensor: 4, at_s: 300}\n  - {kind: restart, sensor: 4, at_s: 900}"));
+  expect_restart_through_proxies_equals_in_process(
+      network("  - {kind: crash, sensor: 4, at_s: 60}\n  - {kind: restart, sensor: 4, at_s: 400}", "", "parallel"));
+}
+
 TEST(Faults, ANodeWhoseHostIsGoneEqualsTheCrashEntryAtThatTime) {
   // As a node process killed by hand: the emulator's proxy finds it gone at a step; the report
   // says when, and the in-process run with that crash entry reproduces it to the bit.
@@ -570,7 +634,7 @@ TEST(Faults, ParallelRestartAfterTheNeighboursFoundItLostRejoins) {
   EXPECT_EQ(json_of(rec), json_of(run_parallel_network(crash + "\n  - {kind: restart, sensor: 4, at_s: 400}")->record));
 }
 
-TEST(Faults, ParallelRestartBeforeItWasFoundLostAndAfterTheEnd) {
+TEST(Faults, ParallelRestartBeforeItWasFoundLostAndOfTheFirstSensor) {
   // Back before anyone found it lost (60 s < 275 s): nobody re-links past it; its neighbours
   // hear the join and mark it restarted, and it settles with them.
   const auto r =
