@@ -138,6 +138,21 @@ int MediumReader::matched_writers() const {
   return std::max(fewest, 0);
 }
 
+int MediumReader::matched_writers(std::size_t type_index) const {
+  fdds::SubscriptionMatchedStatus status;
+  if (type_index >= readers_.size() ||
+      readers_[type_index]->get_subscription_matched_status(status) != ReturnCode_t::RETCODE_OK)
+    return 0;
+  return status.current_count;
+}
+
+std::size_t MediumReader::queued(std::size_t type_index) const {
+  std::size_t n = 0;
+  wire::with_frame_type(type_index,
+                        [&](const auto& b) { n = impl_->inbox<typename std::decay_t<decltype(b)>::IdlType>().size(); });
+  return n;
+}
+
 std::optional<core::Frame> MediumReader::try_take(std::size_t type_index, core::NodeId src, std::uint16_t seq) {
   // Malformed samples (a foreign participant on the run's partitions) are dropped and counted as
   // they arrive, whatever their src and seq.
@@ -527,7 +542,7 @@ NodeLink::NodeLink(Participant& participant, const std::string& run, const std::
   const int depth = node_writer_depth(hosted.size());
   // A secure run's permissions allow no shared tx partition: each node has its own (below).
   if (!secure()) tx_ = std::make_unique<MediumWriter>(participant, modem_tx(run), depth);
-  participant.reader<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run), orders_);
+  orders_reader_ = participant.reader<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run), orders_);
   for (core::NodeId id : hosted)
     participant.reader<aquapath::StepRequestPubSubType>(topic::kStepRequest, ctl_node(run, id), steps_);
   for (core::NodeId id : hosted) rx_[id] = std::make_unique<MediumReader>(participant, modem_rx(run, id), &signal_);
@@ -555,9 +570,20 @@ NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, st
     }
     // Steps for nodes this process does not host, or of earlier sub-runs, are not ours.
     steps_.drop([&](const aquapath::StepRequest& r) { return r.run() < run || !rx_.count(r.node()); });
+    // The next step of any hosted node that can be taken now: a frame step once its frame has
+    // arrived on the node's modem/rx partition (the step and the frame come from two writers, in
+    // either order). A frame step still waiting for its frame does not hold up the others.
+    std::optional<core::Frame> frame;
     auto s = steps_.try_take([&](const aquapath::StepRequest& r) {
       auto it = next_step.find(r.node());
-      return r.run() == run && it != next_step.end() && r.step() == it->second;
+      if (r.run() != run || it == next_step.end() || r.step() != it->second) return false;
+      if (static_cast<core::StepKind>(r.kind()) != core::StepKind::kFrame) return true;
+      frame = rx_.at(r.node())->try_take(r.frame_type(), r.frame_src(), r.frame_seq());
+      if (!frame) {
+        frame_waits_.try_emplace({r.node(), r.step()},
+                                 FrameWait{Clock::now(), r.frame_type(), r.frame_src(), r.frame_seq(), false});
+      }
+      return frame.has_value();
     });
     if (!s) return false;
     core::StepRequest req;
@@ -566,18 +592,9 @@ NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, st
     req.kind = static_cast<core::StepKind>(s->kind());
     req.time_s = s->time_s();
     req.timer_id = s->timer_id();
+    if (frame) req.frame = *frame;
+    frame_waits_.erase({req.node, req.step});
     next.step = req;
-    if (req.kind == core::StepKind::kFrame) {
-      // The frame this step delivers comes on our modem/rx partition.
-      auto frame = wait_for(signal_, std::chrono::milliseconds(30000), stop_, [&] {
-        return rx_.at(req.node)->try_take(s->frame_type(), s->frame_src(), s->frame_seq());
-      });
-      if (stop_ && *stop_)
-        throw Interrupted("interrupted while waiting for the frame of step " + std::to_string(req.step));
-      if (!frame)
-        throw std::runtime_error("the frame of step " + std::to_string(req.step) + " never arrived on modem/rx");
-      next.step->frame = *frame;
-    }
     return true;
   };
   const auto deadline = Clock::now() + timeout;
@@ -589,6 +606,29 @@ NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, st
     signal_.wait(seen, std::min(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now),
                                 std::chrono::milliseconds(200)));
   }
+}
+
+int NodeLink::emulators() const {
+  fdds::SubscriptionMatchedStatus status;
+  if (orders_reader_->get_subscription_matched_status(status) != ReturnCode_t::RETCODE_OK) return 0;
+  return status.current_count;
+}
+
+std::vector<std::string> NodeLink::late_frames(std::chrono::milliseconds after) {
+  std::vector<std::string> out;
+  const auto now = Clock::now();
+  for (auto& [key, w] : frame_waits_) {
+    if (w.reported || now - w.since < after) continue;
+    w.reported = true;
+    const MediumReader& rx = *rx_.at(key.first);
+    out.push_back(node_name(key.first) + "'s step " + std::to_string(key.second) + " has waited " +
+                  std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(now - w.since).count()) +
+                  " ms for its frame (type " + std::to_string(w.type) + " from " + std::to_string(w.src) + ", seq " +
+                  std::to_string(w.seq) + "): its modem/rx reader of that type has matched " +
+                  std::to_string(rx.matched_writers(w.type)) + " writer(s) and holds " +
+                  std::to_string(rx.queued(w.type)) + " sample(s)");
+  }
+  return out;
 }
 
 void NodeLink::hello(core::NodeId id, std::uint32_t run, const core::Motion& motion) {

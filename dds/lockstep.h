@@ -79,6 +79,9 @@ class MediumReader {
   long long rejected() const { return rejected_; }
   /// The fewest writers any of its readers (one per frame type) has matched.
   int matched_writers() const;
+  /// The writers the reader of frame type `type_index` has matched, and the samples it holds (diagnostics).
+  int matched_writers(std::size_t type_index) const;
+  std::size_t queued(std::size_t type_index) const;
 
  private:
   struct Impl;
@@ -166,7 +169,10 @@ class NodeLink {
            const std::atomic<bool>* stop = nullptr);
   ~NodeLink() { participant_.close(); }  ///< closes the participant first: its readers call our inboxes
   /// The next order, or the next step for one of the hosted nodes in sub-run `run`
-  /// (`next_step[id]` is the step each node expects), waiting up to `timeout`.
+  /// (`next_step[id]` is the step each node expects), waiting up to `timeout`. A frame step is
+  /// taken only once its frame has arrived on the node's modem/rx partition (the step and the frame
+  /// are samples of two writers, which may arrive in either order): until then it waits, while the
+  /// other hosted nodes' steps are served.
   struct Next {
     std::optional<aquapath::RunOrder> order;
     std::optional<core::StepRequest> step;
@@ -180,6 +186,13 @@ class NodeLink {
   void report(std::uint32_t run, const core::RobotReport& r);
   void report(std::uint32_t run, const core::PlannerReport& r);
   long long rejected() const;
+  /// The channel emulators this process sees: the RunOrder writers its orders reader has matched in
+  /// <run>/ctl (only an emulator writes there). 0 before discovery found it, and once it has gone
+  /// (its participant left, or its lease expired).
+  int emulators() const;
+  /// Frame steps that have waited longer than `after` for their frame, each described once
+  /// (node, step, frame, what its modem/rx reader has matched and holds): for the log.
+  std::vector<std::string> late_frames(std::chrono::milliseconds after);
   /// Malformed samples refused on node `id`'s modem/rx partition.
   long long rejected(core::NodeId id) const { return rx_.count(id) ? rx_.at(id)->rejected() : 0; }
 
@@ -189,7 +202,17 @@ class NodeLink {
   const std::atomic<bool>* stop_;
   Signal signal_;
   Inbox<aquapath::RunOrder> orders_{&signal_};
+  fdds::DataReader* orders_reader_ = nullptr;
   Inbox<aquapath::StepRequest> steps_{&signal_};
+  /// Frame steps seen before their frame: (node, step) -> (when first seen, frame type, src, seq, reported).
+  struct FrameWait {
+    std::chrono::steady_clock::time_point since;
+    std::uint8_t type = 0;
+    core::NodeId src = 0;
+    std::uint16_t seq = 0;
+    bool reported = false;
+  };
+  std::map<std::pair<core::NodeId, std::uint32_t>, FrameWait> frame_waits_;
   std::map<core::NodeId, std::unique_ptr<MediumReader>> rx_;
   std::unique_ptr<MediumWriter> tx_;                             ///< modem/tx (not in a secure run)
   std::map<core::NodeId, std::unique_ptr<MediumWriter>> tx_of_;  ///< secure runs: one partition per hosted node

@@ -68,7 +68,13 @@ int node_process_main(int argc, char** argv, core::Role role, const std::string&
       ->check(CLI::ExistingFile);
   app.add_option("--run", config.run, "run name: the partition prefix that isolates this run");
   app.add_option("--domain", config.domain, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--idle-timeout", config.idle_timeout_s, "seconds of silence from the emulator before giving up")
+  app.add_option("--idle-timeout", config.idle_timeout_s,
+                 "seconds to wait for the run's channel emulator to appear before giving up (while it is there, "
+                 "silence is waited out however long)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--gone-timeout", config.gone_timeout_s,
+                 "seconds to wait for the channel emulator to come back once DDS found it gone (its participant "
+                 "left or its lease expired) before giving up")
       ->check(CLI::PositiveNumber);
   app.add_flag("--hold", config.hold,
                "join the run's topics only once stdin has closed (deploy/run.sh: once the emulator claimed the run)");
@@ -141,19 +147,48 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
   std::unique_ptr<SubRun> sub;
   std::uint32_t current = 0;
   std::map<core::NodeId, std::uint32_t> next_step;
-  auto last_contact = std::chrono::steady_clock::now();
+  // Liveness of the emulator: DDS matching of its RunOrder writer, not the time since its last step.
+  using Clock = std::chrono::steady_clock;
+  const auto joined = Clock::now();
+  bool seen_emulator = false;
+  bool lost = false;          // the emulator was found gone (unmatched) ...
+  Clock::time_point lost_at;  // ... then
 
   while (!stop) {
     const NodeLink::Next next = link.wait(current, next_step, std::chrono::milliseconds(500));
-    const auto now = std::chrono::steady_clock::now();
+    for (const std::string& late : link.late_frames(std::chrono::seconds(5))) log->warn("{}", late);
     if (!next.order && !next.step) {
-      if (now - last_contact > std::chrono::duration<double>(config.idle_timeout_s)) {
-        log->error("the channel emulator has been silent for {} s: giving up", config.idle_timeout_s);
+      const auto now = Clock::now();
+      if (link.emulators() > 0) {
+        if (lost)
+          log->info("the channel emulator is back after {:.1f} s",
+                    std::chrono::duration<double>(now - lost_at).count());
+        seen_emulator = true;
+        lost = false;
+      } else if (seen_emulator) {
+        if (!lost) {
+          lost = true;
+          lost_at = now;
+          log->warn(
+              "the channel emulator is gone (its RunOrder writer unmatched: it ended, or its lease expired); "
+              "waiting {} s for it to come back",
+              config.gone_timeout_s);
+        } else if (now - lost_at > std::chrono::duration<double>(config.gone_timeout_s)) {
+          log->error(
+              "the channel emulator of run '{}' is gone (its RunOrder writer unmatched for {} s: it ended or "
+              "its lease expired): giving up",
+              config.run, config.gone_timeout_s);
+          return exit_code::kEmulatorSilent;
+        }
+      } else if (now - joined > std::chrono::duration<double>(config.idle_timeout_s)) {
+        log->error("no channel emulator of run '{}' appeared on domain {} in {} s: giving up", config.run,
+                   config.domain, config.idle_timeout_s);
         return exit_code::kEmulatorSilent;
       }
       continue;
     }
-    last_contact = now;
+    seen_emulator = true;  // an order or a step: only the emulator sends them
+    lost = false;
     if (next.order) {
       const aquapath::RunOrder& o = *next.order;
       const std::optional<OrderCommand> command = command_of(o);

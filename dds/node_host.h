@@ -18,7 +18,13 @@ struct NodeProcessConfig {
   int domain = 0;
   core::Role role = core::Role::kSensor;
   std::vector<core::NodeId> sensor_ids;  ///< kSensor: the sensors this process hosts
-  double idle_timeout_s = 600.0;         ///< give up when the emulator is silent this long
+  /// Give up when no channel emulator of the run has appeared (its RunOrder writer matched) this
+  /// long after joining the run. Silence is not death: while the emulator is matched, the node
+  /// waits for its turn however long (a node far down a token chain may wait many minutes).
+  double idle_timeout_s = 600.0;
+  /// Give up this long after the emulator was lost (its RunOrder writer unmatched: it ended, or
+  /// its participant's lease expired) unless it came back.
+  double gone_timeout_s = 60.0;
   /// Join the run's topics only once stdin has closed (deploy/run.sh starts the nodes while the
   /// emulator claims the run, and closes their stdin once it has): the process loads, reads the
   /// scenario and creates its participant meanwhile.

@@ -130,9 +130,9 @@ Participant::Participant(int domain, const std::string& name) : Participant(doma
 // The participant's QoS: the XML default participant profile (Fast DDS reads
 // FASTRTPS_DEFAULT_PROFILES_FILE, or DEFAULT_FASTRTPS_PROFILES.xml in the working directory), then:
 // - its name (the process);
-// - the transport: UDPv4 on one interface, unless the profile brings its own transports and
-//   AQUAPATH_INTERFACE is not set. Never the built-in shared-memory transport: its segments in
-//   /dev/shm outlive a killed process. Default 127.0.0.1: no traffic off the host;
+// - the transport: UDPv4 on one interface, with the profile's socket buffer sizes, unless the
+//   profile brings its own transports and AQUAPATH_INTERFACE is not set. Never the built-in shared-memory transport:
+//   its segments in /dev/shm outlive a killed process. Default 127.0.0.1: no traffic off the host;
 // - discovery: the initial peers (AQUAPATH_PEERS, else the profile's, else the interface), sized
 //   to the run (dds/initial_peers.h), or a discovery server's client (AQUAPATH_DISCOVERY_SERVER);
 // - DDS Security, in a secure run (add_security).
@@ -151,6 +151,10 @@ Participant::Participant(int domain, const std::string& name, const NetworkConfi
     qos.transport().user_transports.clear();
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.emplace_back(interface);
+    // The profile's socket buffer sizes (0: the system's default); Fast DDS 2.9 does not pass them
+    // on to a transport the participant brings itself.
+    udp->sendBufferSize = qos.transport().send_socket_buffer_size;
+    udp->receiveBufferSize = qos.transport().listen_socket_buffer_size;
     configure_initial_peers(qos, *udp);  // the run's participant ids, not 256 (dds/initial_peers.h)
     qos.transport().user_transports.push_back(udp);
   }

@@ -159,6 +159,11 @@ class Inbox : public fdds::DataReaderListener {
   }
   /// Wakes waiters (shutdown).
   void poke() { cv_.notify_all(); }
+  /// Samples queued, not taken yet (diagnostics).
+  std::size_t size() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return queue_.size();
+  }
 
  private:
   Signal* signal_;

@@ -15,7 +15,8 @@
   A participant profile that brings its own <userTransports> keeps them, as long as no
   interface (run.sh option, AQUAPATH_INTERFACE) is given. Change a value here (a copy, given to run.sh's option profiles)
   to tune a deployment; ctest -R 'Profiles|system.hosts' shows a changed value reaching the participants.
-  The values below are Fast DDS 2.9's own defaults, written out: this file changes no behaviour.
+  The values below are Fast DDS 2.9's own defaults, written out, except the socket buffers (4 MiB
+  instead of the system's 208 KiB: README, "1 000 sensors distributed").
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -35,6 +36,14 @@
           <!-- User data (not discovery) over unicast only, as on loopback. -->
           <avoid_builtin_multicast>true</avoid_builtin_multicast>
         </builtin>
+        <!-- The UDP socket buffers (bytes; 0: the system's default, net.core.rmem_default /
+             wmem_default, 208 KiB on Debian 12; Linux caps a request at net.core.rmem_max /
+             wmem_max). With 1 000 sensors a window releases ~2 000 samples at once and discovery
+             floods every participant: at 208 KiB the receive buffers overflow and drop datagrams
+             (/proc/net/snmp Udp RcvbufErrors), a participant's announcements among them, until its
+             lease expires at the discovery server and every endpoint of it unmatches. -->
+        <sendSocketBufferSize>4194304</sendSocketBufferSize>
+        <listenSocketBufferSize>4194304</listenSocketBufferSize>
       </rtps>
     </participant>
     <!-- Every data writer. -->

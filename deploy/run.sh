@@ -361,6 +361,9 @@ elif [[ $discovery_server -eq 1 ]]; then
         <transport_id>server_udp</transport_id>
         <type>UDPv4</type>
         <interfaceWhiteList><address>$here_addr</address></interfaceWhiteList>
+        <!-- Every client's discovery goes through these sockets: 4 MiB, as the clients' (fastdds_profiles.xml). -->
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="aquapath_discovery_server">

@@ -62,6 +62,7 @@ if(AQUAPATH_BUILD_PROCESSES)
   # dds/ is built with the processes only (not in the sanitizer build).
   aquapath_test(dds/test_initial_peers.cpp aquapath_dds)
   aquapath_test(dds/test_profiles.cpp aquapath_dds)
+  aquapath_test(dds/test_nodelink.cpp aquapath_dds)
   # A listener to discovery, as a DDS tool would be (system.hosts).
   add_executable(aquapath-probe dds/probe.cpp)
   target_link_libraries(aquapath-probe PRIVATE aquapath_dds)
@@ -85,6 +86,11 @@ if(AQUAPATH_BUILD_PROCESSES)
   foreach(case interrupt standalone watchdog collision secure options)
     add_test(NAME system.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/lifecycle.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
     set_tests_properties(system.${case} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  endforeach()
+  # A node waits out silence while its emulator lives, and leaves when it is gone (tests/system/liveness.sh).
+  foreach(case gone server never)
+    add_test(NAME system.liveness_${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/system/liveness.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(system.liveness_${case} PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE SKIP_REGULAR_EXPRESSION "SKIP: fast-discovery-server")
   endforeach()
   # Another vendor: Cyclone DDS reads a distributed run (tests/interop).
   add_subdirectory(interop)
