@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", config.scenario_path, "scenario YAML")->required()->check(CLI::ExistingFile);
   app.add_option("--algorithm", config.algorithm, "depth | adaptive | voronoi | tanbug | all (default: the scenario's)")
       ->check(CLI::IsMember({"depth", "adaptive", "voronoi", "tanbug", "all"}));
-  app.add_option("--run", config.run, "run name: the partition prefix that isolates this run");
+  app.add_option("--run", config.run, "run name: the prefix of its topics that isolates this run");
   app.add_option("--domain", config.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--out", config.out_dir, "output folder for report.json");
   app.add_option("--step-timeout", config.step_timeout_s, "seconds a node may take to answer a step")

@@ -84,11 +84,11 @@ std::optional<OrderCommand> command_of(const aquapath::RunOrder& order) {
   return std::nullopt;
 }
 
-MediumWriter::MediumWriter(Participant& participant, std::string partition, int depth,
+MediumWriter::MediumWriter(Participant& participant, std::string channel, int depth,
                            fdds::DataWriterListener* matched) {
   wire::for_each_frame_type([&](const auto& b) {
     writers_.push_back(participant.writer<typename std::decay_t<decltype(b)>::PubSubType>(
-        b.topic, partition, depth, Publish::kSynchronous, matched));
+        b.topic, channel, depth, Publish::kSynchronous, matched));
   });
 }
 
@@ -118,13 +118,13 @@ struct MediumReader::Impl {
   }
 };
 
-MediumReader::MediumReader(Participant& participant, const std::string& partition, Signal* signal,
+MediumReader::MediumReader(Participant& participant, const std::string& channel, Signal* signal,
                            std::optional<core::NodeId> only_src)
     : impl_(std::make_shared<Impl>(signal)), only_src_(only_src) {
   wire::for_each_frame_type([&](const auto& b) {
     using B = std::decay_t<decltype(b)>;
     readers_.push_back(
-        participant.reader<typename B::PubSubType>(b.topic, partition, impl_->inbox<typename B::IdlType>()));
+        participant.reader<typename B::PubSubType>(b.topic, channel, impl_->inbox<typename B::IdlType>()));
   });
 }
 
@@ -139,7 +139,7 @@ int MediumReader::matched_writers() const {
 }
 
 std::optional<core::Frame> MediumReader::try_take(std::size_t type_index, core::NodeId src, std::uint16_t seq) {
-  // Malformed samples (a foreign participant on the run's partitions) are dropped and counted as
+  // Malformed samples (a foreign participant on the run's channels) are dropped and counted as
   // they arrive, whatever their src and seq.
   std::apply(
       [&](auto&... inbox) {
@@ -189,7 +189,7 @@ class EmulatorLink::NodeTransport : public core::StepTransport {
     s.time_s(req.time_s);
     s.timer_id(req.timer_id);
     if (req.kind == core::StepKind::kFrame) {
-      // The frame crosses to the node on its modem/rx partition; the step names it.
+      // The frame crosses to the node on its modem/rx channel; the step names it.
       link_.rx_writer(id_).write(req.frame);
       s.frame_type(static_cast<std::uint8_t>(req.frame.payload.index()));
       s.frame_src(req.frame.src);
@@ -293,7 +293,7 @@ EmulatorLink::EmulatorLink(Participant& participant, const std::string& run, std
   participant.reader<aquapath::SensorResultPubSubType>(topic::kSensorResult, truth(run), sensor_results_);
   participant.reader<aquapath::RobotResultPubSubType>(topic::kRobotResult, truth(run), robot_results_);
   participant.reader<aquapath::PlannerResultPubSubType>(topic::kPlannerResult, truth(run), planner_results_);
-  // A secure run has no shared tx partition (its permissions allow none): tx_for makes one per node.
+  // A secure run has no shared tx channel (its permissions allow none): tx_for makes one per node.
   if (!secure()) tx_ = std::make_unique<MediumReader>(participant, modem_tx(run), &signal_);
   orders_ = participant.writer<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run));
 }
@@ -525,7 +525,7 @@ NodeLink::NodeLink(Participant& participant, const std::string& run, const std::
                    const std::atomic<bool>* stop)
     : participant_(participant), run_(run), stop_(stop) {
   const int depth = node_writer_depth(hosted.size());
-  // A secure run's permissions allow no shared tx partition: each node has its own (below).
+  // A secure run's permissions allow no shared tx channel: each node has its own (below).
   if (!secure()) tx_ = std::make_unique<MediumWriter>(participant, modem_tx(run), depth);
   participant.reader<aquapath::RunOrderPubSubType>(topic::kRunOrder, ctl(run), orders_);
   for (core::NodeId id : hosted)
@@ -568,7 +568,7 @@ NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, st
     req.timer_id = s->timer_id();
     next.step = req;
     if (req.kind == core::StepKind::kFrame) {
-      // The frame this step delivers comes on our modem/rx partition.
+      // The frame this step delivers comes on our modem/rx channel.
       auto frame = wait_for(signal_, std::chrono::milliseconds(30000), stop_, [&] {
         return rx_.at(req.node)->try_take(s->frame_type(), s->frame_src(), s->frame_seq());
       });

@@ -51,12 +51,12 @@ std::optional<OrderCommand> command_of(const aquapath::RunOrder& order);
 aquapath::MotionSegment to_idl(const core::Motion& m);
 core::Motion from_idl(const aquapath::MotionSegment& m);
 
-/// Writers of the medium types (idl/registry.h) in one partition, synchronous (a frame always
+/// Writers of the medium types (idl/registry.h) on one channel, synchronous (a frame always
 /// fits one datagram), created at once so that discovery matches them before the clock starts.
 class MediumWriter {
  public:
   /// Each writer keeps the last `depth` frames (participant.h); `matched`, if given, hears their matches.
-  MediumWriter(Participant& participant, std::string partition, int depth = kWriterHistory,
+  MediumWriter(Participant& participant, std::string channel, int depth = kWriterHistory,
                fdds::DataWriterListener* matched = nullptr);
   void write(const core::Frame& frame);
   /// True when every writer has matched at least one reader.
@@ -66,12 +66,12 @@ class MediumWriter {
   std::vector<fdds::DataWriter*> writers_;  ///< by frame type index
 };
 
-/// Readers of the medium types (idl/registry.h) in one partition; frames are validated (idl/wire.h).
+/// Readers of the medium types (idl/registry.h) on one channel; frames are validated (idl/wire.h).
 class MediumReader {
  public:
-  /// `only_src`: every frame on this partition must come from that node (a secure run's own tx
-  /// partition); others are dropped and counted as rejected.
-  MediumReader(Participant& participant, const std::string& partition, Signal* signal,
+  /// `only_src`: every frame on this channel must come from that node (a secure run's own tx
+  /// channel); others are dropped and counted as rejected.
+  MediumReader(Participant& participant, const std::string& channel, Signal* signal,
                std::optional<core::NodeId> only_src = std::nullopt);
   /// The first frame of `type_index` from `src` with `seq`, if it has arrived. Samples that fail
   /// validation are dropped and counted.
@@ -121,7 +121,7 @@ class EmulatorLink {
                std::chrono::milliseconds timeout);
   /// Malformed samples refused on modem/tx (and, in a secure run, frames whose src is not their writer).
   long long rejected() const;
-  /// Where node `id`'s frames arrive: modem/tx, or in a secure run its own tx partition (whose
+  /// Where node `id`'s frames arrive: modem/tx, or in a secure run its own tx channel (whose
   /// reader is created on first use; call early to let discovery match it).
   MediumReader& tx_for(core::NodeId id);
   /// pid of each node process that said hello.
@@ -180,7 +180,7 @@ class NodeLink {
   void report(std::uint32_t run, const core::RobotReport& r);
   void report(std::uint32_t run, const core::PlannerReport& r);
   long long rejected() const;
-  /// Malformed samples refused on node `id`'s modem/rx partition.
+  /// Malformed samples refused on node `id`'s modem/rx channel.
   long long rejected(core::NodeId id) const { return rx_.count(id) ? rx_.at(id)->rejected() : 0; }
 
  private:
@@ -192,7 +192,7 @@ class NodeLink {
   Inbox<aquapath::StepRequest> steps_{&signal_};
   std::map<core::NodeId, std::unique_ptr<MediumReader>> rx_;
   std::unique_ptr<MediumWriter> tx_;                             ///< modem/tx (not in a secure run)
-  std::map<core::NodeId, std::unique_ptr<MediumWriter>> tx_of_;  ///< secure runs: one partition per hosted node
+  std::map<core::NodeId, std::unique_ptr<MediumWriter>> tx_of_;  ///< secure runs: one channel per hosted node
   fdds::DataWriter* hello_ = nullptr;
   fdds::DataWriter* replies_ = nullptr;
   fdds::DataWriter* replies_async_ = nullptr;  ///< for a reply too large for one datagram (created then)

@@ -66,7 +66,7 @@ int node_process_main(int argc, char** argv, core::Role role, const std::string&
   app.add_option("--scenario", config.scenario_path, "scenario YAML (the same file the channel emulator reads)")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_option("--run", config.run, "run name: the partition prefix that isolates this run");
+  app.add_option("--run", config.run, "run name: the prefix of its topics that isolates this run");
   app.add_option("--domain", config.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--idle-timeout", config.idle_timeout_s, "seconds of silence from the emulator before giving up")
       ->check(CLI::PositiveNumber);
@@ -175,7 +175,7 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
             link.report(current, core::report_of(*sub->nodes.planner));
           } else {
             core::SensorReport r = core::report_of(host->agent(), *sub->plan);
-            r.rejected += link.rejected(id);  // malformed samples on its modem/rx partition too
+            r.rejected += link.rejected(id);  // malformed samples on its modem/rx channel too
             link.report(current, r);
           }
         }

@@ -185,30 +185,20 @@ void Participant::close() {
   participant_ = nullptr;
 }
 
-// Publishers and subscribers: the participant's defaults plus the partition, the one thing that
-// isolates a run (in ROS 2 naming the partition is in the topic name: one publisher, no partition).
-fdds::Publisher* Participant::publisher(const std::string& partition) {
-  const std::string key = net_.ros2 ? std::string() : partition;
-  auto it = publishers_.find(key);
-  if (it != publishers_.end()) return it->second;
-  fdds::PublisherQos qos = participant_->get_default_publisher_qos();
-  if (!key.empty()) qos.partition().push_back(key.c_str());
-  fdds::Publisher* p = participant_->create_publisher(qos);
-  if (!p) throw std::runtime_error("cannot create a publisher in " + partition);
-  publishers_[key] = p;
-  return p;
+// One publisher and one subscriber, the participant's defaults: no partition (the channel, which
+// isolates a run and a node, is in the topic name: topics.h, channel_topic).
+fdds::Publisher* Participant::publisher() {
+  if (publisher_) return publisher_;
+  publisher_ = participant_->create_publisher(participant_->get_default_publisher_qos());
+  if (!publisher_) throw std::runtime_error("cannot create a publisher");
+  return publisher_;
 }
 
-fdds::Subscriber* Participant::subscriber(const std::string& partition) {
-  const std::string key = net_.ros2 ? std::string() : partition;
-  auto it = subscribers_.find(key);
-  if (it != subscribers_.end()) return it->second;
-  fdds::SubscriberQos qos = participant_->get_default_subscriber_qos();
-  if (!key.empty()) qos.partition().push_back(key.c_str());
-  fdds::Subscriber* s = participant_->create_subscriber(qos);
-  if (!s) throw std::runtime_error("cannot create a subscriber in " + partition);
-  subscribers_[key] = s;
-  return s;
+fdds::Subscriber* Participant::subscriber() {
+  if (subscriber_) return subscriber_;
+  subscriber_ = participant_->create_subscriber(participant_->get_default_subscriber_qos());
+  if (!subscriber_) throw std::runtime_error("cannot create a subscriber");
+  return subscriber_;
 }
 
 // Every endpoint: the XML default data_writer / data_reader profile (which the publisher and the

@@ -2,7 +2,7 @@
 /// One DDS participant per process (RAII), with typed writers and inboxes. Every QoS starts from
 /// the Fast DDS XML defaults (FASTRTPS_DEFAULT_PROFILES_FILE, e.g. deploy/fastdds_profiles.xml),
 /// then participant.cpp sets only what the system needs, in one place (docs/dds.md, "QoS"):
-/// partitions; every endpoint RELIABLE, TRANSIENT_LOCAL (a reader that matches late still gets the
+/// every endpoint RELIABLE, TRANSIENT_LOCAL (a reader that matches late still gets the
 /// writer's history, so no order or frame is lost to discovery), unlimited resource limits; writers
 /// keep the last kWriterHistory samples (or the depth their creator asks for: kStepHistory for the
 /// emulator's per-node writers), so that their memory does not grow with the run; readers keep all
@@ -216,25 +216,27 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  /// Registers type `PubSub` (once) and returns a writer on `topic` in `partition` (in ROS 2 naming,
-  /// on the topic ros2_topic(topic, partition) in no partition) that keeps the last `depth` samples.
+  /// Registers type `PubSub` (once) and returns a writer of `topic` on `channel`, i.e. on the DDS
+  /// topic channel_topic(topic, channel) (in ROS 2 naming ros2_topic(topic, channel)) in no
+  /// partition, that keeps the last `depth` samples.
   /// `publish` (default asynchronous) as above; `listener`, if given, hears its matches.
   template <typename PubSub>
-  fdds::DataWriter* writer(const std::string& topic, const std::string& partition, int depth = kWriterHistory,
+  fdds::DataWriter* writer(const std::string& topic, const std::string& channel, int depth = kWriterHistory,
                            Publish publish = Publish::kAsynchronous, fdds::DataWriterListener* listener = nullptr) {
-    fdds::Topic* t = topic_for<PubSub>(topic, partition);
-    fdds::Publisher* p = publisher(partition);
+    fdds::Topic* t = topic_for<PubSub>(topic, channel);
+    fdds::Publisher* p = publisher();
     fdds::DataWriter* w = p->create_datawriter(t, writer_qos(*p, depth, publish), listener);
-    if (!w) throw std::runtime_error("cannot create a writer on " + topic + " in " + partition);
+    if (!w) throw std::runtime_error("cannot create a writer on " + t->get_name());
     return w;
   }
-  /// A reader on `topic` in `partition` that feeds `inbox` (which must outlive the participant).
+  /// A reader of `topic` on `channel` (as above) that feeds `inbox` (which must outlive the
+  /// participant).
   template <typename PubSub, typename T>
-  fdds::DataReader* reader(const std::string& topic, const std::string& partition, Inbox<T>& inbox) {
-    fdds::Topic* t = topic_for<PubSub>(topic, partition);
-    fdds::Subscriber* s = subscriber(partition);
+  fdds::DataReader* reader(const std::string& topic, const std::string& channel, Inbox<T>& inbox) {
+    fdds::Topic* t = topic_for<PubSub>(topic, channel);
+    fdds::Subscriber* s = subscriber();
     fdds::DataReader* r = s->create_datareader(t, reader_qos(*s), &inbox);
-    if (!r) throw std::runtime_error("cannot create a reader on " + topic + " in " + partition);
+    if (!r) throw std::runtime_error("cannot create a reader on " + t->get_name());
     return r;
   }
   /// The Fast DDS participant (to read its QoS, or for discovery information).
@@ -249,8 +251,8 @@ class Participant {
 
  private:
   template <typename PubSub>
-  fdds::Topic* topic_for(const std::string& topic, const std::string& partition) {
-    const std::string name = net_.ros2 ? ros2_topic(topic, partition) : topic;
+  fdds::Topic* topic_for(const std::string& topic, const std::string& channel) {
+    const std::string name = net_.ros2 ? ros2_topic(topic, channel) : channel_topic(topic, channel);
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
     fdds::TypeSupport type(new PubSub());
@@ -264,14 +266,14 @@ class Participant {
     topics_[name] = t;
     return t;
   }
-  fdds::Publisher* publisher(const std::string& partition);
-  fdds::Subscriber* subscriber(const std::string& partition);
+  fdds::Publisher* publisher();
+  fdds::Subscriber* subscriber();
 
   NetworkConfig net_;
   fdds::DomainParticipant* participant_ = nullptr;
   std::map<std::string, fdds::Topic*> topics_;
-  std::map<std::string, fdds::Publisher*> publishers_;
-  std::map<std::string, fdds::Subscriber*> subscribers_;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
 };
 
 }  // namespace aquapath::dds

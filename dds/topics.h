@@ -5,8 +5,9 @@
 
 namespace aquapath::dds {
 
-/// Topic names: one per IDL type. The medium's (one per frame type, "aquapath/<type>") are bound
-/// to their types in idl/registry.h's list (wire::binding_of<T>().topic); the out-of-band ones:
+/// The types' names: one per IDL type, "aquapath/<type>". The medium's (one per frame type) are
+/// bound to their types in idl/registry.h's list (wire::binding_of<T>().topic); the out-of-band
+/// ones below. On the wire each is a topic per channel: channel_topic() below.
 namespace topic {
 constexpr const char* kStepRequest = "aquapath/StepRequest";
 constexpr const char* kStepReply = "aquapath/StepReply";
@@ -18,7 +19,11 @@ constexpr const char* kPlannerResult = "aquapath/PlannerResult";
 constexpr const char* kLinkStats = "aquapath/LinkStats";
 }  // namespace topic
 
-/// Partitions name the medium and the out-of-band channels of one run.
+/// The channels of one run: the medium and the out-of-band ones. A channel is a path
+/// "<run>/modem/rx/3"; the DDS topic of type T on it is "aquapath/<run>/modem/rx/3/T"
+/// (channel_topic), in no partition (issue 10: the discovery server relays an endpoint to the
+/// processes with endpoints on its topic, so every node's own topics stay between it and the
+/// emulator, instead of going to every process as one topic in many partitions did).
 inline std::string modem_tx(const std::string& run) { return run + "/modem/tx"; }
 inline std::string modem_rx(const std::string& run, unsigned node) { return run + "/modem/rx/" + std::to_string(node); }
 /// In a secure run (deploy/run.sh --secure) each node transmits on a partition of its own, which
@@ -31,18 +36,24 @@ inline std::string ctl(const std::string& run) { return run + "/ctl"; }
 inline std::string ctl_node(const std::string& run, unsigned node) { return run + "/ctl/" + std::to_string(node); }
 inline std::string truth(const std::string& run) { return run + "/truth"; }
 
-/// ROS 2 naming (deploy/run.sh --ros2, AQUAPATH_ROS2=1; docs/dds.md, "ROS 2 names"). ROS 2 has no
-/// partitions, so the partition moves into the topic path: topic "aquapath/T" in partition
-/// "<run>/a/b" becomes "rt/<run>/a/b/T" (ROS 2 shows "/<run>/a/b/T"), in the default partition. A
+/// The DDS topic of `topic` ("aquapath/T") on channel `channel` ("<run>/a/b"): "aquapath/<run>/a/b/T".
+inline std::string channel_topic(const std::string& topic, const std::string& channel) {
+  const auto slash = topic.rfind('/');
+  return "aquapath/" + channel + "/" + (slash == std::string::npos ? topic : topic.substr(slash + 1));
+}
+
+/// ROS 2 naming (deploy/run.sh --ros2, AQUAPATH_ROS2=1; docs/dds.md, "ROS 2 names"). ROS 2's
+/// topics start with "rt/": type "aquapath/T" on channel "<run>/a/b" is topic "rt/<run>/a/b/T"
+/// (ROS 2 shows "/<run>/a/b/T"), in no partition. A
 /// path token that starts with a digit (a node id) gets an "n" in front, because ROS 2 names may
 /// not have such tokens: "<run>/modem/rx/3" gives "rt/<run>/modem/rx/n3/DepthUpdate".
-inline std::string ros2_topic(const std::string& topic, const std::string& partition) {
+inline std::string ros2_topic(const std::string& topic, const std::string& channel) {
   std::string out = "rt";
   std::size_t begin = 0;
-  while (begin <= partition.size()) {
-    std::size_t end = partition.find('/', begin);
-    if (end == std::string::npos) end = partition.size();
-    const std::string token = partition.substr(begin, end - begin);
+  while (begin <= channel.size()) {
+    std::size_t end = channel.find('/', begin);
+    if (end == std::string::npos) end = channel.size();
+    const std::string token = channel.substr(begin, end - begin);
     if (!token.empty()) out += (token[0] >= '0' && token[0] <= '9' ? "/n" : "/") + token;
     begin = end + 1;
   }

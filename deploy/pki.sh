@@ -3,8 +3,8 @@
 # downloaded: a CA; one identity (ECDSA P-256 key and certificate, subject CN=<identity>) per
 # process; the governance document (authentication required, discovery, liveliness and payloads
 # encrypted with AES-GCM-GMAC, read and write access control on every topic) and the permissions
-# document (each identity may publish and subscribe only its own topics and partitions), both
-# signed by the CA (S/MIME).
+# document (each identity may publish and subscribe only its own topics, named
+# aquapath/RUN/CHANNEL/TYPE: docs/dds.md), both signed by the CA (S/MIME).
 #
 #   deploy/pki.sh DIR DOMAIN RUN IDENTITY...
 #
@@ -18,27 +18,29 @@ command -v openssl >/dev/null || { echo "pki.sh: needs openssl" >&2; exit 2; }
 mkdir -p "$dir"
 cd "$dir"
 umask 077
-set -f  # partitions such as RUN/ctl/* are patterns for DDS, not for the shell
-medium=(aquapath/DepthUpdate aquapath/PositionReport aquapath/NextSensor aquapath/WaypointHandoff aquapath/RobotQuery aquapath/Ack)
-results=(aquapath/SensorResult aquapath/RobotResult aquapath/PlannerResult)
+set -f  # topics such as aquapath/RUN/ctl/*/StepRequest are patterns for DDS, not for the shell
+medium=(DepthUpdate PositionReport NextSensor WaypointHandoff RobotQuery Ack)
+results=(SensorResult RobotResult PlannerResult)
 
 openssl ecparam -name prime256v1 -genkey -noout -out ca.key 2>/dev/null
 openssl req -x509 -new -key ca.key -sha256 -days 3650 -subj "/CN=aquapath CA $run" -out ca.pem 2>/dev/null
 
-topics() { local t; echo "<topics>"; for t in "$@"; do echo "<topic>$t</topic>"; done; echo "</topics>"; }
-partitions() { local p; echo "<partitions>"; for p in "$@"; do echo "<partition>$p</partition>"; done; echo "</partitions>"; }
-rule() {  # rule publish|subscribe "TOPICS..." "PARTITIONS..."
-  echo "<$1>"; topics $2; partitions $3; echo "</$1>"
+# A rule on the topics of TYPES on CHANNELS (each topic is aquapath/CHANNEL/TYPE, in no partition).
+rule() {  # rule publish|subscribe "TYPES..." "CHANNELS..."
+  local t c
+  echo "<$1><topics>"
+  for c in $3; do for t in $2; do echo "<topic>aquapath/$c/$t</topic>"; done; done
+  echo "</topics></$1>"
 }
 grants=""
 for identity in "$@"; do
   case "$identity" in
     channel)
       name=channel
-      allow="$(rule publish "aquapath/RunOrder aquapath/LinkStats" "$run/ctl")
-$(rule publish "aquapath/StepRequest" "$run/ctl/*")
+      allow="$(rule publish "RunOrder LinkStats" "$run/ctl")
+$(rule publish "StepRequest" "$run/ctl/*")
 $(rule publish "${medium[*]}" "$run/modem/rx/*")
-$(rule subscribe "aquapath/NodeHello aquapath/StepReply aquapath/RunOrder aquapath/LinkStats" "$run/ctl")
+$(rule subscribe "NodeHello StepReply RunOrder LinkStats" "$run/ctl")
 $(rule subscribe "${results[*]}" "$run/truth")
 $(rule subscribe "${medium[*]}" "$run/modem/tx/*")" ;;
     planner|robot|node:*)
@@ -51,10 +53,10 @@ $(rule subscribe "${medium[*]}" "$run/modem/tx/*")" ;;
       steps=() rx=() tx=()
       for i in "${ids[@]}"; do steps+=("$run/ctl/$i"); rx+=("$run/modem/rx/$i"); tx+=("$run/modem/tx/$i"); done
       allow="$(rule publish "${medium[*]}" "${tx[*]}")
-$(rule publish "aquapath/NodeHello aquapath/StepReply" "$run/ctl")
+$(rule publish "NodeHello StepReply" "$run/ctl")
 $(rule publish "${results[*]}" "$run/truth")
-$(rule subscribe "aquapath/RunOrder" "$run/ctl")
-$(rule subscribe "aquapath/StepRequest" "${steps[*]}")
+$(rule subscribe "RunOrder" "$run/ctl")
+$(rule subscribe "StepRequest" "${steps[*]}")
 $(rule subscribe "${medium[*]}" "${rx[*]}")" ;;
     *) echo "pki.sh: unknown identity '$identity' (channel | planner | robot | node:IDS)" >&2; exit 2 ;;
   esac

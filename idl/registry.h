@@ -27,7 +27,7 @@ struct Binding {
   using CoreType = Core;
   using IdlType = Idl;
   using PubSubType = PubSub;
-  const char* topic;  ///< the DDS topic of this type (in every medium partition)
+  const char* topic;  ///< the DDS topic of this type (on every medium channel: topics.h, channel_topic)
 };
 
 /// Every frame type on the medium, in core::Payload's order.

@@ -135,6 +135,29 @@ TEST(Profiles, AnInterfaceReplacesTheProfilesTransport) {
   EXPECT_NEAR(seconds(qos.wire_protocol().builtin.discovery_config.leaseDuration), 7.0, 1e-9);  // still the profile's
 }
 
+TEST(Topics, EveryChannelIsATopicOfItsOwn) {
+  EXPECT_EQ(channel_topic("aquapath/DepthUpdate", "aq1/modem/tx"), "aquapath/aq1/modem/tx/DepthUpdate");
+  EXPECT_EQ(channel_topic("aquapath/DepthUpdate", "aq1/modem/rx/3"), "aquapath/aq1/modem/rx/3/DepthUpdate");
+  EXPECT_EQ(channel_topic(topic::kStepRequest, ctl_node("aq1", 65534)), "aquapath/aq1/ctl/65534/StepRequest");
+  EXPECT_EQ(channel_topic(topic::kRobotResult, truth("aq1")), "aquapath/aq1/truth/RobotResult");
+}
+
+TEST(Topics, ADdsToolDiscoversTheChannelTopicsWithoutPartitions) {
+  ASSERT_TRUE(kProfileWritten);
+  DiscoveryProbe probe;
+  Participant observer(test_domain(), "observer", NetworkConfig{}, &probe);
+  Participant p(test_domain(), "topics-test", NetworkConfig{});
+  const std::string run = "t" + std::to_string(getpid());
+  p.writer<aquapath::DepthUpdatePubSubType>("aquapath/DepthUpdate", modem_rx(run, 3));
+  p.writer<aquapath::DepthUpdatePubSubType>("aquapath/DepthUpdate", modem_tx(run));
+  const std::string rx = "aquapath/" + run + "/modem/rx/3/DepthUpdate aquapath::DepthUpdate partitions=";
+  const std::string tx = "aquapath/" + run + "/modem/tx/DepthUpdate aquapath::DepthUpdate partitions=";
+  const bool seen =
+      probe.wait([&](const DiscoveryProbe::Seen& s) { return s.writers.count(rx) > 0 && s.writers.count(tx) > 0; },
+                 std::chrono::seconds(10));
+  EXPECT_TRUE(seen) << "writers '" << rx << "' and '" << tx << "' not discovered in 10 s";
+}
+
 TEST(Ros2, TopicAndTypeNamesFollowRos2Conventions) {
   EXPECT_EQ(ros2_topic("aquapath/DepthUpdate", "aq1/modem/tx"), "rt/aq1/modem/tx/DepthUpdate");
   EXPECT_EQ(ros2_topic("aquapath/DepthUpdate", "aq1/modem/rx/3"), "rt/aq1/modem/rx/n3/DepthUpdate");

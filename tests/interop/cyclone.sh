@@ -2,8 +2,8 @@
 # Interop with Eclipse Cyclone DDS (ctest -R interop.cyclone): during a distributed run
 # (deploy/run.sh, the 5-sensor scenario of the system tests, ADAPTIVE), two Cyclone DDS
 # participants built with idlc (tests/interop/CMakeLists.txt) subscribe:
-#   aquapath-cyclone          idl/aquapath.idl: DepthUpdate on <run>/modem/tx, the results on
-#                             <run>/truth, and two probe writers offering XCDR1 / XCDR2;
+#   aquapath-cyclone          idl/aquapath.idl: aquapath/<run>/modem/tx/DepthUpdate, the results on
+#                             aquapath/<run>/truth/*Result, and two probe writers offering XCDR1 / XCDR2;
 #   aquapath-cyclone-swapped  tests/interop/swapped.idl (seq and iteration swapped): matches by
 #                             type name and reads the swapped fields (docs/dds.md states the limit).
 # Then `aquapath-cyclone compare` checks every frame count and byte count per node against the

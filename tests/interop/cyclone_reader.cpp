@@ -3,11 +3,12 @@
 /// check, from tests/interop/swapped.idl: DepthUpdate with seq and iteration swapped).
 ///
 ///   listen --run R --domain D --out FILE [--results N] [--timeout S] [--probe-writers]
-///     reads DepthUpdate on <R>/modem/tx (each sample's serialized size included) and, with the
-///     full IDL, SensorResult, RobotResult and PlannerResult on <R>/truth; ends once N results are
+///     reads DepthUpdate on aquapath/<R>/modem/tx/DepthUpdate (each sample's serialized size
+///     included) and, with the full IDL, the results on aquapath/<R>/truth/SensorResult,
+///     RobotResult and PlannerResult (docs/dds.md: the topic names the channel, no partition); ends once N results are
 ///     in and every writer it matched has gone (the run is over), on SIGINT/SIGTERM, or after S
 ///     seconds; writes what it saw to FILE (JSON). --probe-writers also creates two DepthUpdate
-///     writers on <R>/modem/tx that never write, one offering XCDR1 and one XCDR2, and records
+///     writers on aquapath/<R>/modem/tx/DepthUpdate that never write, one offering XCDR1 and one XCDR2, and records
 ///     which Fast DDS readers each matches (data representation).
 ///   compare OBSERVED REPORT [--swapped FILE] [--frame-overhead B]
 ///     checks OBSERVED (a listen of the full IDL) against the run's report.json: per node the
@@ -50,12 +51,9 @@ dds_entity_t check(dds_entity_t e, const std::string& what) {
   return e;
 }
 
-dds_entity_t subscriber(dds_entity_t participant, const std::string& partition) {
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_partition1(q, partition.c_str());
-  const dds_entity_t s = check(dds_create_subscriber(participant, q, nullptr), "subscriber in " + partition);
-  dds_delete_qos(q);
-  return s;
+/// The topic of type T on a run's channel, as dds/topics.h names it: "aquapath/<run>/<channel>/T".
+std::string channel_topic(const std::string& run, const std::string& channel, const std::string& type) {
+  return "aquapath/" + run + "/" + channel + "/" + type;
 }
 
 /// The QoS aquapath's writers offer (docs/dds.md): reliable, keep-all, transient-local, so a
@@ -73,7 +71,7 @@ dds_qos_t* endpoint_qos() {
 /// A reader and what it has matched so far.
 struct Reader {
   dds_entity_t entity = 0;
-  const char* topic = "";
+  std::string topic;
   std::uint32_t matched_total = 0;
   std::uint32_t matched_now = 0;
   std::uint32_t incompatible = 0;
@@ -98,10 +96,11 @@ struct Reader {
   }
 };
 
-Reader make_reader(dds_entity_t participant, dds_entity_t sub, const dds_topic_descriptor_t* desc, const char* name) {
+Reader make_reader(dds_entity_t participant, dds_entity_t sub, const dds_topic_descriptor_t* desc,
+                   const std::string& name) {
   Reader r;
   r.topic = name;
-  const dds_entity_t topic = check(dds_create_topic(participant, desc, name, nullptr, nullptr), name);
+  const dds_entity_t topic = check(dds_create_topic(participant, desc, name.c_str(), nullptr, nullptr), name);
   dds_qos_t* q = endpoint_qos();
   r.entity = check(dds_create_reader(sub, topic, q, nullptr), std::string("reader of ") + name);
   dds_delete_qos(q);
@@ -207,27 +206,27 @@ int listen(const std::string& run, int domain, const std::string& out_path, std:
            double timeout_s, bool probe) {
   const dds_entity_t participant =
       check(dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr), "participant");
-  const dds_entity_t tx = subscriber(participant, run + "/modem/tx");
+  const dds_entity_t sub = check(dds_create_subscriber(participant, nullptr, nullptr), "subscriber");
+  const std::string updates = channel_topic(run, "modem/tx", "DepthUpdate");
   std::vector<Reader> readers;
-  readers.push_back(make_reader(participant, tx, &aquapath_DepthUpdate_desc, "aquapath/DepthUpdate"));
+  readers.push_back(make_reader(participant, sub, &aquapath_DepthUpdate_desc, updates));
   json observed = {{"depth_updates", json::array()}};
 #ifdef AQUAPATH_CYCLONE_FULL
-  const dds_entity_t truth = subscriber(participant, run + "/truth");
-  readers.push_back(make_reader(participant, truth, &aquapath_SensorResult_desc, "aquapath/SensorResult"));
-  readers.push_back(make_reader(participant, truth, &aquapath_RobotResult_desc, "aquapath/RobotResult"));
-  readers.push_back(make_reader(participant, truth, &aquapath_PlannerResult_desc, "aquapath/PlannerResult"));
+  readers.push_back(
+      make_reader(participant, sub, &aquapath_SensorResult_desc, channel_topic(run, "truth", "SensorResult")));
+  readers.push_back(
+      make_reader(participant, sub, &aquapath_RobotResult_desc, channel_topic(run, "truth", "RobotResult")));
+  readers.push_back(
+      make_reader(participant, sub, &aquapath_PlannerResult_desc, channel_topic(run, "truth", "PlannerResult")));
   observed["sensor_results"] = json::array();
   observed["robot_results"] = json::array();
   observed["planner_results"] = json::array();
   dds_entity_t xcdr1 = 0, xcdr2 = 0;
   std::uint32_t xcdr1_fast = 0, xcdr2_fast = 0;
   if (probe) {
-    dds_qos_t* q = dds_create_qos();
-    dds_qset_partition1(q, (run + "/modem/tx").c_str());
-    const dds_entity_t pub = check(dds_create_publisher(participant, q, nullptr), "publisher");
-    dds_delete_qos(q);
-    const dds_entity_t topic = check(
-        dds_create_topic(participant, &aquapath_DepthUpdate_desc, "aquapath/DepthUpdate", nullptr, nullptr), "topic");
+    const dds_entity_t pub = check(dds_create_publisher(participant, nullptr, nullptr), "publisher");
+    const dds_entity_t topic =
+        check(dds_create_topic(participant, &aquapath_DepthUpdate_desc, updates.c_str(), nullptr, nullptr), "topic");
     xcdr1 = probe_writer(pub, topic, DDS_DATA_REPRESENTATION_XCDR1);
     xcdr2 = probe_writer(pub, topic, DDS_DATA_REPRESENTATION_XCDR2);
   }
@@ -306,8 +305,8 @@ int listen(const std::string& run, int domain, const std::string& out_path, std:
   observed["timed_out"] = timed_out;
 #ifdef AQUAPATH_CYCLONE_FULL
   if (probe) {
-    // Offered-incompatible-QoS counts every reader of the topic that a writer cannot match: those
-    // in other partitions for both writers, and for the XCDR2 one also the readers that want XCDR1.
+    // Offered-incompatible-QoS counts every reader of the topic that a writer cannot match: for the
+    // XCDR2 one the readers that want XCDR1.
     dds_offered_incompatible_qos_status_t q1{}, q2{};
     dds_get_offered_incompatible_qos_status(xcdr1, &q1);
     dds_get_offered_incompatible_qos_status(xcdr2, &q2);

@@ -1,8 +1,8 @@
 /// A foreign participant for the system tests: publishes malformed medium samples on a run's
-/// partitions (modem/rx of a node and modem/tx), as a broken or hostile DDS tool would; or, with
+/// channels (modem/rx of a node and modem/tx), as a broken or hostile DDS tool would; or, with
 /// --listen, counts the frames it can read on the run's modem/tx for --seconds; or, with
 /// --forge SRC and a node's credentials (a secure run), writes well-formed frames claiming to
-/// come from SRC on that node's own tx partition, then tries SRC's partition.
+/// come from SRC on that node's own tx channel, then tries SRC's channel.
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -21,15 +21,15 @@ int main(int argc, char** argv) {
   std::string run;
   int domain = 0, count = 20, node = 2;
   double seconds = 3.0;
-  CLI::App app{"aquapath-inject: malformed samples on a run's medium partitions (tests only)"};
+  CLI::App app{"aquapath-inject: malformed samples on a run's medium channels (tests only)"};
   app.add_option("--run", run)->required();
   app.add_option("--domain", domain)->required();
-  app.add_option("--node", node, "node whose modem/rx partition is targeted");
+  app.add_option("--node", node, "node whose modem/rx channel is targeted");
   app.add_option("--count", count, "samples of each kind");
   app.add_option("--seconds", seconds, "how long to wait for the run's readers before publishing anyway");
   bool listen = false;
   int forge = 0;
-  app.add_option("--forge", forge, "write valid frames with this src on --node's own tx partition (secure runs)");
+  app.add_option("--forge", forge, "write valid frames with this src on --node's own tx channel (secure runs)");
   app.add_flag("--listen", listen, "only read: print how many DepthUpdate frames modem/tx shows in --seconds");
   CLI11_PARSE(app, argc, argv);
   namespace d = aquapath::dds;
@@ -54,9 +54,9 @@ int main(int argc, char** argv) {
       d::MediumWriter other(participant, d::modem_tx_of(run, static_cast<unsigned>(forge)));
       other.write(f);
     } catch (const std::exception&) {
-      denied = true;  // access control: not this identity's partition
+      denied = true;  // access control: not this identity's channel
     }
-    std::printf("forged %d frames as %d on node %d's partition; %d's partition: %s\n", count, forge, node, forge,
+    std::printf("forged %d frames as %d on node %d's channel; %d's channel: %s\n", count, forge, node, forge,
                 denied ? "denied" : "allowed");
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds));  // reliable delivery
     return 0;

@@ -12,7 +12,7 @@
 # secure:     run.sh --secure gives the report of the plain run; a participant without
 #             credentials reads no frame (it reads some of a plain run) and injects nothing;
 #             with sensor 1's credentials, frames claiming sensor 2 are refused and counted,
-#             and sensor 2's partition cannot be written
+#             and sensor 2's channel cannot be written
 # options:    run.sh refuses bad options with exit 2, naming the option, before starting anything
 set -uo pipefail
 case_name="$1" build="$2" src="$3"
@@ -197,7 +197,7 @@ case "$case_name" in
     "$sim" compare-reports "$work/secure/report.json" "$work/sim/report.json" --ignore frames_rejected ||
       fail "the secure run differs from the in-process run"
     cat "$work/secure.forged"
-    grep -q "2's partition: denied" "$work/secure.forged" || fail "sensor 1's credentials could write on sensor 2's partition"
+    grep -q "2's channel: denied" "$work/secure.forged" || fail "sensor 1's credentials could write on sensor 2's channel"
     rejected=$(grep -o '"frames_rejected": [0-9]*' "$work/secure/report.json" | head -1 | tr -dc 0-9)
     echo "the secure run rejected $rejected frames (10 forged by sensor 1's credentials as sensor 2)"
     # The forged frames are refused as they are met (when sensor 1 next transmits); the
