@@ -40,13 +40,14 @@ void add_security(fdds::DomainParticipantQos& qos) {
   p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
 }
 
-void arm_shutdown_watchdog() {
-  double bound_s = 10.0;
+void arm_shutdown_watchdog(std::size_t endpoints) {
+  double bound_s = 10.0 + kShutdownPerEndpoint_s * static_cast<double>(endpoints);
   if (const char* text = std::getenv("AQUAPATH_SHUTDOWN_TIMEOUT_S")) {
     try {
       bound_s = std::stod(text);
     } catch (const std::exception&) {
       std::fprintf(stderr, "aquapath: AQUAPATH_SHUTDOWN_TIMEOUT_S='%s' is not a number; using 10 s\n", text);
+      bound_s = 10.0;
     }
     if (!(bound_s > 0.0 && bound_s < 3600.0)) bound_s = 10.0;
   }
@@ -183,10 +184,13 @@ Participant::~Participant() { close(); }
 
 void Participant::close() {
   if (!participant_) return;
-  arm_shutdown_watchdog();
+  arm_shutdown_watchdog(endpoints_);
+  const auto start = std::chrono::steady_clock::now();
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   participant_ = nullptr;
+  const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (took_s > 2.0) std::fprintf(stderr, "aquapath: DDS shutdown of %zu endpoints took %.1f s\n", endpoints_, took_s);
 }
 
 // One publisher and one subscriber, the participant's defaults: no partition (the channel, which

@@ -181,8 +181,14 @@ void add_security(fdds::DomainParticipantQos& qos);
 bool secure();
 
 /// Ends the process with exit_code::kShutdownHung unless it has ended by itself within
-/// AQUAPATH_SHUTDOWN_TIMEOUT_S seconds (default 10): Fast DDS can hang deleting a participant.
-void arm_shutdown_watchdog();
+/// AQUAPATH_SHUTDOWN_TIMEOUT_S seconds (default: 10 s + kShutdownPerEndpoint_s per endpoint the
+/// participant deletes): Fast DDS can hang deleting a participant.
+void arm_shutdown_watchdog(std::size_t endpoints = 0);
+
+/// Deleting an endpoint is not free: Fast DDS 2.9 removes each from the message receiver under a
+/// lock that its receive threads hold while they process the departures of the other participants.
+/// The 1 000-sensor emulator (~7 000 writers) took 12-22 s (README, "1 000 sensors distributed").
+inline constexpr double kShutdownPerEndpoint_s = 0.005;
 
 /// Where a participant's traffic goes, from the environment that deploy/run.sh sets from its options
 /// (docs/dds.md, "Network"). Nothing set: UDPv4 on 127.0.0.1, initial peer 127.0.0.1.
@@ -232,6 +238,7 @@ class Participant {
     fdds::Publisher* p = publisher();
     fdds::DataWriter* w = p->create_datawriter(t, writer_qos(*p, depth, publish), listener);
     if (!w) throw std::runtime_error("cannot create a writer on " + t->get_name());
+    ++endpoints_;
     return w;
   }
   /// A reader of `topic` on `channel` (as above) that feeds `inbox` (which must outlive the
@@ -242,6 +249,7 @@ class Participant {
     fdds::Subscriber* s = subscriber();
     fdds::DataReader* r = s->create_datareader(t, reader_qos(*s), &inbox);
     if (!r) throw std::runtime_error("cannot create a reader on " + t->get_name());
+    ++endpoints_;
     return r;
   }
   /// The Fast DDS participant (to read its QoS, or for discovery information).
@@ -276,6 +284,7 @@ class Participant {
 
   NetworkConfig net_;
   fdds::DomainParticipant* participant_ = nullptr;
+  std::size_t endpoints_ = 0;  ///< writers and readers created (the shutdown watchdog's bound)
   std::map<std::string, fdds::Topic*> topics_;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
