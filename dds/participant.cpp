@@ -40,13 +40,14 @@ void add_security(fdds::DomainParticipantQos& qos) {
   p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
 }
 
-void arm_shutdown_watchdog() {
-  double bound_s = 10.0;
+void arm_shutdown_watchdog(std::size_t endpoints) {
+  double bound_s = 10.0 + kShutdownPerEndpoint_s * static_cast<double>(endpoints);
   if (const char* text = std::getenv("AQUAPATH_SHUTDOWN_TIMEOUT_S")) {
     try {
       bound_s = std::stod(text);
     } catch (const std::exception&) {
       std::fprintf(stderr, "aquapath: AQUAPATH_SHUTDOWN_TIMEOUT_S='%s' is not a number; using 10 s\n", text);
+      bound_s = 10.0;
     }
     if (!(bound_s > 0.0 && bound_s < 3600.0)) bound_s = 10.0;
   }
@@ -130,9 +131,9 @@ Participant::Participant(int domain, const std::string& name) : Participant(doma
 // The participant's QoS: the XML default participant profile (Fast DDS reads
 // FASTRTPS_DEFAULT_PROFILES_FILE, or DEFAULT_FASTRTPS_PROFILES.xml in the working directory), then:
 // - its name (the process);
-// - the transport: UDPv4 on one interface, unless the profile brings its own transports and
-//   AQUAPATH_INTERFACE is not set. Never the built-in shared-memory transport: its segments in
-//   /dev/shm outlive a killed process. Default 127.0.0.1: no traffic off the host;
+// - the transport: UDPv4 on one interface, with the profile's socket buffer sizes, unless the
+//   profile brings its own transports and AQUAPATH_INTERFACE is not set. Never the built-in shared-memory transport:
+//   its segments in /dev/shm outlive a killed process. Default 127.0.0.1: no traffic off the host;
 // - discovery: the initial peers (AQUAPATH_PEERS, else the profile's, else the interface), sized
 //   to the run (dds/initial_peers.h), or a discovery server's client (AQUAPATH_DISCOVERY_SERVER);
 // - DDS Security, in a secure run (add_security).
@@ -151,6 +152,10 @@ Participant::Participant(int domain, const std::string& name, const NetworkConfi
     qos.transport().user_transports.clear();
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.emplace_back(interface);
+    // The profile's socket buffer sizes (0: the system's default); Fast DDS 2.9 does not pass them
+    // on to a transport the participant brings itself.
+    udp->sendBufferSize = qos.transport().send_socket_buffer_size;
+    udp->receiveBufferSize = qos.transport().listen_socket_buffer_size;
     configure_initial_peers(qos, *udp);  // the run's participant ids, not 256 (dds/initial_peers.h)
     qos.transport().user_transports.push_back(udp);
   }
@@ -179,36 +184,29 @@ Participant::~Participant() { close(); }
 
 void Participant::close() {
   if (!participant_) return;
-  arm_shutdown_watchdog();
+  arm_shutdown_watchdog(endpoints_);
+  const auto start = std::chrono::steady_clock::now();
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   participant_ = nullptr;
+  const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (took_s > 2.0) std::fprintf(stderr, "aquapath: DDS shutdown of %zu endpoints took %.1f s\n", endpoints_, took_s);
 }
 
-// Publishers and subscribers: the participant's defaults plus the partition, the one thing that
-// isolates a run (in ROS 2 naming the partition is in the topic name: one publisher, no partition).
-fdds::Publisher* Participant::publisher(const std::string& partition) {
-  const std::string key = net_.ros2 ? std::string() : partition;
-  auto it = publishers_.find(key);
-  if (it != publishers_.end()) return it->second;
-  fdds::PublisherQos qos = participant_->get_default_publisher_qos();
-  if (!key.empty()) qos.partition().push_back(key.c_str());
-  fdds::Publisher* p = participant_->create_publisher(qos);
-  if (!p) throw std::runtime_error("cannot create a publisher in " + partition);
-  publishers_[key] = p;
-  return p;
+// One publisher and one subscriber, the participant's defaults: no partition (the channel, which
+// isolates a run and a node, is in the topic name: topics.h, channel_topic).
+fdds::Publisher* Participant::publisher() {
+  if (publisher_) return publisher_;
+  publisher_ = participant_->create_publisher(participant_->get_default_publisher_qos());
+  if (!publisher_) throw std::runtime_error("cannot create a publisher");
+  return publisher_;
 }
 
-fdds::Subscriber* Participant::subscriber(const std::string& partition) {
-  const std::string key = net_.ros2 ? std::string() : partition;
-  auto it = subscribers_.find(key);
-  if (it != subscribers_.end()) return it->second;
-  fdds::SubscriberQos qos = participant_->get_default_subscriber_qos();
-  if (!key.empty()) qos.partition().push_back(key.c_str());
-  fdds::Subscriber* s = participant_->create_subscriber(qos);
-  if (!s) throw std::runtime_error("cannot create a subscriber in " + partition);
-  subscribers_[key] = s;
-  return s;
+fdds::Subscriber* Participant::subscriber() {
+  if (subscriber_) return subscriber_;
+  subscriber_ = participant_->create_subscriber(participant_->get_default_subscriber_qos());
+  if (!subscriber_) throw std::runtime_error("cannot create a subscriber");
+  return subscriber_;
 }
 
 // Every endpoint: the XML default data_writer / data_reader profile (which the publisher and the

@@ -2,7 +2,7 @@
 /// One DDS participant per process (RAII), with typed writers and inboxes. Every QoS starts from
 /// the Fast DDS XML defaults (FASTRTPS_DEFAULT_PROFILES_FILE, e.g. deploy/fastdds_profiles.xml),
 /// then participant.cpp sets only what the system needs, in one place (docs/dds.md, "QoS"):
-/// partitions; every endpoint RELIABLE, TRANSIENT_LOCAL (a reader that matches late still gets the
+/// every endpoint RELIABLE, TRANSIENT_LOCAL (a reader that matches late still gets the
 /// writer's history, so no order or frame is lost to discovery), unlimited resource limits; writers
 /// keep the last kWriterHistory samples (or the depth their creator asks for: kStepHistory for the
 /// emulator's per-node writers), so that their memory does not grow with the run; readers keep all
@@ -159,6 +159,11 @@ class Inbox : public fdds::DataReaderListener {
   }
   /// Wakes waiters (shutdown).
   void poke() { cv_.notify_all(); }
+  /// Samples queued, not taken yet (diagnostics).
+  std::size_t size() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return queue_.size();
+  }
 
  private:
   Signal* signal_;
@@ -176,8 +181,14 @@ void add_security(fdds::DomainParticipantQos& qos);
 bool secure();
 
 /// Ends the process with exit_code::kShutdownHung unless it has ended by itself within
-/// AQUAPATH_SHUTDOWN_TIMEOUT_S seconds (default 10): Fast DDS can hang deleting a participant.
-void arm_shutdown_watchdog();
+/// AQUAPATH_SHUTDOWN_TIMEOUT_S seconds (default: 10 s + kShutdownPerEndpoint_s per endpoint the
+/// participant deletes): Fast DDS can hang deleting a participant.
+void arm_shutdown_watchdog(std::size_t endpoints = 0);
+
+/// Deleting an endpoint is not free: Fast DDS 2.9 removes each from the message receiver under a
+/// lock that its receive threads hold while they process the departures of the other participants.
+/// The 1 000-sensor emulator (~7 000 writers) took 12-22 s (README, "1 000 sensors distributed").
+inline constexpr double kShutdownPerEndpoint_s = 0.005;
 
 /// Where a participant's traffic goes, from the environment that deploy/run.sh sets from its options
 /// (docs/dds.md, "Network"). Nothing set: UDPv4 on 127.0.0.1, initial peer 127.0.0.1.
@@ -216,25 +227,29 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  /// Registers type `PubSub` (once) and returns a writer on `topic` in `partition` (in ROS 2 naming,
-  /// on the topic ros2_topic(topic, partition) in no partition) that keeps the last `depth` samples.
+  /// Registers type `PubSub` (once) and returns a writer of `topic` on `channel`, i.e. on the DDS
+  /// topic channel_topic(topic, channel) (in ROS 2 naming ros2_topic(topic, channel)) in no
+  /// partition, that keeps the last `depth` samples.
   /// `publish` (default asynchronous) as above; `listener`, if given, hears its matches.
   template <typename PubSub>
-  fdds::DataWriter* writer(const std::string& topic, const std::string& partition, int depth = kWriterHistory,
+  fdds::DataWriter* writer(const std::string& topic, const std::string& channel, int depth = kWriterHistory,
                            Publish publish = Publish::kAsynchronous, fdds::DataWriterListener* listener = nullptr) {
-    fdds::Topic* t = topic_for<PubSub>(topic, partition);
-    fdds::Publisher* p = publisher(partition);
+    fdds::Topic* t = topic_for<PubSub>(topic, channel);
+    fdds::Publisher* p = publisher();
     fdds::DataWriter* w = p->create_datawriter(t, writer_qos(*p, depth, publish), listener);
-    if (!w) throw std::runtime_error("cannot create a writer on " + topic + " in " + partition);
+    if (!w) throw std::runtime_error("cannot create a writer on " + t->get_name());
+    ++endpoints_;
     return w;
   }
-  /// A reader on `topic` in `partition` that feeds `inbox` (which must outlive the participant).
+  /// A reader of `topic` on `channel` (as above) that feeds `inbox` (which must outlive the
+  /// participant).
   template <typename PubSub, typename T>
-  fdds::DataReader* reader(const std::string& topic, const std::string& partition, Inbox<T>& inbox) {
-    fdds::Topic* t = topic_for<PubSub>(topic, partition);
-    fdds::Subscriber* s = subscriber(partition);
+  fdds::DataReader* reader(const std::string& topic, const std::string& channel, Inbox<T>& inbox) {
+    fdds::Topic* t = topic_for<PubSub>(topic, channel);
+    fdds::Subscriber* s = subscriber();
     fdds::DataReader* r = s->create_datareader(t, reader_qos(*s), &inbox);
-    if (!r) throw std::runtime_error("cannot create a reader on " + topic + " in " + partition);
+    if (!r) throw std::runtime_error("cannot create a reader on " + t->get_name());
+    ++endpoints_;
     return r;
   }
   /// The Fast DDS participant (to read its QoS, or for discovery information).
@@ -249,8 +264,8 @@ class Participant {
 
  private:
   template <typename PubSub>
-  fdds::Topic* topic_for(const std::string& topic, const std::string& partition) {
-    const std::string name = net_.ros2 ? ros2_topic(topic, partition) : topic;
+  fdds::Topic* topic_for(const std::string& topic, const std::string& channel) {
+    const std::string name = net_.ros2 ? ros2_topic(topic, channel) : channel_topic(topic, channel);
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
     fdds::TypeSupport type(new PubSub());
@@ -264,14 +279,15 @@ class Participant {
     topics_[name] = t;
     return t;
   }
-  fdds::Publisher* publisher(const std::string& partition);
-  fdds::Subscriber* subscriber(const std::string& partition);
+  fdds::Publisher* publisher();
+  fdds::Subscriber* subscriber();
 
   NetworkConfig net_;
   fdds::DomainParticipant* participant_ = nullptr;
+  std::size_t endpoints_ = 0;  ///< writers and readers created (the shutdown watchdog's bound)
   std::map<std::string, fdds::Topic*> topics_;
-  std::map<std::string, fdds::Publisher*> publishers_;
-  std::map<std::string, fdds::Subscriber*> subscribers_;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
 };
 
 }  // namespace aquapath::dds
