@@ -315,6 +315,14 @@ fdds::DataWriter* EmulatorLink::step_writer(core::NodeId id) {
   return w;
 }
 
+void EmulatorLink::open(const std::vector<core::NodeId>& ids) {
+  for (core::NodeId id : ids) {
+    step_writer(id);
+    rx_writer(id);
+    tx_for(id);
+  }
+}
+
 void EmulatorLink::wait_matched(const std::vector<core::NodeId>& ids, std::chrono::milliseconds timeout) {
   for (core::NodeId id : ids) {
     step_writer(id);

@@ -70,8 +70,9 @@ int node_process_main(int argc, char** argv, core::Role role, const std::string&
   app.add_option("--domain", config.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--idle-timeout", config.idle_timeout_s, "seconds of silence from the emulator before giving up")
       ->check(CLI::PositiveNumber);
-  app.add_flag("--hold", config.hold,
-               "join the run's topics only once stdin has closed (deploy/run.sh: once the emulator claimed the run)");
+  app.add_flag(
+      "--hold", config.hold,
+      "write and act on nothing of the run until stdin has closed (deploy/run.sh: once the emulator claimed the run)");
   std::string sensors;
   if (role == core::Role::kSensor) {
     app.add_option("--sensors", sensors, "sensor ids this process hosts: 3, 1-10 or 1,4,7-9")->required();
@@ -113,6 +114,9 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
 
   const core::Scenario scenario = core::load_scenario(config.scenario_path);
   Participant participant(config.domain, name);
+  // The run's endpoints exist from now on, held or not (discovery matches them while the emulator
+  // claims the run); a held process writes nothing and acts on nothing it reads until released.
+  NodeLink link(participant, config.run, hosted, &stop);
   if (config.hold) {
     // Until stdin closes (end of file or hang-up), polled so that a signal still stops the process.
     for (;;) {
@@ -126,7 +130,6 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
       if ((in.revents & (POLLHUP | POLLERR | POLLNVAL)) || ::read(STDIN_FILENO, buf, sizeof buf) <= 0) break;
     }
   }
-  NodeLink link(participant, config.run, hosted, &stop);
   for (core::NodeId id : hosted) link.hello(id, kProcessUp, core::Motion{});
   log->info("up: hosting {} node(s) of run '{}' on domain {}", hosted.size(), config.run, config.domain);
 

@@ -164,6 +164,10 @@ Participant::Participant(int domain, const std::string& name, const NetworkConfi
         udp_locator(net.server_host, static_cast<std::uint32_t>(net.server_port)));
     builtin.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
     builtin.discovery_config.m_DiscoveryServers.push_back(remote);
+    // A client pings the server every 100 ms (Fast DDS: 450 ms) until the server answers: with
+    // the server's own 50 ms period (deploy/run.sh) another emulator of the run is seen in ~0.27 s
+    // instead of ~0.95 s (measured at load 12), which is what the claim window waits for.
+    builtin.discovery_config.discoveryServer_client_syncperiod = eprosima::fastrtps::Duration_t(0, 100000000u);
   } else if (!net.peers.empty()) {
     builtin.initialPeersList.clear();
     for (const std::string& peer : net.peers) builtin.initialPeersList.push_back(udp_locator(peer));

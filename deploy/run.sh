@@ -163,10 +163,14 @@ fi
   bad "--step-timeout must be a number of seconds in (0, 86400], not '$step_timeout'"
 [[ "$real_time" =~ $number ]] && awk -v v="$real_time" 'BEGIN { exit !(v >= 0 && v <= 1e9) }' ||
   bad "--real-time must be 0 (virtual clock) or a positive number of simulated seconds per wall second up to 1e9, not '$real_time'"
-# Each executable, found once (a find per process started made scale-50's start-up 18 s).
-declare -A exe_path=()
+# Each executable, found once (a find per process started made scale-50's start-up 18 s): where
+# the build or an install puts it, else wherever under $bin (five finds cost 0.15-0.2 s at load 9).
+declare -A exe_path=() exe_dir=([aquapath-channel]=channel_emulator [aquapath-node]=node [aquapath-robot]=robot
+  [aquapath-planner]=planner_central [aquapath-sim]=sim)
 for b in aquapath-channel aquapath-node aquapath-robot aquapath-planner aquapath-sim; do
-  exe_path[$b]="$(find "$bin" -name "$b" -type f | head -1)"
+  for p in "$bin/${exe_dir[$b]}/$b" "$bin/$b" ""; do [[ -z "$p" || (-f "$p" && -x "$p") ]] && break; done
+  [[ -n "$p" ]] || p="$(find "$bin" -name "$b" -type f | head -1)"
+  exe_path[$b]="$p"
   [[ -x "${exe_path[$b]}" ]] || bad "$b not built in $bin (run deploy/setup.sh)"
 done
 exe() { echo "${exe_path[$1]}"; }
@@ -351,7 +355,10 @@ if [[ -n "$ds_address" ]]; then
 elif [[ $discovery_server -eq 1 ]]; then
   # fastdds-tools' discovery server on the emulator's host and address; every participant becomes its client.
   ds_port=$(( 20000 + domain * 7 ))
-  # UDPv4 on that address only: no shared-memory transport (nothing left in /dev/shm).
+  # UDPv4 on that address only: no shared-memory transport (nothing left in /dev/shm). Its period
+  # (clientAnnouncementPeriod: how often the server's routine relays what it learned) is 50 ms
+  # instead of 450 ms: with the clients' 100 ms (dds/participant.cpp), a second emulator of the run
+  # is refused after ~0.27 s instead of ~0.95 s (load 12), so the claim window below is 0.75 s.
   cat >"$out/logs/discovery-server.xml" <<XML
 <?xml version="1.0" encoding="UTF-8" ?>
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
@@ -367,7 +374,10 @@ elif [[ $discovery_server -eq 1 ]]; then
       <rtps>
         <prefix>44.53.00.5f.45.50.52.4f.53.49.4d.41</prefix>
         <builtin>
-          <discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config>
+          <discovery_config>
+            <discoveryProtocol>SERVER</discoveryProtocol>
+            <clientAnnouncementPeriod><sec>0</sec><nanosec>50000000</nanosec></clientAnnouncementPeriod>
+          </discovery_config>
           <metatrafficUnicastLocatorList>
             <locator><udpv4><address>$here_addr</address><port>$ds_port</port></udpv4></locator>
           </metatrafficUnicastLocatorList>
@@ -409,10 +419,11 @@ fi
 [[ "$channel_host" -ge 0 && -n "${host_launchers[$channel_host]}" ]] && ${host_launchers[$channel_host]} mkdir -p "$out"
 # The claim window: peer to peer, longer than the announcement period (3 s: a lost announcement
 # is repeated then). Through the discovery server run.sh just started, every participant that can
-# see this run is its client, and the server hands a new client all it knows at once: another
-# emulator of the run through it is refused within ~0.5 s (measured at load 8), so 1.5 s.
+# see this run is its client, and the server hands a new client all it knows within its 50 ms
+# period: another emulator of the run through it is refused after 0.23-0.31 s (measured at load
+# 12; 0.94-0.99 s with Fast DDS' 450 ms periods, against the 1.5 s window used then), so 0.75 s.
 claim_window=()
-[[ -n "${ds_pid:-}" ]] && claim_window=(--claim-window 1.5)
+[[ -n "${ds_pid:-}" ]] && claim_window=(--claim-window 0.75)
 on "$channel_host" channel "$(exe aquapath-channel)" "${common[@]}" ${algorithm:+--algorithm "$algorithm"} --out "$out" \
   --step-timeout "$step_timeout" --real-time "$real_time" "${claim_window[@]}" "${kills[@]}"
 "${cmd[@]}" >"$out/logs/channel.out" 2>"$out/logs/channel.log" &

@@ -8,7 +8,8 @@
 # watchdog:   a participant whose shutdown hangs exits with code 6, never 0
 # collision:  a second run.sh with the same --run and --domain is refused (exit 5) and starts
 #             nothing; so is a second emulator of the run started by hand (found by discovery);
-#             the first run's report is unchanged; of two started together exactly one runs
+#             the first run's report is unchanged; of two started together exactly one runs;
+#             through run.sh's discovery server, a second emulator is refused within 0.75 s
 # secure:     run.sh --secure gives the report of the plain run; a participant without
 #             credentials reads no frame (it reads some of a plain run) and injects nothing;
 #             with sensor 1's credentials, frames claiming sensor 2 are refused and counted,
@@ -164,6 +165,23 @@ case "$case_name" in
       esac
     done
     [[ $((rc_d + rc_e)) -eq 5 ]] || fail "two run.sh of one run on one domain: exits $rc_d and $rc_e, expected 0 and 5"
+    # F: through a discovery server (run.sh's own), a second emulator of the run, a client of that
+    # server, is refused within the 0.75 s claim window run.sh gives its own emulator there.
+    AQUAPATH_BIN="$build" "$src/deploy/run.sh" "$work/small.yaml" --algorithm adaptive --run "${run}f" --domain "$domain" \
+      --discovery-server --real-time 20 --out "$work/f" >/dev/null 2>"$work/f.err" &
+    f=$!; mine+=("$f")
+    wait_log "$work/f/logs/channel.log" "virtual clock starts" 120
+    grep -q "(0.75 s window)" "$work/f/logs/channel.log" || fail "run.sh gave its emulator no 0.75 s claim window: $(head -2 "$work/f/logs/channel.log")"
+    mkdir -p "$work/g"
+    AQUAPATH_DISCOVERY_SERVER="127.0.0.1:$((20000 + 7 * domain))" FASTRTPS_DEFAULT_PROFILES_FILE="$src/deploy/fastdds_profiles.xml" \
+      "$build/channel_emulator/aquapath-channel" --scenario "$work/small.yaml" --algorithm adaptive --run "${run}f" \
+      --domain "$domain" --claim-window 0.75 --out "$work/g" >/dev/null 2>"$work/g.err"
+    rc=$?
+    [[ $rc -eq 5 ]] || fail "a second emulator through the discovery server exited $rc, expected 5 (refused): $(tail -2 "$work/g.err")"
+    grep -q "another channel emulator of run" "$work/g.err" || fail "the emulator does not say why: $(cat "$work/g.err")"
+    kill -0 "$f" 2>/dev/null || fail "run F ended before G was refused: the test proves nothing"
+    kill -TERM "$f"; wait "$f"
+    no_leftovers "$work/f"
     ;;
   secure)
     "$sim" run "$work/small.yaml" --algorithm adaptive --mode network --quiet --out "$work/sim" >/dev/null
