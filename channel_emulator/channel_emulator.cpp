@@ -91,13 +91,15 @@ int run_emulator(const EmulatorConfig& config, const std::atomic<bool>& stop) {
   // Before any node is started (run.sh waits for this line): is this run already on the domain?
   std::string interrupted;  // why the run stopped early, if a signal stopped it
   try {
-    // Every process this run needs must be up before the clock starts. The endpoints to them are
-    // made first: discovery matches them with the held nodes' while the claim window runs.
-    const std::vector<core::NodeId> processes = core::node_ids(scenario.layout.sensor_ids, alg);
-    link.open(processes);
     log->info("claiming run '{}' on domain {} ({} s window)", config.run, config.domain, config.claim_window_s);
     link.claim(ms(config.claim_window_s));
     log->info("run '{}' claimed on domain {}: no other emulator of it", config.run, config.domain);
+
+    // Every process this run needs must be up before the clock starts. The endpoints to them are
+    // made now, while the held nodes' hellos come in (their endpoints exist already). Made before
+    // the claim, scale-200's 1 400 writers delayed it by ~13 s at load 22.
+    const std::vector<core::NodeId> processes = core::node_ids(scenario.layout.sensor_ids, alg);
+    link.open(processes);
 
     log->info("waiting for {} nodes of run '{}' on domain {}", processes.size(), config.run, config.domain);
     link.wait_hellos(dds::kProcessUp, processes, ms(config.startup_timeout_s));

@@ -100,9 +100,8 @@ class EmulatorLink {
   /// write there) and throws RunCollision naming it. Two emulators started together both refuse.
   void claim(std::chrono::milliseconds window);
   /// Creates every endpoint to the nodes in `ids` (their steps and modem/rx frames; in a secure run
-  /// their own modem/tx readers) before the claim, so that discovery matches them with the held
-  /// nodes' endpoints while the claim window runs; nothing is written on them before the run is
-  /// claimed (deploy/run.sh, --hold).
+  /// their own modem/tx readers), so that discovery matches them with the nodes' endpoints while
+  /// their hellos come in.
   void open(const std::vector<core::NodeId>& ids);
   /// Publishes an order to every node process. After the shutdown order, waits (up to 3 s) until
   /// every node process not ended() has said goodbye (a kProcessDown hello) or acknowledged it.
