@@ -66,13 +66,17 @@ case "$case_name" in
     # A node process killed by hand mid-run: the emulator finds it gone after the step timeout,
     # takes it as crashed at that step's simulated time and carries on; the in-process run with
     # that crash entry reproduces the report to the bit (docs/faults.md).
-    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/small.yaml" --algorithm adaptive --run "$run" \
-      --domain "$domain" --step-timeout 3 --out "$work/dds" >/dev/null &
+    # Unpaced, the clock steps small.yaml's ADAPTIVE (583 s simulated) in ~0.2 s, too short a
+    # window for a kill by hand on a loaded machine. Paced at 300 simulated seconds a second
+    # (pacing changes no result: system.realtime) it lasts ≥ 1.9 s, and the kill 0.5 s after the
+    # clock starts lands mid-run (near 150 s simulated) unless it is 1.4 s late; give_up_after 5
+    # keeps the degraded run short (~1 070 s simulated instead of ~5 600 s with the default 30).
+    { cat "$work/small.yaml"; echo "faults_detection: {give_up_after: 5}"; } >"$work/fault.yaml"
+    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/fault.yaml" --algorithm adaptive --run "$run" \
+      --domain "$domain" --step-timeout 3 --real-time 300 --out "$work/dds" >/dev/null &
     runsh=$!
-    # The clock steps small.yaml's ADAPTIVE in ~0.2 s (lookahead windows, synchronous samples):
-    # the kill must come within it.
     for _ in $(seq 1500); do grep -q "virtual clock starts" "$work/dds/logs/channel.log" 2>/dev/null && break; sleep 0.02; done
-    sleep 0.03  # mid-run
+    sleep 0.5  # mid-run
     victim=$(pgrep -f -- "aquapath-node .*--run $run .*--sensors 4$") || fail "no node process for sensor 4"
     kill -KILL $victim
     wait $runsh
@@ -82,7 +86,7 @@ case "$case_name" in
     grep -q '"status": "degraded"' "$work/dds/report.json" || fail "the report does not say degraded"
     at=$(python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['runs'][0]['lost_sensors'][0]; \
 assert r['id'] == 4; print(repr(r['lost_at_s']))" "$work/dds/report.json") || fail "the report does not list sensor 4 as lost"
-    { cat "$work/small.yaml"; echo "faults: [{kind: crash, sensor: 4, at_s: $at}]"; } >"$work/crash.yaml"
+    { cat "$work/fault.yaml"; echo "faults: [{kind: crash, sensor: 4, at_s: $at}]"; } >"$work/crash.yaml"
     "$sim" run "$work/crash.yaml" --algorithm adaptive --mode network --quiet --out "$work/sim" >/dev/null
     "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the crash entry does not reproduce it"
     no_leftovers
