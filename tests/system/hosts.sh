@@ -76,33 +76,7 @@ case "$case_name" in
     if [[ "$case_name" == server ]]; then
       port=$(( 21000 + domain ))
       # As docs/dds.md says: UDPv4 on the host's address only (no shared-memory segments left behind).
-      cat >"$work/server.xml" <<XML
-<?xml version="1.0" encoding="UTF-8" ?>
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <profiles>
-    <transport_descriptors>
-      <transport_descriptor>
-        <transport_id>server_udp</transport_id>
-        <type>UDPv4</type>
-        <interfaceWhiteList><address>10.77.0.5</address></interfaceWhiteList>
-      </transport_descriptor>
-    </transport_descriptors>
-    <participant profile_name="server">
-      <rtps>
-        <prefix>44.53.00.5f.45.50.52.4f.53.49.4d.41</prefix>
-        <builtin>
-          <discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config>
-          <metatrafficUnicastLocatorList>
-            <locator><udpv4><address>10.77.0.5</address><port>$port</port></udpv4></locator>
-          </metatrafficUnicastLocatorList>
-        </builtin>
-        <userTransports><transport_id>server_udp</transport_id></userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
-      </rtps>
-    </participant>
-  </profiles>
-</dds>
-XML
+      "$src/tests/system/server_xml.sh" 10.77.0.5 "$port" >"$work/server.xml"
       ip netns exec "${tag}ds" fast-discovery-server -x "server@$work/server.xml" >"$work/server.log" 2>&1 &
       pids_started+=($!)
       for _ in $(seq 50); do grep -q "Server is running" "$work/server.log" && break; sleep 0.1; done

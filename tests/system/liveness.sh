@@ -47,7 +47,9 @@ case "$case_name" in
     if [[ $case_name == server ]]; then
       command -v fast-discovery-server >/dev/null || { echo "SKIP: fast-discovery-server not installed"; exit 0; }
       port=$(( 21000 + domain * 7 ))
-      fast-discovery-server -i 0 -l 127.0.0.1 -p "$port" >"$work/server.log" 2>&1 &
+      # UDPv4 only: a server on the default transports leaves its shared-memory files behind.
+      "$src/tests/system/server_xml.sh" 127.0.0.1 "$port" >"$work/server.xml"
+      fast-discovery-server -x "server@$work/server.xml" >"$work/server.log" 2>&1 &
       mine+=("$!")
       wait_log "$work/server.log" "Server is running" 20
       export AQUAPATH_DISCOVERY_SERVER="127.0.0.1:$port"
