@@ -163,12 +163,18 @@ struct NetworkSimulator::Impl {
     SimTime now() const override { return sim_.now_s; }
     void send(const Frame& frame, Phase phase) override { sim_.send(node_, frame, phase); }
     void set_timer(std::uint32_t id, SimTime delay_s) override { sim_.set_timer(node_, id, delay_s); }
-    void cancel_timer(std::uint32_t id) override { sim_.nodes[node_].timers.erase(id); }
+    void cancel_timer(std::uint32_t id) override { sim_.cancel_timer(node_, id); }
     void send_surface(const Frame& frame) override { sim_.send_surface(node_, frame); }
 
    private:
     Impl& sim_;
     std::size_t node_;
+  };
+
+  /// A timer's live event (its seq and time: enough to find it in `events`).
+  struct TimerRef {
+    std::uint64_t seq = 0;
+    SimTime time_s = 0.0;
   };
 
   struct Node {
@@ -180,10 +186,10 @@ struct NetworkSimulator::Impl {
     SimTime tx_start_s = 0.0;
     SimTime tx_end_s = 0.0;
     std::deque<Queued> queue;
-    std::map<std::uint32_t, std::uint64_t> timers;  ///< id → seq of its live event
-    std::vector<std::uint64_t> receiving;           ///< receptions not yet ended
-    bool crashed = false;                           ///< a crash fault took effect (until a restart)
-    Point crashed_at;                               ///< where its modem was when it crashed
+    std::map<std::uint32_t, TimerRef> timers;  ///< id → its live event
+    std::vector<std::uint64_t> receiving;      ///< receptions not yet ended
+    bool crashed = false;                      ///< a crash fault took effect (until a restart)
+    Point crashed_at;                          ///< where its modem was when it crashed
   };
 
   Impl(AcousticChannel ch, FrameSizer sizer, SimOptions opts)
@@ -196,6 +202,7 @@ struct NetworkSimulator::Impl {
   SimOptions options;
   Ledger ledger;
   SimTime now_s = 0.0;
+  SimTime stale_horizon = 0.0;  ///< the latest time of a timer event forget() removed
   bool started = false;
   std::vector<Node> nodes;
   std::map<NodeId, std::size_t> index_of;
@@ -424,7 +431,7 @@ struct NetworkSimulator::Impl {
           continue;
         case EventKind::kTimer: {
           const auto t = nodes[b].timers.find(static_cast<std::uint32_t>(ev.key));
-          if (t == nodes[b].timers.end() || t->second != ev.seq) continue;  // stale: never called
+          if (t == nodes[b].timers.end() || t->second.seq != ev.seq) continue;  // stale: never called
           break;
         }
         case EventKind::kSurface:
@@ -601,7 +608,30 @@ struct NetworkSimulator::Impl {
     if (!(delay_s >= 0.0) || !std::isfinite(delay_s)) {
       throw std::invalid_argument("set_timer: delay_s = " + std::to_string(delay_s) + ": must be finite and >= 0");
     }
-    nodes[node].timers[id] = push(now_s + delay_s, EventKind::kTimer, node, id);
+    auto& timers = nodes[node].timers;
+    const auto old = timers.find(id);
+    if (old != timers.end()) forget(old->second);
+    const SimTime at = now_s + delay_s;
+    timers[id] = TimerRef{push(at, EventKind::kTimer, node, id), at};
+  }
+
+  void cancel_timer(std::size_t node, std::uint32_t id) {
+    auto& timers = nodes[node].timers;
+    const auto it = timers.find(id);
+    if (it == timers.end()) return;
+    forget(it->second);
+    timers.erase(it);
+  }
+
+  /// A timer re-set or cancelled: its event would only be popped and skipped, so it leaves the
+  /// queue now (a watchdog re-armed on every frame kept one event per re-arming until its time:
+  /// scale-200's ADAPTIVE held ~150 000 of them). What popping it did is kept: the clock ran to
+  /// its time, which matters only once no live event is left (run(): stale_horizon). A released
+  /// event stays: its release is settled when it is popped (take_released).
+  void forget(const TimerRef& ref) {
+    if (released.count(ref.seq)) return;
+    events.erase(Event{ref.time_s, ref.seq, EventKind::kTimer, 0, 0, nullptr});
+    stale_horizon = std::max(stale_horizon, ref.time_s);
   }
 
   void send_surface(std::size_t node, const Frame& frame) {
@@ -685,7 +715,7 @@ struct NetworkSimulator::Impl {
       }
       case EventKind::kTimer: {
         const auto it = n.timers.find(static_cast<std::uint32_t>(ev.key));
-        if (it == n.timers.end() || it->second != ev.seq) {
+        if (it == n.timers.end() || it->second.seq != ev.seq) {
           take_released(ev, false);
           return false;
         }
@@ -720,6 +750,7 @@ struct NetworkSimulator::Impl {
     if (started) throw std::logic_error("NetworkSimulator::run: a simulator runs once");
     started = true;
     now_s = 0.0;
+    stale_horizon = 0.0;
     // Every node is placed before the first on_start, which may already transmit.
     if (index) {
       for (std::size_t i = 0; i < nodes.size(); ++i) index->place(i, nodes[i].agent->motion());
@@ -771,6 +802,17 @@ struct NetworkSimulator::Impl {
         break;
       }
       if (events.empty()) {
+        // The forgotten timers' events would have been popped last, one by one: the clock
+        // runs to the latest of them (or stops at max_sim_time_s), exactly as it did.
+        if (stale_horizon > now_s) {
+          if (stale_horizon > options.max_sim_time_s) {
+            now_s = options.max_sim_time_s;
+            result.reason = kEndMaxSimTime;
+            break;
+          }
+          if (options.before_event) options.before_event(stale_horizon);
+          now_s = stale_horizon;
+        }
         result.reason = kEndQueueEmpty;
         break;
       }
@@ -815,6 +857,7 @@ SimResult NetworkSimulator::run() { return impl_->run(); }
 std::vector<SettledCallback> NetworkSimulator::settle() { return impl_->settle(); }
 SimTime NetworkSimulator::now() const { return impl_->now_s; }
 const Ledger& NetworkSimulator::ledger() const { return impl_->ledger; }
+std::size_t NetworkSimulator::queued_events() const { return impl_->events.size(); }
 const AcousticChannel& NetworkSimulator::channel() const { return impl_->channel; }
 
 }  // namespace aquapath::core

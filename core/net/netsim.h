@@ -194,6 +194,9 @@ class NetworkSimulator {
   SimTime now() const;
   /// The counts of the medium so far.
   const Ledger& ledger() const;
+  /// Events queued now (frames, receptions, live timers, faults): a timer re-set or cancelled
+  /// leaves none behind, so this stays bounded by what is pending.
+  std::size_t queued_events() const;
   /// The channel (its generator state included).
   const AcousticChannel& channel() const;
 

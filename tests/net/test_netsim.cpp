@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -798,6 +799,57 @@ TEST(NetSimLookahead, WithoutLookaheadNothingIsSettled) {
   a.is_done = d.is_done = false;
   sim.run();
   EXPECT_TRUE(settled.empty());
+}
+
+// A watchdog re-armed on every callback (the sensors' give-up timers are) leaves no stale event
+// in the queue: scale-200's ADAPTIVE used to hold ~150 000 of them (13.7 MB in the emulator).
+TEST(NetSim, ARearmedOrCancelledTimerLeavesNoEventBehind) {
+  auto sim = make_sim(ChannelConfig{});
+  auto& a = static_cast<ScriptAgent&>(sim.add_agent(std::make_unique<ScriptAgent>(1, Point{0.0, 10.0})));
+  int ticks = 0;
+  std::size_t most = 0;
+  a.is_done = false;
+  a.start = [](AgentContext& ctx) {
+    ctx.set_timer(1, 1.0);     // the tick
+    ctx.set_timer(2, 1000.0);  // the watchdog
+    ctx.set_timer(3, 2000.0);  // cancelled below
+  };
+  a.timer_hook = [&](std::uint32_t id, AgentContext& ctx) {
+    ASSERT_EQ(id, 1u) << "the watchdogs were re-armed or cancelled before their time";
+    most = std::max(most, sim.queued_events());
+    if (++ticks == 1) ctx.cancel_timer(3);
+    if (ticks == 10000) {
+      a.is_done = true;
+      return;
+    }
+    ctx.set_timer(2, 1000.0);  // re-armed: its previous event is gone
+    ctx.set_timer(1, 1.0);
+  };
+  const SimResult r = sim.run();
+  EXPECT_EQ(ticks, 10000);
+  EXPECT_LE(most, 3u) << "stale timer events kept in the queue";
+  EXPECT_EQ(r.end_time_s, 10000.0);
+}
+
+// Forgotten timers end a run as their stale events did when they were popped last: a run that
+// runs out of events ends at the latest of them, or at max_sim_time_s if that comes first.
+TEST(NetSim, TheClockStillRunsToTheLatestForgottenTimer) {
+  for (const double max_s : {1e9, 100.0}) {
+    SimOptions options;
+    options.max_sim_time_s = max_s;
+    auto sim = make_sim(ChannelConfig{}, 1, options);
+    auto& a = static_cast<ScriptAgent&>(sim.add_agent(std::make_unique<ScriptAgent>(1, Point{0.0, 10.0})));
+    a.is_done = false;  // never done: the run ends when the queue is empty
+    a.start = [](AgentContext& ctx) {
+      ctx.set_timer(1, 1.0);
+      ctx.set_timer(2, 500.0);
+    };
+    a.timer_hook = [](std::uint32_t, AgentContext& ctx) { ctx.cancel_timer(2); };
+    const SimResult r = sim.run();
+    EXPECT_EQ(a.fired.size(), 1u);
+    EXPECT_EQ(r.end_time_s, std::min(500.0, max_s)) << "max_sim_time_s " << max_s;
+    EXPECT_EQ(r.reason, max_s < 500.0 ? kEndMaxSimTime : kEndQueueEmpty) << "max_sim_time_s " << max_s;
+  }
 }
 
 }  // namespace
