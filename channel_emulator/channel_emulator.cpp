@@ -102,14 +102,7 @@ std::vector<core::NodeFault> restart_faults(const std::vector<std::string>& rest
   for (const std::string& k : restarts) {
     core::NodeFault f = node_at("--restart", k, scenario, false);
     f.kind = core::NodeFault::Kind::kRestart;
-    // As the scenario's parser: the sensor's latest crash before T, with no restart between.
-    double crashed_at = -1.0, restarted_at = -1.0;
-    for (const core::NodeFault& e : all) {
-      if (e.node != f.node || !(e.from_s < f.from_s)) continue;
-      if (e.kind == core::NodeFault::Kind::kCrash) crashed_at = std::max(crashed_at, e.from_s);
-      if (e.kind == core::NodeFault::Kind::kRestart) restarted_at = std::max(restarted_at, e.from_s);
-    }
-    if (crashed_at < 0.0 || restarted_at >= crashed_at) {
+    if (!core::restarts_after_a_crash(all, f)) {
       throw core::ScenarioError(
           "--restart " + k + ": sensor " + std::to_string(f.node) +
           " has no crash before it to restart from (a faults entry or --kill at an earlier time)");

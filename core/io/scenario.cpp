@@ -913,19 +913,10 @@ void read_faults(const Values& v, Scenario& sc) {
       out.to_s = v.at(p + "to_s", 0.0);
       if (!(out.to_s > out.from_s)) v.fail(p + "to_s", show(out.to_s) + " is out of range: must be > from_s");
     }
-    if (out.kind == NodeFault::Kind::kRestart) {
-      // It restarts after a crash: the sensor's latest crash before at_s, with no restart between.
-      double crashed_at = -1.0, restarted_at = -1.0;
-      for (const NodeFault& e : sc.faults) {
-        if (e.node != out.node || !(e.from_s < out.from_s)) continue;
-        if (e.kind == NodeFault::Kind::kCrash) crashed_at = std::max(crashed_at, e.from_s);
-        if (e.kind == NodeFault::Kind::kRestart) restarted_at = std::max(restarted_at, e.from_s);
-      }
-      if (crashed_at < 0.0 || restarted_at >= crashed_at) {
-        v.fail(p + "at_s",
-               show(out.from_s) + ": sensor " + std::to_string(out.node) +
-                   " has no crash before it to restart from (list its crash entry first, at an earlier at_s)");
-      }
+    if (out.kind == NodeFault::Kind::kRestart && !restarts_after_a_crash(sc.faults, out)) {
+      v.fail(p + "at_s",
+             show(out.from_s) + ": sensor " + std::to_string(out.node) +
+                 " has no crash before it to restart from (list its crash entry first, at an earlier at_s)");
     }
     sc.faults.push_back(out);
   }

@@ -833,6 +833,16 @@ struct NetworkSimulator::Impl {
   }
 };
 
+bool restarts_after_a_crash(const std::vector<NodeFault>& faults, const NodeFault& restart) {
+  double crashed_at = -1.0, restarted_at = -1.0;
+  for (const NodeFault& e : faults) {
+    if (e.node != restart.node || !(e.from_s < restart.from_s)) continue;
+    if (e.kind == NodeFault::Kind::kCrash) crashed_at = std::max(crashed_at, e.from_s);
+    if (e.kind == NodeFault::Kind::kRestart) restarted_at = std::max(restarted_at, e.from_s);
+  }
+  return crashed_at >= 0.0 && restarted_at < crashed_at;
+}
+
 NetworkSimulator::NetworkSimulator(AcousticChannel channel, FrameSizer payload_bytes, SimOptions options) {
   if (!payload_bytes) throw std::invalid_argument("NetworkSimulator: the frame sizer is empty");
   if (!(options.max_sim_time_s >= 0.0)) {

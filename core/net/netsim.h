@@ -123,6 +123,10 @@ struct NodeFault {
   double probability = 0.0;  ///< kLossBurst
 };
 
+/// A restart entry is valid after `faults` when its sensor's latest crash before it has no restart
+/// since (a sensor may crash and restart several times; docs/faults.md, "restart").
+bool restarts_after_a_crash(const std::vector<NodeFault>& faults, const NodeFault& restart);
+
 /// Limits of a run.
 struct SimOptions {
   double max_sim_time_s = 1e7;  ///< events later than this are not processed
