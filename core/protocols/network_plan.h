@@ -117,4 +117,37 @@ struct NetworkPlan {
   NetworkPlan relinked(const std::vector<bool>& lost, const std::vector<bool>& restarted = {}) const;
 };
 
+/// The plan a sensor agent acts on: the deployment's, or one re-linked round the sensors it takes
+/// for lost (NetworkPlan::relinked). A re-link replaces it; the replaced plan stays alive until the
+/// agent's next callback begins (begin_callback(), the first thing in on_start, on_frame and
+/// on_timer), so a reference into the plan taken in a callback lives through that callback.
+class RelinkablePlan {
+ public:
+  /// `own`: the plan to start from (a restarted sensor's), null: the deployment's.
+  explicit RelinkablePlan(const NetworkPlan& deployment, std::shared_ptr<const NetworkPlan> own = nullptr)
+      : base_(deployment), relinked_(std::move(own)) {}
+  const NetworkPlan& base() const { return base_; }
+  const NetworkPlan& operator*() const { return relinked_ ? *relinked_ : base_; }
+  const NetworkPlan* operator->() const { return &**this; }
+  /// A re-linked plan is in use (not the deployment's).
+  bool relinked() const { return relinked_ != nullptr; }
+  /// The deployment re-linked round `lost`, with `restarted` in the chain owning no waypoints.
+  void relink(const std::vector<bool>& lost, const std::vector<bool>& restarted) {
+    retire();
+    relinked_ = std::make_shared<const NetworkPlan>(base_.relinked(lost, restarted));
+  }
+  /// Back to the deployment's plan (nobody lost or restarted).
+  void reset() { retire(); }
+  /// Frees the plans replaced in the previous callback.
+  void begin_callback() { retired_.clear(); }
+
+ private:
+  void retire() {
+    if (relinked_) retired_.push_back(std::move(relinked_));
+  }
+  const NetworkPlan& base_;
+  std::shared_ptr<const NetworkPlan> relinked_;
+  std::vector<std::shared_ptr<const NetworkPlan>> retired_;  // replaced in the current callback
+};
+
 }  // namespace aquapath::core

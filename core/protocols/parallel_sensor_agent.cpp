@@ -21,8 +21,7 @@ bool differs(const DepthEntry& a, const DepthEntry& b) { return a.node != b.node
 
 ParallelSensorAgent::ParallelSensorAgent(const NetworkPlan& plan, size_t index, std::shared_ptr<const NetworkPlan> own)
     : base_(plan),
-      plan_(own ? own.get() : &plan),
-      relinked_(std::move(own)),
+      plan_(plan, std::move(own)),
       lost_(plan.sensor_count(), false),
       restarted_(plan.sensor_count(), false),
       heard_at_(plan.sensor_count(), 0.0),
@@ -94,7 +93,7 @@ Frame ParallelSensorAgent::handoff_frame() {
 }
 
 void ParallelSensorAgent::on_start(AgentContext& ctx) {
-  begin_callback();
+  plan_.begin_callback();
   round_ = colour_of(index_) - 2;
   if (rejoined()) {
     // Restarted now: its colour's next round, and everyone counts as heard now (none is lost
@@ -136,9 +135,11 @@ void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now) {
 void ParallelSensorAgent::relink(SimTime now) {
   const auto set = [](const std::vector<bool>& v) { return std::find(v.begin(), v.end(), true) != v.end(); };
   const bool any = set(lost_) || set(restarted_);
-  if (relinked_) retired_.push_back(std::move(relinked_));  // freed when the next callback begins
-  relinked_ = any ? std::make_shared<const NetworkPlan>(base_.relinked(lost_, restarted_)) : nullptr;
-  plan_ = any ? relinked_.get() : &base_;
+  if (any) {
+    plan_.relink(lost_, restarted_);
+  } else {
+    plan_.reset();
+  }
   const bool was_first = !logic_.live_prev();
   logic_.relink(plan_->hoods, plan_->shares, lost_);
   // A new chain neighbour gets a full lost_after_s() from now before it can be lost in turn.
@@ -164,8 +165,7 @@ void ParallelSensorAgent::watch_neighbours(AgentContext& ctx) {
   const double limit = lost_after_s(*plan_);
   // Heard nobody for half of it: it may be the one cut off (a silent window), so wait three times as long.
   const double wait = ctx.now() - heard_any_at_ > 0.5 * limit ? 3.0 * limit : limit;
-  // The channel is the deployment's (re-linking leaves it as it is); a plan set_lost() replaces
-  // stays alive until the next callback, so this reference would be safe through plan_ as well.
+  // The channel is the deployment's (re-linking leaves it as it is).
   const ChannelConfig& c = base_.config.channel;
   const double x = plan_->initial.sensors[index_].x_m;
   for (bool changed = true; changed;) {
@@ -173,7 +173,7 @@ void ParallelSensorAgent::watch_neighbours(AgentContext& ctx) {
     for (const auto nb : {logic_.live_prev(), logic_.live_next()}) {
       if (!nb || logic_.known_state(*nb) == QuietState::kFinal) continue;
       // A neighbour by re-linking that no depth brings in range is gone for us at once: the chain is cut there.
-      const bool cut = relinked_ && !c.ideal && std::abs(plan_->initial.sensors[*nb].x_m - x) > c.range_m;
+      const bool cut = plan_.relinked() && !c.ideal && std::abs(plan_->initial.sensors[*nb].x_m - x) > c.range_m;
       if (!cut && ctx.now() - heard_at_[*nb] <= wait) continue;
       set_lost(*nb, true, ctx.now());
       changed = true;
@@ -234,7 +234,7 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
 }
 
 void ParallelSensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
-  begin_callback();
+  plan_.begin_callback();
   if (timer == kPRoundTimer) {
     take_round(ctx);
   } else if (timer == kPSlotTimer && slot_frame_) {
@@ -291,7 +291,7 @@ void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate&
 }
 
 void ParallelSensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
-  begin_callback();
+  plan_.begin_callback();
   if (!valid(frame)) {
     ++rejected_;
     return;

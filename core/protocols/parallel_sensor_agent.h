@@ -78,9 +78,8 @@ class ParallelSensorAgent : public Agent {
   bool rejoined() const { return restarted_[index_]; }
   /// The sensors it knows restarted (it heard their join), itself included if it is one.
   const std::vector<bool>& restarted_sensors() const { return restarted_; }
-  /// The plan as it knows it now: re-linked round the sensors it takes for lost. A re-link
-  /// replaces it; the replaced plan stays alive until the next callback (on_start, on_frame,
-  /// on_timer) begins, so a reference taken in (or before) a callback lives through that callback.
+  /// The plan as it knows it now: re-linked round the sensors it takes for lost (a replaced plan
+  /// lives to the end of the callback that replaced it: RelinkablePlan).
   const NetworkPlan& plan() const { return *plan_; }
   /// How long a chain neighbour not known Final may stay unheard before it is lost:
   /// (lost_after_heartbeats · (heartbeat_rounds + 1) + 1) TDMA cycles. A sensor not settled sends
@@ -108,13 +107,7 @@ class ParallelSensorAgent : public Agent {
   bool heard_neighbours() const;
 
   const NetworkPlan& base_;
-  const NetworkPlan* plan_;  // base_, or relinked_ once a sensor is lost
-  std::shared_ptr<const NetworkPlan> relinked_;
-  // The plans set_lost() replaced in the current callback: kept alive until the next one starts
-  // (begin_callback), so a reference into plan_ taken before a re-link stays valid to its end.
-  std::vector<std::shared_ptr<const NetworkPlan>> retired_;
-  /// Frees the plans retired in the previous callback; first thing in every callback.
-  void begin_callback() { retired_.clear(); }
+  RelinkablePlan plan_;  // base_, or re-linked once a sensor is lost or restarted
   std::vector<bool> lost_;
   std::vector<bool> restarted_;  // sensors whose join it heard (and itself, restarted): own no waypoints
   std::vector<bool> heard_;      // a restarted sensor: per sensor, heard since its restart

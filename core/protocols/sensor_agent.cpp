@@ -27,7 +27,7 @@ using detail::newer;
 
 SensorAgent::SensorAgent(const NetworkPlan& plan, size_t index)
     : base_(plan),
-      plan_(&plan),
+      plan_(plan),
       lost_(plan.sensor_count(), false),
       restarted_(plan.sensor_count(), false),
       index_(index),
@@ -308,7 +308,7 @@ void SensorAgent::handoff(NodeId to, AgentContext& ctx) {
 // Events
 
 void SensorAgent::on_start(AgentContext& ctx) {
-  begin_callback();
+  plan_.begin_callback();
   if (rejoined()) {
     // A join: who it is and where it is now; nobody is handed the token (token_to names itself).
     DepthUpdate u;
@@ -397,11 +397,7 @@ void SensorAgent::mark_lost(size_t s, SimTime now) {
   if (plan_->run_controller && !controller_finished()) reopen_ = true;
 }
 
-void SensorAgent::relink() {
-  if (relinked_) retired_.push_back(std::move(relinked_));  // freed when the next callback begins
-  relinked_ = std::make_shared<const NetworkPlan>(base_.relinked(lost_, restarted_));
-  plan_ = relinked_.get();
-}
+void SensorAgent::relink() { plan_.relink(lost_, restarted_); }
 
 void SensorAgent::on_join(size_t s, AgentContext& ctx) {
   if (s == index_) return;
@@ -418,7 +414,7 @@ void SensorAgent::on_join(size_t s, AgentContext& ctx) {
 }
 
 void SensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
-  begin_callback();
+  plan_.begin_callback();
   if (!valid(frame)) {
     ++rejected_;
     return;
@@ -505,7 +501,7 @@ void SensorAgent::on_robot_query(const Frame& frame, const RobotQuery& q, AgentC
 }
 
 void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
-  begin_callback();
+  plan_.begin_callback();
   if (timer == kMotionTimer) {
     moving_ = false;
   } else if (timer == kSelfTimer && state_ == State::kNextTurn) {

@@ -88,9 +88,8 @@ class SensorAgent : public Agent {
   int rejected() const { return rejected_; }
   /// The sweep objective per iteration (kept by the first sensor, which decides).
   const std::vector<double>& objectives() const { return objectives_; }
-  /// The plan as this sensor now knows it: re-linked around the sensors it found lost. A re-link
-  /// replaces it; the replaced plan stays alive until the next callback (on_start, on_frame,
-  /// on_timer) begins, so a reference taken in (or before) a callback lives through that callback.
+  /// The plan as this sensor now knows it: re-linked around the sensors it found lost (a replaced
+  /// plan lives to the end of the callback that replaced it: RelinkablePlan).
   const NetworkPlan& plan() const { return *plan_; }
   /// The sensors it found lost (a neighbour that never answered the token, or that the token
   /// skipped), with the simulated time it found out.
@@ -154,13 +153,7 @@ class SensorAgent : public Agent {
   void arm_watchdog(AgentContext& ctx);
 
   const NetworkPlan& base_;
-  const NetworkPlan* plan_;  // base_, or relinked_ once a sensor was lost
-  std::shared_ptr<const NetworkPlan> relinked_;
-  // The plans relink() replaced in the current callback: kept alive until the next one starts
-  // (begin_callback), so a reference into plan_ taken before a re-link stays valid to its end.
-  std::vector<std::shared_ptr<const NetworkPlan>> retired_;
-  /// Frees the plans retired in the previous callback; first thing in every callback.
-  void begin_callback() { retired_.clear(); }
+  RelinkablePlan plan_;  // base_, or re-linked once a sensor was lost
   std::vector<bool> lost_;
   std::vector<bool> restarted_;  // sensors known to have restarted (in the chain, owning no waypoints)
   std::vector<std::pair<NodeId, SimTime>> lost_at_;
