@@ -23,6 +23,16 @@ namespace aquapath::dds {
 namespace {
 using Clock = std::chrono::steady_clock;
 
+/// The endpoints an endpoint has matched now (0 if DDS cannot say).
+int matched_count(const fdds::DataReader* r) {
+  fdds::SubscriptionMatchedStatus status;
+  return r->get_subscription_matched_status(status) == ReturnCode_t::RETCODE_OK ? status.current_count : 0;
+}
+int matched_count(const fdds::DataWriter* w) {
+  fdds::PublicationMatchedStatus status;
+  return w->get_publication_matched_status(status) == ReturnCode_t::RETCODE_OK ? status.current_count : 0;
+}
+
 // The IDL constants of RunOrder and their C++ names must agree: a mismatch is a build error.
 static_assert(static_cast<std::uint8_t>(OrderCommand::kPrepare) == aquapath::ORDER_PREPARE);
 static_assert(static_cast<std::uint8_t>(OrderCommand::kReport) == aquapath::ORDER_REPORT);
@@ -102,11 +112,7 @@ void MediumWriter::write(const core::Frame& frame) {
 }
 
 bool MediumWriter::matched() const {
-  for (fdds::DataWriter* w : writers_) {
-    fdds::PublicationMatchedStatus status;
-    if (w->get_publication_matched_status(status) != ReturnCode_t::RETCODE_OK || status.current_count < 1) return false;
-  }
-  return true;
+  return std::all_of(writers_.begin(), writers_.end(), [](const fdds::DataWriter* w) { return matched_count(w) > 0; });
 }
 
 struct MediumReader::Impl {
@@ -133,20 +139,13 @@ MediumReader::MediumReader(Participant& participant, const std::string& channel,
 
 int MediumReader::matched_writers() const {
   int fewest = -1;
-  for (fdds::DataReader* r : readers_) {
-    fdds::SubscriptionMatchedStatus status;
-    const int n = r->get_subscription_matched_status(status) == ReturnCode_t::RETCODE_OK ? status.current_count : 0;
-    fewest = fewest < 0 ? n : std::min(fewest, n);
-  }
+  for (const fdds::DataReader* r : readers_)
+    fewest = fewest < 0 ? matched_count(r) : std::min(fewest, matched_count(r));
   return std::max(fewest, 0);
 }
 
 int MediumReader::matched_writers(std::size_t type_index) const {
-  fdds::SubscriptionMatchedStatus status;
-  if (type_index >= readers_.size() ||
-      readers_[type_index]->get_subscription_matched_status(status) != ReturnCode_t::RETCODE_OK)
-    return 0;
-  return status.current_count;
+  return type_index < readers_.size() ? matched_count(readers_[type_index]) : 0;
 }
 
 std::size_t MediumReader::queued(std::size_t type_index) const {
@@ -342,10 +341,7 @@ void EmulatorLink::open(const std::vector<core::NodeId>& ids) {
 }
 
 void EmulatorLink::wait_matched(const std::vector<core::NodeId>& ids, std::chrono::milliseconds timeout) {
-  for (core::NodeId id : ids) {
-    step_writer(id);
-    rx_writer(id);
-  }
+  open(ids);
   std::set<std::uint32_t> processes;
   for (core::NodeId id : ids) {
     if (pids_.count(id)) processes.insert(pids_.at(id));
@@ -354,16 +350,11 @@ void EmulatorLink::wait_matched(const std::vector<core::NodeId>& ids, std::chron
   // What has not matched yet, or nothing.
   auto unmatched = [&]() -> std::optional<std::string> {
     for (core::NodeId id : ids) {
-      fdds::PublicationMatchedStatus status;
-      if (step_writer(id)->get_publication_matched_status(status) != ReturnCode_t::RETCODE_OK ||
-          status.current_count < 1 || !rx_writer(id).matched())
+      if (matched_count(step_writer(id)) < 1 || !rx_writer(id).matched())
         return node_name(id) + "'s step and modem/rx readers";
       if (secure() && tx_for(id).matched_writers() < 1) return node_name(id) + "'s modem/tx writers";
     }
-    fdds::SubscriptionMatchedStatus replies;
-    if (replies_reader_->get_subscription_matched_status(replies) != ReturnCode_t::RETCODE_OK ||
-        replies.current_count < wanted)
-      return "the reply writers of " + std::to_string(wanted) + " processes";
+    if (matched_count(replies_reader_) < wanted) return "the reply writers of " + std::to_string(wanted) + " processes";
     if (tx_ && tx_->matched_writers() < wanted)
       return "the modem/tx writers of " + std::to_string(wanted) + " processes";
     return std::nullopt;
@@ -663,11 +654,7 @@ NodeLink::Next NodeLink::wait(std::uint32_t run, const std::map<core::NodeId, st
   }
 }
 
-int NodeLink::emulators() const {
-  fdds::SubscriptionMatchedStatus status;
-  if (orders_reader_->get_subscription_matched_status(status) != ReturnCode_t::RETCODE_OK) return 0;
-  return status.current_count;
-}
+int NodeLink::emulators() const { return matched_count(orders_reader_); }
 
 std::vector<std::string> NodeLink::late_frames(std::chrono::milliseconds after) {
   std::vector<std::string> out;
