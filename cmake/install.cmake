@@ -1,7 +1,7 @@
 # `cmake --install BUILD [--prefix P]` and CPack (docs/dds.md, "Install and package"):
 #   P/bin                     aquapath-sim, the DDS processes, aquapath-run (deploy/run.sh for P)
 #   P/share/aquapath          scenarios/, experiments/ (aquapath-sim reproduce finds them from its
-#                             own path), idl/aquapath.idl, deploy/ (run.sh, pki.sh,
+#                             own path), idl/aquapath.idl, deploy/ (run.sh, pki.sh, discovery_server_xml.sh,
 #                             fastdds_profiles.xml: run.sh's default --profiles)
 #   P/share/doc/aquapath      README.md and docs/
 #   P/include/aquapath/core   the core libraries' headers;  P/lib: the core libraries (static)
@@ -25,7 +25,7 @@ install(TARGETS ${aquapath_programs} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
 install(DIRECTORY deploy/scenarios deploy/experiments DESTINATION ${AQUAPATH_DATADIR})
 install(FILES idl/aquapath.idl DESTINATION ${AQUAPATH_DATADIR}/idl)
 if(AQUAPATH_BUILD_PROCESSES)
-  install(PROGRAMS deploy/run.sh deploy/pki.sh DESTINATION ${AQUAPATH_DATADIR}/deploy)
+  install(PROGRAMS deploy/run.sh deploy/pki.sh deploy/discovery_server_xml.sh DESTINATION ${AQUAPATH_DATADIR}/deploy)
   install(FILES deploy/fastdds_profiles.xml DESTINATION ${AQUAPATH_DATADIR}/deploy)
   # aquapath-run: deploy/run.sh with this prefix's executables (found from its own location, so
   # the prefix can move).

@@ -76,8 +76,8 @@ case "$case_name" in
     if [[ "$case_name" == server ]]; then
       port=$(( 21000 + domain ))
       # As docs/dds.md says: UDPv4 on the host's address only (no shared-memory segments left behind).
-      "$src/tests/system/server_xml.sh" 10.77.0.5 "$port" >"$work/server.xml"
-      ip netns exec "${tag}ds" fast-discovery-server -x "server@$work/server.xml" >"$work/server.log" 2>&1 &
+      "$src/deploy/discovery_server_xml.sh" 10.77.0.5 "$port" >"$work/server.xml"
+      ip netns exec "${tag}ds" fast-discovery-server -x "aquapath_discovery_server@$work/server.xml" >"$work/server.log" 2>&1 &
       pids_started+=($!)
       for _ in $(seq 50); do grep -q "Server is running" "$work/server.log" && break; sleep 0.1; done
       grep -q "Server is running" "$work/server.log" || fail "the discovery server did not start: $(cat "$work/server.log")"

@@ -48,8 +48,8 @@ case "$case_name" in
       command -v fast-discovery-server >/dev/null || { echo "SKIP: fast-discovery-server not installed"; exit 0; }
       port=$(( 21000 + domain * 7 ))
       # UDPv4 only: a server on the default transports leaves its shared-memory files behind.
-      "$src/tests/system/server_xml.sh" 127.0.0.1 "$port" >"$work/server.xml"
-      fast-discovery-server -x "server@$work/server.xml" >"$work/server.log" 2>&1 &
+      "$src/deploy/discovery_server_xml.sh" 127.0.0.1 "$port" >"$work/server.xml"
+      fast-discovery-server -x "aquapath_discovery_server@$work/server.xml" >"$work/server.log" 2>&1 &
       mine+=("$!")
       wait_log "$work/server.log" "Server is running" 20
       export AQUAPATH_DISCOVERY_SERVER="127.0.0.1:$port"
