@@ -254,18 +254,13 @@ int run_node_process(const NodeProcessConfig& config, const std::atomic<bool>& s
           core::make_run_plan(*s->scenario, *s->objective, algorithm, o.sense_at_x_m(), wire::cdr_size));
       s->nodes = core::make_nodes(*s->plan);
       if (restart) {
-        // The restarted agent in the plan's agent's place (core/run/network_runner.cpp does the same in process).
+        // The restarted agent in the plan's agent's place, as in process (core::make_restarted_sensor).
         const auto index = s->plan->sensor_index(o.node());
         if (!index) {
           log->error("restart order for sub-run {} names sensor {}, not in the plan: ignored", o.run(), o.node());
           continue;
         }
-        auto& slot = s->nodes.sensors.at(*index);
-        if (s->plan->parallel()) {
-          slot = core::ParallelSensorAgent::restarted(*s->plan, *index, o.depth_m());
-        } else {
-          slot = core::SensorAgent::restarted(*s->plan, *index, o.depth_m());
-        }
+        s->nodes.sensors.at(*index) = core::make_restarted_sensor(*s->plan, *index, o.depth_m());
       }
       next_step.clear();
       for (auto& a : s->nodes.sensors) {

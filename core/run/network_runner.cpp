@@ -105,6 +105,11 @@ NetworkNodes make_nodes(const NetworkPlan& plan) {
   return nodes;
 }
 
+std::unique_ptr<Agent> make_restarted_sensor(const NetworkPlan& plan, size_t index, double depth_m) {
+  if (plan.parallel()) return ParallelSensorAgent::restarted(plan, index, depth_m);
+  return SensorAgent::restarted(plan, index, depth_m);
+}
+
 namespace {
 
 /// A `restart` fault of an in-process run: sensor `id`'s fresh agent in place of the crashed one
@@ -114,11 +119,7 @@ Agent* restart_sensor(const NetworkPlan& plan, NodeId id, Point at, NetworkNodes
   const auto s = plan.sensor_index(id);
   if (!s || *s >= nodes.sensors.size()) return nullptr;
   retired.push_back(std::move(nodes.sensors[*s]));
-  if (plan.parallel()) {
-    nodes.sensors[*s] = ParallelSensorAgent::restarted(plan, *s, quantize_depth(at.z_m));
-  } else {
-    nodes.sensors[*s] = SensorAgent::restarted(plan, *s, quantize_depth(at.z_m));
-  }
+  nodes.sensors[*s] = make_restarted_sensor(plan, *s, quantize_depth(at.z_m));
   return nodes.sensors[*s].get();
 }
 

@@ -73,6 +73,9 @@ struct NetworkNodes {
   std::unique_ptr<RobotAgent> robot;            ///< all but depth
 };
 NetworkNodes make_nodes(const NetworkPlan& plan);
+/// Sensor `index`'s agent after a restart (docs/faults.md, "restart"), on the plan's schedule:
+/// SensorAgent::restarted or ParallelSensorAgent::restarted, at `depth_m` (its winch's, quantized).
+std::unique_ptr<Agent> make_restarted_sensor(const NetworkPlan& plan, size_t index, double depth_m);
 
 /// The report of a run from its nodes' reports.
 RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, const NetworkPlan& plan,
