@@ -303,6 +303,34 @@ class DyingTransport : public StepTransport {
   SimTime gone_at_s_;
 };
 
+/// Each agent behind its own host and loopback transport, as the emulator's proxies reach node
+/// processes; `dies` wraps one node's transport so that its host is gone from a time on.
+struct LoopbackNodes {
+  std::vector<std::unique_ptr<AgentHost>> hosts;
+  std::vector<std::unique_ptr<StepTransport>> transports;
+  std::map<NodeId, StepTransport*> by_id;
+  std::map<NodeId, Agent*> agents;
+  std::optional<std::pair<NodeId, SimTime>> dies;  // node, from when
+
+  void host(Agent& a) {
+    hosts.push_back(std::make_unique<AgentHost>(a));
+    transports.push_back(std::make_unique<LoopbackTransport>(*hosts.back()));
+    if (dies && a.id() == dies->first)
+      transports.push_back(std::make_unique<DyingTransport>(*transports.back(), dies->second));
+    by_id[a.id()] = transports.back().get();
+    agents[a.id()] = &a;
+  }
+  /// Hosts every node of `nodes` and returns the emulator's view of them (transport, initial motion).
+  RemoteNodes remote(NetworkNodes& nodes) {
+    for (auto& a : nodes.sensors) host(*a);
+    if (nodes.robot) host(*nodes.robot);
+    RemoteNodes r;
+    r.transport = [this](NodeId id) -> StepTransport& { return *by_id.at(id); };
+    r.initial_motion = [this](NodeId id) { return agents.at(id)->motion(); };
+    return r;
+  }
+};
+
 /// The run of `s` with sensor 6's host gone from `gone_at_s` on, as the emulator sees it (a
 /// node process killed by hand), and the in-process run of `with_entry(t)`, the crash entry at
 /// the time the first reports, must agree to the bit.
@@ -311,23 +339,10 @@ void expect_host_gone_equals_crash_entry(const Scenario& s, SimTime gone_at_s,
   const SensingObjective objective(s.column, s.covariance);
   const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
   NetworkNodes nodes = make_nodes(plan);
-  std::vector<std::unique_ptr<AgentHost>> hosts;
-  std::vector<std::unique_ptr<StepTransport>> transports;
-  std::map<NodeId, StepTransport*> by_id;
-  std::map<NodeId, Agent*> agents;
-  auto host = [&](Agent& a) {
-    hosts.push_back(std::make_unique<AgentHost>(a));
-    transports.push_back(std::make_unique<LoopbackTransport>(*hosts.back()));
-    if (a.id() == 6) transports.push_back(std::make_unique<DyingTransport>(*transports.back(), gone_at_s));
-    by_id[a.id()] = transports.back().get();
-    agents[a.id()] = &a;
-  };
-  for (auto& a : nodes.sensors) host(*a);
-  host(*nodes.robot);
+  LoopbackNodes loopback;
+  loopback.dies = {6, gone_at_s};
+  RemoteNodes remote = loopback.remote(nodes);
   std::vector<NodeId> crashed;
-  RemoteNodes remote;
-  remote.transport = [&](NodeId id) -> StepTransport& { return *by_id.at(id); };
-  remote.initial_motion = [&](NodeId id) { return agents.at(id)->motion(); };
   remote.crashed = [&](NodeId id, SimTime) { crashed.push_back(id); };
   remote.reports = [&](std::vector<SensorReport>& sr, std::optional<RobotReport>& rr, std::optional<PlannerReport>&) {
     for (auto& a : nodes.sensors) {
@@ -356,33 +371,16 @@ void expect_restart_through_proxies_equals_in_process(const Scenario& s) {
   const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
   NetworkNodes nodes = make_nodes(plan);
   std::vector<std::unique_ptr<Agent>> retired;
-  std::vector<std::unique_ptr<AgentHost>> hosts;
-  std::vector<std::unique_ptr<StepTransport>> transports;
-  std::map<NodeId, StepTransport*> by_id;
-  std::map<NodeId, Agent*> agents;
-  auto host = [&](Agent& a) {
-    hosts.push_back(std::make_unique<AgentHost>(a));
-    transports.push_back(std::make_unique<LoopbackTransport>(*hosts.back()));
-    by_id[a.id()] = transports.back().get();
-    agents[a.id()] = &a;
-  };
-  for (auto& a : nodes.sensors) host(*a);
-  host(*nodes.robot);
+  LoopbackNodes loopback;
+  RemoteNodes remote = loopback.remote(nodes);
   std::set<NodeId> gone;
   std::vector<std::pair<NodeId, std::uint32_t>> restarts;
-  RemoteNodes remote;
-  remote.transport = [&](NodeId id) -> StepTransport& { return *by_id.at(id); };
-  remote.initial_motion = [&](NodeId id) { return agents.at(id)->motion(); };
   remote.crashed = [&](NodeId id, SimTime) { gone.insert(id); };
   remote.restart = [&](NodeId id, double depth_m, SimTime, std::uint32_t steps_before) {
     const size_t i = *plan.sensor_index(id);
     retired.push_back(std::move(nodes.sensors[i]));
-    if (plan.parallel()) {
-      nodes.sensors[i] = ParallelSensorAgent::restarted(plan, i, depth_m);
-    } else {
-      nodes.sensors[i] = SensorAgent::restarted(plan, i, depth_m);
-    }
-    host(*nodes.sensors[i]);
+    nodes.sensors[i] = make_restarted_sensor(plan, i, depth_m);
+    loopback.host(*nodes.sensors[i]);
     gone.erase(id);
     restarts.emplace_back(id, steps_before);
     return nodes.sensors[i]->motion();
@@ -454,7 +452,7 @@ std::unique_ptr<ParallelRun> run_with_agents(const Scenario& scenario, Algorithm
   options.on_restart = [&r](NodeId id, Point at, SimTime) -> Agent* {
     const size_t s = *r->plan.sensor_index(id);
     r->retired.push_back(std::move(r->nodes.sensors[s]));
-    r->nodes.sensors[s] = ParallelSensorAgent::restarted(r->plan, s, quantize_depth(at.z_m));
+    r->nodes.sensors[s] = make_restarted_sensor(r->plan, s, quantize_depth(at.z_m));
     return r->nodes.sensors[s].get();
   };
   NetworkSimulator sim(AcousticChannel(r->plan.config.channel, r->scenario.seed), r->plan.sizer(wire::cdr_size),
