@@ -625,9 +625,9 @@ struct NetworkSimulator::Impl {
 
   /// A timer re-set or cancelled: its event would only be popped and skipped, so it leaves the
   /// queue now (a watchdog re-armed on every frame kept one event per re-arming until its time:
-  /// scale-200's ADAPTIVE held ~150 000 of them). What popping it did is kept: the clock ran to
-  /// its time, which matters only once no live event is left (run(): stale_horizon). A released
-  /// event stays: its release is settled when it is popped (take_released).
+  /// scale-200's ADAPTIVE peaked at 195 476 queued events, 220 without them). What popping it did is kept: the clock
+  /// ran to its time, which matters only once no live event is left (run(): stale_horizon). A released event stays: its
+  /// release is settled when it is popped (take_released).
   void forget(const TimerRef& ref) {
     if (released.count(ref.seq)) return;
     events.erase(Event{ref.time_s, ref.seq, EventKind::kTimer, 0, 0, nullptr});

@@ -802,7 +802,7 @@ TEST(NetSimLookahead, WithoutLookaheadNothingIsSettled) {
 }
 
 // A watchdog re-armed on every callback (the sensors' give-up timers are) leaves no stale event
-// in the queue: scale-200's ADAPTIVE used to hold ~150 000 of them (13.7 MB in the emulator).
+// in the queue: scale-200's ADAPTIVE peaked at 195 476 queued events with them, 220 without.
 TEST(NetSim, ARearmedOrCancelledTimerLeavesNoEventBehind) {
   auto sim = make_sim(ChannelConfig{});
   auto& a = static_cast<ScriptAgent&>(sim.add_agent(std::make_unique<ScriptAgent>(1, Point{0.0, 10.0})));
