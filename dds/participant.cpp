@@ -41,15 +41,21 @@ void add_security(fdds::DomainParticipantQos& qos) {
 }
 
 void arm_shutdown_watchdog(std::size_t endpoints) {
-  double bound_s = 10.0 + kShutdownPerEndpoint_s * static_cast<double>(endpoints);
+  const double scaled_s = 10.0 + kShutdownPerEndpoint_s * static_cast<double>(endpoints);
+  double bound_s = scaled_s;
   if (const char* text = std::getenv("AQUAPATH_SHUTDOWN_TIMEOUT_S")) {
     try {
       bound_s = std::stod(text);
     } catch (const std::exception&) {
-      std::fprintf(stderr, "aquapath: AQUAPATH_SHUTDOWN_TIMEOUT_S='%s' is not a number; using 10 s\n", text);
-      bound_s = 10.0;
+      bound_s = -1.0;
     }
-    if (!(bound_s > 0.0 && bound_s < 3600.0)) bound_s = 10.0;
+    if (!(bound_s > 0.0 && bound_s < 3600.0)) {
+      // Not a usable bound: the default, scaled by the endpoints (a bad value must not shorten it).
+      std::fprintf(stderr,
+                   "aquapath: AQUAPATH_SHUTDOWN_TIMEOUT_S='%s' is not a number of seconds in (0, 3600); using %g s\n",
+                   text, scaled_s);
+      bound_s = scaled_s;
+    }
   }
   std::thread([bound_s] {
     std::this_thread::sleep_for(std::chrono::duration<double>(bound_s));
