@@ -1,5 +1,5 @@
 #pragma once
-/// Topics, partitions and QoS of aquapath over DDS, in one place (STYLE.md). See docs/dds.md.
+/// Topics, channels and QoS of aquapath over DDS, in one place (STYLE.md). See docs/dds.md.
 
 #include <string>
 
@@ -26,13 +26,13 @@ constexpr const char* kLinkStats = "aquapath/LinkStats";
 /// emulator, instead of going to every process as one topic in many partitions did).
 inline std::string modem_tx(const std::string& run) { return run + "/modem/tx"; }
 inline std::string modem_rx(const std::string& run, unsigned node) { return run + "/modem/rx/" + std::to_string(node); }
-/// In a secure run (deploy/run.sh --secure) each node transmits on a partition of its own, which
+/// In a secure run (deploy/run.sh --secure) each node transmits on a channel of its own, which
 /// only its identity may write: the emulator then knows who sent a frame, whatever its src says.
 inline std::string modem_tx_of(const std::string& run, unsigned node) {
   return run + "/modem/tx/" + std::to_string(node);
 }
 inline std::string ctl(const std::string& run) { return run + "/ctl"; }
-/// The steps for one node: a partition of its own, so no process decodes the others' steps.
+/// The steps for one node: a channel of its own, so no process decodes the others' steps.
 inline std::string ctl_node(const std::string& run, unsigned node) { return run + "/ctl/" + std::to_string(node); }
 inline std::string truth(const std::string& run) { return run + "/truth"; }
 

@@ -23,8 +23,8 @@
 # ~55 s); --discovery-server uses it for any run, --no-discovery-server never (peer to peer,
 # dds/initial_peers.h). Not with --secure, --hosts, --interface or --peers (say it explicitly there).
 # --secure: DDS Security (deploy/pki.sh makes the run's CA, identities, governance and
-# permissions in DIR/pki): every participant authenticates, may use only its own topics and
-# partitions, and payloads are encrypted.
+# permissions in DIR/pki): every participant authenticates, may use only its own topics, and
+# payloads are encrypted.
 # --per-process K hosts K sensor agents in each node process (default 1: one process per sensor).
 # --profiles FILE: Fast DDS XML profiles for every process (FASTRTPS_DEFAULT_PROFILES_FILE; default:
 # that variable, else deploy/fastdds_profiles.xml). --interface ADDR: the IPv4 address every process
@@ -105,11 +105,11 @@ fi
 (( ${#restarts[@]} == 0 || per_process == 1 )) || bad "--restart needs --per-process 1 (a process hosting several sensors would take them all)"
 [[ "$domain" =~ ^[0-9]{1,3}$ && $((10#$domain)) -le 232 ]] || bad "--domain must be a whole number from 0 to 232 (DDS over UDP), not '$domain'"
 domain=$((10#$domain))
-[[ "$run" =~ ^[A-Za-z0-9_.-]{1,64}$ ]] || bad "--run must be 1 to 64 letters, digits, '_', '.' or '-' (it prefixes the DDS partitions), not '$run'"
+[[ "$run" =~ ^[A-Za-z0-9_.-]{1,64}$ ]] || bad "--run must be 1 to 64 letters, digits, '_', '.' or '-' (it prefixes the run's DDS topics), not '$run'"
 if [[ $ros2 -eq 1 ]]; then
   [[ "$run" =~ ^[A-Za-z][A-Za-z0-9_]{0,63}$ ]] ||
     bad "with --ros2, --run must start with a letter and have only letters, digits and '_' (a ROS 2 name token), not '$run'"
-  [[ $secure -eq 0 ]] || bad "--ros2 and --secure cannot be combined (the permissions name partitions)"
+  [[ $secure -eq 0 ]] || bad "--ros2 and --secure cannot be combined (the permissions name the aquapath/... topics, not the ROS 2 ones)"
 fi
 ipv4='^(25[0-5]|2[0-4][0-9]|1[0-9][0-9]|[1-9]?[0-9])([.](25[0-5]|2[0-4][0-9]|1[0-9][0-9]|[1-9]?[0-9])){3}$'
 [[ -f "$profiles" && -r "$profiles" ]] || bad "--profiles: no readable Fast DDS XML profiles file '$profiles'"

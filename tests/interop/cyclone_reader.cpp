@@ -494,7 +494,7 @@ int main(int argc, char** argv) {
   double timeout_s = 60.0;
   bool probe = false;
   auto* l = app.add_subcommand("listen", "read the run's DepthUpdate frames (and results) into a JSON file");
-  l->add_option("--run", run, "the run's name (partition prefix)")->required();
+  l->add_option("--run", run, "the run's name (the prefix of its topics)")->required();
   l->add_option("--domain", domain, "DDS domain")->required()->check(CLI::Range(0, 232));
   l->add_option("--out", out, "JSON file to write")->required();
   l->add_option("--results", results, "end once this many results are in and the run's writers have gone");
