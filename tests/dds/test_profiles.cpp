@@ -142,20 +142,28 @@ TEST(Topics, EveryChannelIsATopicOfItsOwn) {
   EXPECT_EQ(channel_topic(topic::kRobotResult, truth("aq1")), "aquapath/aq1/truth/RobotResult");
 }
 
-TEST(Topics, ADdsToolDiscoversTheChannelTopicsWithoutPartitions) {
+/// A participant with `net` writes DepthUpdate on run `run`'s modem/rx/3 and modem/tx channels; a
+/// second participant (a DDS tool) must discover both writers as `rx` and `tx` ("TOPIC TYPE
+/// partitions=...", DiscoveryProbe's form) within 10 s.
+void expect_a_tool_discovers(const NetworkConfig& net, const std::string& run, const std::string& rx,
+                             const std::string& tx) {
   ASSERT_TRUE(kProfileWritten);
   DiscoveryProbe probe;
   Participant observer(test_domain(), "observer", NetworkConfig{}, &probe);
-  Participant p(test_domain(), "topics-test", NetworkConfig{});
-  const std::string run = "t" + std::to_string(getpid());
+  Participant p(test_domain(), "names-test", net);
   p.writer<aquapath::DepthUpdatePubSubType>("aquapath/DepthUpdate", modem_rx(run, 3));
   p.writer<aquapath::DepthUpdatePubSubType>("aquapath/DepthUpdate", modem_tx(run));
-  const std::string rx = "aquapath/" + run + "/modem/rx/3/DepthUpdate aquapath::DepthUpdate partitions=";
-  const std::string tx = "aquapath/" + run + "/modem/tx/DepthUpdate aquapath::DepthUpdate partitions=";
   const bool seen =
       probe.wait([&](const DiscoveryProbe::Seen& s) { return s.writers.count(rx) > 0 && s.writers.count(tx) > 0; },
                  std::chrono::seconds(10));
   EXPECT_TRUE(seen) << "writers '" << rx << "' and '" << tx << "' not discovered in 10 s";
+}
+
+TEST(Topics, ADdsToolDiscoversTheChannelTopicsWithoutPartitions) {
+  const std::string run = "t" + std::to_string(getpid());
+  expect_a_tool_discovers(NetworkConfig{}, run,
+                          "aquapath/" + run + "/modem/rx/3/DepthUpdate aquapath::DepthUpdate partitions=",
+                          "aquapath/" + run + "/modem/tx/DepthUpdate aquapath::DepthUpdate partitions=");
 }
 
 TEST(Ros2, TopicAndTypeNamesFollowRos2Conventions) {
@@ -167,21 +175,12 @@ TEST(Ros2, TopicAndTypeNamesFollowRos2Conventions) {
 }
 
 TEST(Ros2, ADdsToolDiscoversTheRos2NamesWithoutPartitions) {
-  ASSERT_TRUE(kProfileWritten);
-  DiscoveryProbe probe;
-  Participant observer(test_domain(), "observer", NetworkConfig{}, &probe);
   NetworkConfig net;
   net.ros2 = true;
-  Participant p(test_domain(), "ros2-test", net);
   const std::string run = "r" + std::to_string(getpid());
-  p.writer<aquapath::DepthUpdatePubSubType>("aquapath/DepthUpdate", run + "/modem/rx/3");
-  p.writer<aquapath::DepthUpdatePubSubType>("aquapath/DepthUpdate", run + "/modem/tx");
-  const std::string rx = "rt/" + run + "/modem/rx/n3/DepthUpdate aquapath::msg::dds_::DepthUpdate_ partitions=";
-  const std::string tx = "rt/" + run + "/modem/tx/DepthUpdate aquapath::msg::dds_::DepthUpdate_ partitions=";
-  const bool seen =
-      probe.wait([&](const DiscoveryProbe::Seen& s) { return s.writers.count(rx) > 0 && s.writers.count(tx) > 0; },
-                 std::chrono::seconds(10));
-  EXPECT_TRUE(seen) << "writers '" << rx << "' and '" << tx << "' not discovered in 10 s";
+  expect_a_tool_discovers(net, run,
+                          "rt/" + run + "/modem/rx/n3/DepthUpdate aquapath::msg::dds_::DepthUpdate_ partitions=",
+                          "rt/" + run + "/modem/tx/DepthUpdate aquapath::msg::dds_::DepthUpdate_ partitions=");
 }
 
 // Sets `name` to `value` for one scope.
