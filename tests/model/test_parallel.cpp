@@ -78,7 +78,9 @@ TEST(Parallel, NeighboursNeverMoveInTheSameRound) {
       const auto& own = sensors[s].own_nodes();
       for (size_t i = 0; i < own.size(); ++i) {
         const bool changed = sensors[s].depth(own[i]) != before[s][i];
-        if (s % 2 != colour) EXPECT_FALSE(changed) << "round " << round << " sensor " << s;
+        if (s % 2 != colour) {
+          EXPECT_FALSE(changed) << "round " << round << " sensor " << s;
+        }
         any = any || changed;
       }
     }
