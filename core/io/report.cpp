@@ -77,8 +77,12 @@ json run_json(const RunRecord& r) {
   if (!r.lost_sensors.empty()) {
     nlohmann::json lost = nlohmann::json::array();
     std::vector<bool> used(r.restarted_sensors.size(), false);
-    for (const auto& l : r.lost_sensors) {
-      nlohmann::json e = {{"id", l.first}, {"lost_at_s", finite(l.second, "lost at")}};
+    for (size_t i = 0; i < r.lost_sensors.size(); ++i) {
+      const auto& l = r.lost_sensors[i];
+      const int iteration = i < r.lost_at_iteration.size() ? r.lost_at_iteration[i] : 0;
+      nlohmann::json e = {{"id", l.first}};
+      if (iteration == 0 || r.mode == "network") e["lost_at_s"] = finite(l.second, "lost at");
+      if (iteration > 0) e["lost_at_iteration"] = iteration;
       // Its restart: the first not yet taken of that sensor, after the loss.
       for (size_t k = 0; k < r.restarted_sensors.size(); ++k) {
         if (used[k] || r.restarted_sensors[k].first != l.first || r.restarted_sensors[k].second < l.second) continue;

@@ -46,6 +46,10 @@ struct RunRecord {
   /// Sensors lost during the run (faults: crashed, or their process killed), with the simulated
   /// time; non-empty makes an otherwise ok run `degraded` (not in the JSON when empty).
   std::vector<std::pair<int, double>> lost_sensors;
+  /// Per entry of lost_sensors (or empty: none): the iteration of the crash at_iteration that took
+  /// it, 0 for the others (`lost_at_iteration` in its entry; a reference run, which has no clock,
+  /// gives no `lost_at_s` for it).
+  std::vector<int> lost_at_iteration;
   /// Sensors that restarted after a crash (`restart` faults), with the simulated time: the k-th
   /// restart of a sensor ends its k-th entry in lost_sensors (`restarted_at_s` there).
   std::vector<std::pair<int, double>> restarted_sensors;

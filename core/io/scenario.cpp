@@ -470,9 +470,15 @@ const std::vector<Entry>& entries() {
       key("faults[].at_s", K::kNumber)
           .range(I::closed(0.0, 1e7))
           .unit("s")
-          .shown_default("required (crash, restart)")
+          .shown_default("required (restart; crash: this or at_iteration)")
           .doc("simulated time of the crash (0: the sensor never starts), or of the restart (after a crash of "
                "that sensor listed before it)"),
+      key("faults[].at_iteration", K::kInteger)
+          .range(I::closed(1, 65535))
+          .shown_default("— (crash: this or at_s)")
+          .accepting("an iteration, 1 … 65535 (a crash; instead of at_s)")
+          .doc("the sweep from which the sensor is gone: it takes part in iterations 1 … N-1 (Alg. 1 and ADAPTIVE, "
+               "sequential schedule; 1: the sensor never starts); see faults.md"),
       key("faults[].from_s", K::kNumber)
           .range(I::closed(0.0, 1e7))
           .unit("s")
@@ -899,13 +905,26 @@ void read_faults(const Values& v, Scenario& sc) {
                  : kind == "restart" ? NodeFault::Kind::kRestart
                                      : NodeFault::Kind::kSilent;
     }
-    if (kind == "crash" || kind == "restart") {
+    if (kind == "crash" && v.present(p + "at_iteration")) {
+      if (v.present(p + "at_s")) v.fail(f, "give exactly one of at_s (a time) or at_iteration (a sweep)");
+      if (out.node == kRobotId) v.fail(p + "at_iteration", "applies to a sensor only (the robot has no iterations)");
+      if (sc.adaptive.schedule == Schedule::kParallel) {
+        v.fail(p + "at_iteration",
+               "needs the token sweep's iterations: the parallel schedule (adaptive.schedule) has none; use at_s");
+      }
+      refuse("from_s");
+      refuse("to_s");
+      out.at_iteration = static_cast<int>(v.at(p + "at_iteration", 0.0));
+    } else if (kind == "crash" || kind == "restart") {
+      refuse("at_iteration");
+      if (kind == "crash" && !v.present(p + "at_s")) v.fail(p + "at_s", "missing: a crash fault needs at_s or at_iteration");
       need("at_s");
       refuse("from_s");
       refuse("to_s");
       out.from_s = v.at(p + "at_s", 0.0);
       out.to_s = out.from_s;
     } else {
+      refuse("at_iteration");
       refuse("at_s");
       need("from_s");
       need("to_s");
@@ -916,7 +935,8 @@ void read_faults(const Values& v, Scenario& sc) {
     if (out.kind == NodeFault::Kind::kRestart && !restarts_after_a_crash(sc.faults, out)) {
       v.fail(p + "at_s",
              show(out.from_s) + ": sensor " + std::to_string(out.node) +
-                 " has no crash before it to restart from (list its crash entry first, at an earlier at_s)");
+                 " has no crash before it to restart from (list its crash entry first, at an earlier at_s; a crash "
+                 "at_iteration is not restarted)");
     }
     sc.faults.push_back(out);
   }

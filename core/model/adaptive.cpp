@@ -178,14 +178,25 @@ double AdaptiveController::share_term(size_t s) {
   return local_objective(objective_, params_, norm_, known_, shares_[s].slab_lo_m, shares_[s].slab_hi_m, pairs);
 }
 
+void AdaptiveController::relink(std::vector<Neighbourhood> hoods, std::vector<SensorShare> shares,
+                                std::vector<bool> lost) {
+  hoods_ = std::move(hoods);
+  shares_ = std::move(shares);
+  lost_ = std::move(lost);
+}
+
 AdaptiveController::Step AdaptiveController::iterate() {
   if (params_.schedule == Schedule::kSynchronous) before_ = layout_;
   Step step;
   const size_t n = layout_.sensors.size();
-  for (size_t k = 0; k < n; ++k) step.largest_move_m = std::max(step.largest_move_m, move(k));
+  const auto gone = [&](size_t s) { return s < lost_.size() && lost_[s]; };
+  for (size_t k = 0; k < n; ++k) {
+    if (!gone(k)) step.largest_move_m = std::max(step.largest_move_m, move(k));
+  }
   // The token sweeps back: the last sensor's waypoints first (see the header).
   float partial = 0.0f;
   for (size_t s = n; s-- > 0;) {
+    if (gone(s)) continue;
     const auto& owned = shares_[s].owned;
     for (auto w = owned.rbegin(); w != owned.rend(); ++w)
       step.largest_move_m = std::max(step.largest_move_m, move(n + *w));
@@ -195,9 +206,20 @@ AdaptiveController::Step AdaptiveController::iterate() {
   return step;
 }
 
+Layout without_lost(const Layout& layout, const std::vector<bool>& lost) {
+  Layout live;
+  live.waypoints = layout.waypoints;
+  for (size_t s = 0; s < layout.sensors.size(); ++s) {
+    if (s < lost.size() && lost[s]) continue;
+    live.sensors.push_back(layout.sensors[s]);
+    if (s < layout.sensor_ids.size()) live.sensor_ids.push_back(layout.sensor_ids[s]);
+  }
+  return live;
+}
+
 AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& initial, const AdaptiveParams& params,
                             const Normalization& norm, const std::function<void(const IterationRecord&)>& progress,
-                            bool record_posterior) {
+                            bool record_posterior, const std::vector<ChainRelink>& relinks) {
   if (params.schedule == Schedule::kParallel)
     return run_parallel(objective, initial, params, norm, progress, record_posterior);
   std::optional<PosteriorError> posterior;
@@ -210,26 +232,38 @@ AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& ini
   auto record = [&](int iteration, double largest) {
     IterationRecord r;
     r.iteration = iteration;
-    r.objective = combined_objective(objective, norm, params.alpha, controller.layout(), &r.sensing, &r.path_cost_m);
+    // A lost sensor senses nothing (the network's report leaves it out the same way).
+    const Layout live = controller.lost().empty() ? Layout{} : without_lost(controller.layout(), controller.lost());
+    const Layout& layout = controller.lost().empty() ? controller.layout() : live;
+    r.objective = combined_objective(objective, norm, params.alpha, layout, &r.sensing, &r.path_cost_m);
     r.largest_move_m = largest;
-    if (posterior) r.posterior = posterior->mean(controller.layout().nodes());
+    if (posterior) r.posterior = posterior->mean(layout.nodes());
     result.history.push_back(r);
     if (progress) progress(r);
     return r.objective;
   };
   // The rule reads the sweep objective, the one a network can sum along its token.
   ConvergenceRule rule(params);
+  int rule_from = 0;  // iterations before the rule's re-opening (a relink)
+  auto relink = relinks.begin();
   record(0, 0.0);
   for (int it = 1; it <= params.max_iterations; ++it) {
+    for (; relink != relinks.end() && relink->at_iteration <= it; ++relink) {
+      // The token chain found the loss in this sweep: the test starts afresh under the new chain.
+      controller.relink(relink->hoods, relink->shares, relink->lost);
+      rule = ConvergenceRule(params);
+      rule_from = it - 1;
+    }
     const AdaptiveController::Step step = controller.iterate();
     record(it, step.largest_move_m);
     result.iterations = it;
-    if (rule.update(it, step.sweep_objective)) {
+    if (rule.update(it - rule_from, step.sweep_objective)) {
       result.converged = true;
       break;
     }
   }
   result.final = controller.layout();
+  result.lost = controller.lost();
   return result;
 }
 

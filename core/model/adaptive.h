@@ -86,10 +86,24 @@ struct IterationRecord {
   double posterior = 0.0;       ///< mean posterior error of sensors + waypoints
 };
 
+/// A loss the reference run enacts before an iteration (a crash at_iteration, docs/faults.md): the
+/// chain re-linked round the sensors `lost` marks (every loss so far), as AdaptiveController::relink
+/// takes it.
+struct ChainRelink {
+  int at_iteration = 0;
+  std::vector<bool> lost;
+  std::vector<Neighbourhood> hoods;
+  std::vector<SensorShare> shares;
+};
+
+/// The layout without the sensors `lost` marks (the waypoints all kept).
+Layout without_lost(const Layout& layout, const std::vector<bool>& lost);
+
 /// What a run of the controller produced.
 struct AdaptiveResult {
   Layout initial;
-  Layout final;
+  Layout final;  ///< every sensor; a lost one where it was when it was lost
+  std::vector<bool> lost;  ///< per sensor: lost at a relink (empty: none)
   bool converged = false;
   int iterations = 0;
   Normalization normalization;
@@ -147,6 +161,13 @@ class AdaptiveController {
   /// iteration. Depths are quantized to the wire's 1 cm after every move, so the in-process
   /// controller and the network compute on the same values.
   Step iterate();
+  /// The chain re-linked round lost sensors (a crash at an iteration, docs/faults.md): `hoods` per
+  /// node and `shares` per sensor as NetworkPlan::relinked gives them, node indices unchanged. From
+  /// the next iteration on the sensors `lost` marks neither move nor add a term; their waypoints
+  /// move with the sensors that adopted them, from where they are.
+  void relink(std::vector<Neighbourhood> hoods, std::vector<SensorShare> shares, std::vector<bool> lost);
+  /// Per sensor: lost (relink); empty when nothing was lost.
+  const std::vector<bool>& lost() const { return lost_; }
   const Layout& layout() const { return layout_; }
   const std::vector<Neighbourhood>& neighbourhoods() const { return hoods_; }
 
@@ -158,6 +179,7 @@ class AdaptiveController {
   Layout before_;
   std::vector<Neighbourhood> hoods_;
   std::vector<SensorShare> shares_;
+  std::vector<bool> lost_;
   std::vector<Point> known_;
   std::vector<Point> chain_;
   double move(size_t k);
@@ -166,9 +188,12 @@ class AdaptiveController {
 
 /// Runs Alg. 4 (with no waypoints and α = 0 it is Alg. 1) to convergence in-process (the
 /// parallel schedule: run_parallel, core/model/parallel.h).
-/// `progress` (may be empty) is called after every iteration.
+/// `progress` (may be empty) is called after every iteration. Each of `relinks` (ascending
+/// at_iteration) re-links the chain before its iteration and re-opens the convergence test there, as
+/// the token chain does when it finds a loss (min_iterations counted from that iteration on); the
+/// objective and posterior of the history leave the lost sensors out from then on.
 AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& initial, const AdaptiveParams& params,
                             const Normalization& norm, const std::function<void(const IterationRecord&)>& progress = {},
-                            bool record_posterior = true);
+                            bool record_posterior = true, const std::vector<ChainRelink>& relinks = {});
 
 }  // namespace aquapath::core

@@ -189,6 +189,7 @@ struct NetworkSimulator::Impl {
     std::map<std::uint32_t, TimerRef> timers;  ///< id → its live event
     std::vector<std::uint64_t> receiving;      ///< receptions not yet ended
     bool crashed = false;                      ///< a crash fault took effect (until a restart)
+    int crash_iteration = 0;                   ///< an at_iteration crash is due at this callback's end
     Point crashed_at;                          ///< where its modem was when it crashed
   };
 
@@ -257,6 +258,19 @@ struct NetworkSimulator::Impl {
     return lost;
   }
 
+  /// Node i's frame starts an iteration at which an at_iteration crash of it is due: that entry's
+  /// at_iteration, else 0.
+  int crash_iteration_of(std::size_t i, const Frame& frame) const {
+    const auto* u = std::get_if<DepthUpdate>(&frame.payload);
+    if (u == nullptr) return 0;
+    const NodeId id = nodes[i].agent->id();
+    for (const NodeFault& f : options.faults) {
+      if (f.kind == NodeFault::Kind::kCrash && f.at_iteration > 0 && f.node == id && u->iteration >= f.at_iteration)
+        return f.at_iteration;
+    }
+    return 0;
+  }
+
   /// Node i stops for good: radio and agent (a kCrash fault, or its host is gone).
   void crash(std::size_t i) {
     Node& n = nodes[i];
@@ -273,6 +287,8 @@ struct NetworkSimulator::Impl {
     }
     n.crashed_at = n.agent->position(now_s);
     result.crashed.emplace_back(n.agent->id(), now_s);
+    result.crashed_iteration.push_back(n.crash_iteration);
+    n.crash_iteration = 0;
     if (options.on_crash) options.on_crash(n.agent->id(), now_s);
   }
 
@@ -303,6 +319,13 @@ struct NetworkSimulator::Impl {
     try {
       f();
     } catch (const NodeGone&) {
+      current = kNone;
+      nodes[i].crash_iteration = 0;
+      crash(i);
+      return false;
+    }
+    if (nodes[i].crash_iteration > 0) {
+      // An at_iteration crash (NodeFault): it sent nothing of that iteration.
       current = kNone;
       crash(i);
       return false;
@@ -514,6 +537,11 @@ struct NetworkSimulator::Impl {
   void send(std::size_t node, const Frame& frame, Phase phase) {
     Node& n = nodes[node];
     if (radio_off(node, now_s)) return;  // the radio is off: nothing goes on air
+    if (n.crash_iteration > 0) return;   // it crashes at the end of this callback
+    if (!options.faults.empty()) {
+      n.crash_iteration = crash_iteration_of(node, frame);
+      if (n.crash_iteration > 0) return;
+    }
     Queued q{frame, phase};
     q.frame.src = n.agent->id();
     if (!n.transmitting && n.queue.empty()) {
@@ -760,7 +788,7 @@ struct NetworkSimulator::Impl {
     // handles nothing at t. A crash at 0 takes the node before its start.
     // Restarts come next, in their entries' order (a restart at 0 finds nothing crashed).
     for (const NodeFault& f : options.faults) {
-      if (f.kind != NodeFault::Kind::kCrash) continue;
+      if (f.kind != NodeFault::Kind::kCrash || f.at_iteration > 0) continue;
       const auto it = index_of.find(f.node);
       if (it == index_of.end()) continue;
       if (f.from_s <= 0.0) {
@@ -837,7 +865,7 @@ bool restarts_after_a_crash(const std::vector<NodeFault>& faults, const NodeFaul
   double crashed_at = -1.0, restarted_at = -1.0;
   for (const NodeFault& e : faults) {
     if (e.node != restart.node || !(e.from_s < restart.from_s)) continue;
-    if (e.kind == NodeFault::Kind::kCrash) crashed_at = std::max(crashed_at, e.from_s);
+    if (e.kind == NodeFault::Kind::kCrash && e.at_iteration == 0) crashed_at = std::max(crashed_at, e.from_s);
     if (e.kind == NodeFault::Kind::kRestart) restarted_at = std::max(restarted_at, e.from_s);
   }
   return crashed_at >= 0.0 && restarted_at < crashed_at;

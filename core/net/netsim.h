@@ -114,6 +114,10 @@ using FrameSizer = std::function<std::size_t(const Frame&)>;
 ///   on_restart builds it, given where the node was when it crashed) that starts at from_s; a
 ///   node that is not crashed then is left alone. Restarts are the first events of their time,
 ///   after its crashes.
+/// - kCrash with at_iteration = N > 0 (instead of a time): the node crashes when it would send its
+///   first DepthUpdate of an iteration >= N (the token schedule's turn of sweep N): that frame and
+///   the rest of the callback's frames are dropped before the air, and the node crashes at the
+///   callback's end, at its time. A node that sends no such frame never crashes (from_s unused).
 struct NodeFault {
   enum class Kind : std::uint8_t { kCrash, kSilent, kLossBurst, kRestart };
   Kind kind = Kind::kCrash;
@@ -121,6 +125,7 @@ struct NodeFault {
   SimTime from_s = 0.0;      ///< kCrash, kRestart: when; else the window's start
   SimTime to_s = 0.0;        ///< the window's end (excluded)
   double probability = 0.0;  ///< kLossBurst
+  int at_iteration = 0;      ///< kCrash: > 0, by iteration instead of at from_s (see above)
 };
 
 /// A restart entry is valid after `faults` when its sensor's latest crash before it has no restart
@@ -164,6 +169,8 @@ struct SimResult {
   std::string reason;                  ///< kEndAllDone, kEndQueueEmpty or kEndMaxSimTime
   /// Nodes that crashed, in order, with the simulated time (faults, and agents that threw NodeGone).
   std::vector<std::pair<NodeId, SimTime>> crashed;
+  /// Per entry of `crashed`: the at_iteration of the fault that crashed it (0: by time, or gone).
+  std::vector<int> crashed_iteration;
   /// Nodes that restarted (kRestart), in order, with the simulated time.
   std::vector<std::pair<NodeId, SimTime>> restarted;
 };

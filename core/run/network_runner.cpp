@@ -292,11 +292,14 @@ void judge(const NetworkPlan& plan, const std::vector<SensorReport>& sensors, co
   if ((rec.status == "ok" || rec.status == "degraded") && !rec.lost_sensors.empty()) {
     rec.status = "degraded";
     std::string lost;
-    for (const auto& l : rec.lost_sensors) {
+    for (size_t i = 0; i < rec.lost_sensors.size(); ++i) {
+      const auto& l = rec.lost_sensors[i];
       std::ostringstream at;
       at << l.second;
       lost +=
           (lost.empty() ? "lost " : ", ") + std::string("sensor ") + std::to_string(l.first) + " at " + at.str() + " s";
+      if (i < rec.lost_at_iteration.size() && rec.lost_at_iteration[i] > 0)
+        lost += " (iteration " + std::to_string(rec.lost_at_iteration[i]) + ")";
     }
     for (const auto& r : rec.restarted_sensors) {
       std::ostringstream at;
@@ -347,9 +350,15 @@ RunRecord make_network_record(const Scenario& scenario, Algorithm algorithm, con
   rec.mode = "network";
   // Crashed sensors (faults, killed processes): their reports are not taken (a killed process
   // sends none), so both modes judge the same.
-  for (const auto& c : res.crashed) {
-    if (plan.sensor_index(c.first)) rec.lost_sensors.emplace_back(static_cast<int>(c.first), c.second);
+  for (size_t i = 0; i < res.crashed.size(); ++i) {
+    const auto& c = res.crashed[i];
+    if (!plan.sensor_index(c.first)) continue;
+    rec.lost_sensors.emplace_back(static_cast<int>(c.first), c.second);
+    rec.lost_at_iteration.push_back(i < res.crashed_iteration.size() ? res.crashed_iteration[i] : 0);
   }
+  if (std::count(rec.lost_at_iteration.begin(), rec.lost_at_iteration.end(), 0) ==
+      static_cast<long>(rec.lost_at_iteration.size()))
+    rec.lost_at_iteration.clear();  // none by iteration: the report is as before
   for (const auto& c : res.restarted) {
     if (plan.sensor_index(c.first)) rec.restarted_sensors.emplace_back(static_cast<int>(c.first), c.second);
   }

@@ -7,6 +7,7 @@
 #include "core/model/posterior.h"
 #include "core/planners/tanbug_path.h"
 #include "core/planners/voronoi_path.h"
+#include "core/protocols/network_plan.h"
 
 namespace aquapath::core {
 
@@ -21,6 +22,37 @@ std::vector<Point> route_through(const Scenario& scenario, const std::vector<Poi
 
 namespace {
 
+/// The chain re-linked before each iteration at which a crash at_iteration takes a sensor of
+/// `initial` (every loss so far), by the network's own re-link (NetworkPlan::relinked).
+std::vector<ChainRelink> relinks_of(const Scenario& scenario, const SensingObjective& objective, const Layout& initial,
+                                    const AdaptiveParams& params) {
+  std::vector<std::pair<int, size_t>> drops;  // (iteration, sensor index)
+  for (const NodeFault& f : scenario.faults) {
+    if (f.kind != NodeFault::Kind::kCrash || f.at_iteration <= 0) continue;
+    const auto it = std::find(initial.sensor_ids.begin(), initial.sensor_ids.end(), static_cast<int>(f.node));
+    if (it != initial.sensor_ids.end()) drops.emplace_back(f.at_iteration, static_cast<size_t>(it - initial.sensor_ids.begin()));
+  }
+  if (drops.empty()) return {};
+  std::sort(drops.begin(), drops.end());
+  NetworkPlan chain;  // the deployment's topology, the part relinked() reads
+  chain.objective = &objective;
+  chain.params = params;
+  chain.initial = initial;
+  const double x_lo = objective.column().x_min_m, x_hi = objective.column().x_max_m;
+  chain.hoods = make_neighbourhoods(initial, params.hops, x_lo, x_hi);
+  chain.shares = make_shares(initial, x_lo, x_hi);
+  chain.owners = waypoint_owners(initial);
+  std::vector<ChainRelink> out;
+  std::vector<bool> lost(initial.sensors.size(), false);
+  for (const auto& [iteration, s] : drops) {
+    lost[s] = true;
+    if (!out.empty() && out.back().at_iteration == iteration) out.pop_back();
+    const NetworkPlan relinked = chain.relinked(lost);
+    out.push_back({iteration, lost, relinked.hoods, relinked.shares});
+  }
+  return out;
+}
+
 RunRecord controller_run(const Scenario& scenario, const Layout& initial, AdaptiveParams params,
                          const std::string& name, const ProgressFn& progress, const RunOptions& options) {
   const SensingObjective objective(scenario.column, scenario.covariance);
@@ -33,7 +65,10 @@ RunRecord controller_run(const Scenario& scenario, const Layout& initial, Adapti
   const AdaptiveResult res =
       params.schedule == Schedule::kParallel
           ? run_parallel(objective, initial, params, norm, on_iteration, options.posterior_history, &rounds)
-          : run_adaptive(objective, initial, params, norm, on_iteration, options.posterior_history);
+          : run_adaptive(objective, initial, params, norm, on_iteration, options.posterior_history,
+                         relinks_of(scenario, objective, initial, params));
+  // A sensor lost at an iteration senses nothing; it stays in the record where it was then.
+  const Layout live = without_lost(res.final, res.lost);
 
   RunRecord rec;
   rec.algorithm = name;
@@ -44,8 +79,17 @@ RunRecord controller_run(const Scenario& scenario, const Layout& initial, Adapti
   rec.sensors = res.final.sensors;
   rec.waypoints_initial = initial.waypoints;
   rec.posterior_initial = options.posterior_history ? res.history.front().posterior : posterior.mean(initial.nodes());
-  rec.posterior_final = options.posterior_history ? res.history.back().posterior : posterior.mean(res.final.nodes());
-  rec.posterior_final_without_robot = posterior.mean(res.final.sensors);
+  rec.posterior_final = options.posterior_history ? res.history.back().posterior : posterior.mean(live.nodes());
+  rec.posterior_final_without_robot = posterior.mean(live.sensors);
+  for (const NodeFault& f : scenario.faults) {
+    const auto it = std::find(initial.sensor_ids.begin(), initial.sensor_ids.end(), static_cast<int>(f.node));
+    if (f.at_iteration <= 0 || it == initial.sensor_ids.end()) continue;
+    const auto s = static_cast<size_t>(it - initial.sensor_ids.begin());
+    if (s >= res.lost.size() || !res.lost[s]) continue;  // the run stopped before it was lost
+    if (std::count(rec.lost_sensors.begin(), rec.lost_sensors.end(), std::pair<int, double>(f.node, 0.0))) continue;
+    rec.lost_sensors.emplace_back(static_cast<int>(f.node), 0.0);
+    rec.lost_at_iteration.push_back(f.at_iteration);
+  }
   rec.objective_initial = res.history.front().objective;
   rec.objective_final = res.history.back().objective;
   rec.history = res.history;
@@ -176,24 +220,36 @@ Report run_scenario(const Scenario& scenario, Algorithm algorithm, const Algorit
 
 namespace {
 
-/// Reference mode has no channel: of the faults, only a crash at 0 means something there, and it
-/// is the missing sensor of §5.9.5 (docs/faults.md). Anything else is refused, naming the entry.
+/// Reference mode has no channel: of the faults, a crash at 0 is the missing sensor of §5.9.5
+/// (docs/faults.md), and so is a crash at iteration 1 (it takes part in none); a crash at a later
+/// iteration is enacted by the controller runs (relinks_of). Anything else is refused, naming the
+/// entry.
+bool missing_from_start(const NodeFault& f) {
+  return f.kind == NodeFault::Kind::kCrash && f.node != kRobotId &&
+         (f.at_iteration > 0 ? f.at_iteration == 1 : f.from_s <= 0.0);
+}
+
 Scenario without_crashed(const Scenario& scenario) {
   Scenario sc = scenario;
   Layout live;
   live.waypoints = scenario.layout.waypoints;
   for (size_t i = 0; i < scenario.faults.size(); ++i) {
     const NodeFault& f = scenario.faults[i];
-    if (f.kind != NodeFault::Kind::kCrash || f.from_s > 0.0 || f.node == kRobotId) {
+    if (f.kind == NodeFault::Kind::kCrash && f.at_iteration > 0 && scenario.adaptive.schedule == Schedule::kParallel) {
       throw ScenarioError(scenario.source + ": faults[" + std::to_string(i) +
-                          "]: only a sensor crash at_s 0 (a missing sensor) applies in reference mode; the other "
-                          "faults act on the channel: run with --mode network");
+                          "].at_iteration: the parallel schedule has no sweep iterations; use at_s");
+    }
+    if (!missing_from_start(f) && !(f.kind == NodeFault::Kind::kCrash && f.at_iteration > 1)) {
+      throw ScenarioError(scenario.source + ": faults[" + std::to_string(i) +
+                          "]: only a sensor crash at_s 0 (a missing sensor) or at_iteration applies in reference "
+                          "mode; the other faults act on the channel: run with --mode network");
     }
   }
   for (size_t s = 0; s < scenario.layout.sensors.size(); ++s) {
     const int id = scenario.layout.sensor_ids[s];
-    const bool crashed = std::any_of(scenario.faults.begin(), scenario.faults.end(),
-                                     [id](const NodeFault& f) { return static_cast<int>(f.node) == id; });
+    const bool crashed = std::any_of(scenario.faults.begin(), scenario.faults.end(), [id](const NodeFault& f) {
+      return static_cast<int>(f.node) == id && missing_from_start(f);
+    });
     if (crashed) {
       sc.missing.push_back(id);
       continue;
@@ -202,7 +258,12 @@ Scenario without_crashed(const Scenario& scenario) {
     live.sensor_ids.push_back(id);
   }
   sc.layout = live;
+  // What is left: the crashes at a later iteration, of sensors still there.
   sc.faults.clear();
+  for (const NodeFault& f : scenario.faults) {
+    if (f.at_iteration > 1 && std::count(live.sensor_ids.begin(), live.sensor_ids.end(), static_cast<int>(f.node)))
+      sc.faults.push_back(f);
+  }
   return sc;
 }
 
@@ -211,8 +272,16 @@ Scenario without_crashed(const Scenario& scenario) {
 Report run_reference(const Scenario& scenario_in, Algorithm algorithm, const ProgressFn& progress,
                      const RunOptions& options) {
   const Scenario scenario = scenario_in.faults.empty() ? scenario_in : without_crashed(scenario_in);
-  std::vector<std::pair<int, double>> lost;
-  for (const NodeFault& f : scenario_in.faults) lost.emplace_back(static_cast<int>(f.node), 0.0);
+  std::vector<std::pair<int, double>> lost;  // missing from the start: in every run
+  std::vector<int> lost_at_iteration;  // per entry of lost
+  for (const NodeFault& f : scenario_in.faults) {
+    if (!missing_from_start(f)) continue;
+    if (std::count(scenario.missing.begin(), scenario.missing.end(), static_cast<int>(f.node)) &&
+        std::none_of(lost.begin(), lost.end(), [&](const auto& l) { return l.first == static_cast<int>(f.node); })) {
+      lost.emplace_back(static_cast<int>(f.node), 0.0);
+      lost_at_iteration.push_back(f.at_iteration);
+    }
+  }
   Report report =
       run_scenario(scenario, algorithm, [&](Algorithm a, const Scenario& sc, const std::vector<double>& xs) {
         const auto& l = sc.layout;
@@ -228,8 +297,21 @@ Report run_reference(const Scenario& scenario_in, Algorithm algorithm, const Pro
         }
       });
   for (RunRecord& r : report.runs) {
-    r.lost_sensors = lost;
-    if (!lost.empty() && r.status == "ok") r.status = "degraded";
+    // The controller runs listed the sensors they lost at a later iteration.
+    r.lost_sensors.insert(r.lost_sensors.begin(), lost.begin(), lost.end());
+    r.lost_at_iteration.insert(r.lost_at_iteration.begin(), lost_at_iteration.begin(), lost_at_iteration.end());
+    if (!r.lost_sensors.empty() && r.status == "ok") r.status = "degraded";
+    std::string m;
+    for (size_t i = 0; i < r.lost_at_iteration.size(); ++i) {
+      if (r.lost_at_iteration[i] == 0) continue;
+      m += (m.empty() ? "lost " : ", ") + std::string("sensor ") + std::to_string(r.lost_sensors[i].first) +
+           " at iteration " + std::to_string(r.lost_at_iteration[i]);
+    }
+    if (!m.empty()) r.message = r.message.empty() ? m : m + "; " + r.message;
+    // None by iteration: no field (a crash at 0 reports as before).
+    if (std::count(r.lost_at_iteration.begin(), r.lost_at_iteration.end(), 0) ==
+        static_cast<long>(r.lost_at_iteration.size()))
+      r.lost_at_iteration.clear();
   }
   return report;
 }

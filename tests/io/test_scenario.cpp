@@ -433,6 +433,37 @@ TEST(Scenario, BadFaultsAreRefusedNamingTheKey) {
       "faults[1].from_s");
 }
 
+TEST(Scenario, ACrashAtAnIterationIsReadAndItsBadFormsRefusedNamingTheKey) {
+  const Scenario s = parse_scenario(kMinimal + "faults: [{kind: crash, sensor: 2, at_iteration: 7}]", "test");
+  ASSERT_EQ(s.faults.size(), 1u);
+  EXPECT_EQ(s.faults[0].kind, NodeFault::Kind::kCrash);
+  EXPECT_EQ(s.faults[0].node, 2u);
+  EXPECT_EQ(s.faults[0].at_iteration, 7);
+  EXPECT_EQ(s.faults[0].from_s, 0.0);
+  expect_refused(kMinimal + "faults: [{kind: crash, sensor: 2, at_iteration: 0}]", "faults[0].at_iteration", "0");
+  expect_refused(kMinimal + "faults: [{kind: crash, sensor: 2, at_iteration: 2.5}]", "faults[0].at_iteration",
+                 "2.5");
+  expect_refused(kMinimal + "faults: [{kind: crash, sensor: 2, at_iteration: 65536}]", "faults[0].at_iteration");
+  expect_refused(kMinimal + "faults: [{kind: crash, sensor: 2, at_iteration: three}]", "faults[0].at_iteration");
+  // Exactly one of at_s and at_iteration; only a sensor's crash has one.
+  expect_refused(kMinimal + "faults: [{kind: crash, sensor: 2, at_s: 5, at_iteration: 3}]", "faults[0]",
+                 "exactly one of at_s");
+  expect_refused(kMinimal + "faults: [{kind: crash, sensor: 2}]", "faults[0].at_s", "at_iteration");
+  expect_refused(kMinimal + "faults: [{kind: crash, node: robot, at_iteration: 3}]", "faults[0].at_iteration",
+                 "sensor only");
+  expect_refused(kMinimal + "faults: [{kind: silent, sensor: 2, from_s: 1, to_s: 2, at_iteration: 3}]",
+                 "faults[0].at_iteration", "does not apply");
+  expect_refused(kMinimal + "faults: [{kind: loss_burst, from_s: 1, to_s: 2, probability: 0.5, at_iteration: 3}]",
+                 "faults[0].at_iteration");
+  // A restart needs a crash by time; the parallel schedule has no sweep iterations.
+  expect_refused(kMinimal +
+                     "faults: [{kind: crash, sensor: 2, at_iteration: 3}, {kind: restart, sensor: 2, at_s: 50}]",
+                 "faults[1].at_s", "no crash before");
+  expect_refused(kMinimal + "faults: [{kind: restart, sensor: 2, at_iteration: 3}]", "faults[0].at_iteration");
+  expect_refused(kMinimal + "adaptive: {schedule: parallel}\nfaults: [{kind: crash, sensor: 2, at_iteration: 3}]",
+                 "faults[0].at_iteration", "parallel");
+}
+
 TEST(Scenario, GiveUpAfterIsReadAndBounded) {
   EXPECT_EQ(parse_scenario(kMinimal, "t").give_up_after, 30);
   EXPECT_EQ(parse_scenario(kMinimal + "faults_detection: {give_up_after: 4}", "t").give_up_after, 4);

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/model/posterior.h"
 #include "core/protocols/agents.h"
 #include "core/protocols/parallel_sensor_agent.h"
 #include "core/run/network_runner.h"
@@ -142,6 +143,104 @@ robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 165, z_m: 10}}
   EXPECT_EQ(b.runs[0].iterations, a.runs[0].iterations);
   ASSERT_EQ(b.runs[0].lost_sensors.size(), 2u);
   EXPECT_EQ(b.runs[0].lost_sensors[1].first, 9);
+}
+
+TEST(Faults, ReferenceCrashAtIterationOneIsTheMissingSensor) {
+  // It takes part in no iteration: the run is the crash at 0, which is sensors.missing.
+  const Report at0 = run_reference(network("  - {kind: crash, sensor: 4, at_s: 0}"), Algorithm::kAdaptive);
+  const Report it1 = run_reference(network("  - {kind: crash, sensor: 4, at_iteration: 1}"), Algorithm::kAdaptive);
+  ASSERT_EQ(it1.runs.size(), 1u);
+  const RunRecord &a = at0.runs[0], &b = it1.runs[0];
+  EXPECT_EQ(b.status, "degraded");
+  EXPECT_EQ(b.posterior_final, a.posterior_final);
+  EXPECT_EQ(b.iterations, a.iterations);
+  EXPECT_EQ(b.sensor_ids, a.sensor_ids);  // 4 is not deployed
+  EXPECT_EQ(b.sensors, a.sensors);
+  EXPECT_EQ(b.sensing_points, a.sensing_points);
+  ASSERT_EQ(b.history.size(), a.history.size());
+  for (size_t i = 0; i < a.history.size(); ++i) EXPECT_EQ(b.history[i].objective, a.history[i].objective) << i;
+  const auto j = nlohmann::json::parse(json_of(b))["runs"][0]["lost_sensors"][0];
+  EXPECT_EQ(j["id"], 4);
+  EXPECT_EQ(j["lost_at_iteration"], 1);
+  EXPECT_FALSE(j.contains("lost_at_s"));  // reference mode has no clock
+}
+
+TEST(Faults, ReferenceCrashAtALaterIterationReLinksThereAndSaysWhich) {
+  const RunRecord clean = run_reference(network(""), Algorithm::kAdaptive).runs[0];
+  const RunRecord r =
+      run_reference(network("  - {kind: crash, sensor: 4, at_iteration: 6}"), Algorithm::kAdaptive).runs[0];
+  ASSERT_EQ(r.status, "degraded") << r.message;
+  EXPECT_NE(r.message.find("lost sensor 4 at iteration 6"), std::string::npos) << r.message;
+  ASSERT_EQ(r.lost_sensors.size(), 1u);
+  EXPECT_EQ(r.lost_sensors[0].first, 4);
+  EXPECT_EQ(r.lost_at_iteration, std::vector<int>{6});
+  const auto j = nlohmann::json::parse(json_of(r))["runs"][0]["lost_sensors"][0];
+  EXPECT_EQ(j["lost_at_iteration"], 6);
+  EXPECT_FALSE(j.contains("lost_at_s"));
+  // Iterations 1-5 are the fault-free run's, to the bit (the history's 0 … 5); from 6 on sensor 4
+  // is left out and the chain is re-linked, so the objective differs.
+  ASSERT_GT(r.history.size(), 7u);
+  for (size_t i = 0; i <= 5; ++i) EXPECT_EQ(r.history[i].objective, clean.history[i].objective) << i;
+  EXPECT_NE(r.history[6].objective, clean.history[6].objective);
+  // Sensor 4 stays in the record, where it was after iteration 5, and senses nothing: the
+  // posterior without the robot is that of the other nine.
+  ASSERT_EQ(r.sensor_ids.size(), 10u);
+  std::vector<Point> nine;
+  for (size_t s = 0; s < r.sensors.size(); ++s) {
+    if (r.sensor_ids[s] != 4) nine.push_back(r.sensors[s]);
+  }
+  const Scenario sc = network("");
+  EXPECT_EQ(r.posterior_final_without_robot, PosteriorError(sc.column, sc.covariance).mean(nine));
+  EXPECT_NE(r.sensors[3].z_m, clean.sensors[3].z_m);
+  // The convergence test re-opened at 6: at least min_iterations (20) counted from there.
+  EXPECT_GE(r.iterations, 6 + 20 - 1);
+  const Report again =
+      run_reference(network("  - {kind: crash, sensor: 4, at_iteration: 6}"), Algorithm::kAdaptive);
+  EXPECT_EQ(json_of(again.runs[0]), json_of(r));  // deterministic
+}
+
+TEST(Faults, ACrashAtAnIterationTheRunNeverReachesChangesNothing) {
+  // Both modes: the network converges long before iteration 99 (max_iterations 100).
+  const RunRecord clean = run_network_one(network(""), Algorithm::kAdaptive, {}, wire::cdr_size);
+  const RunRecord late = run_network_one(network("  - {kind: crash, sensor: 4, at_iteration: 99}"),
+                                         Algorithm::kAdaptive, {}, wire::cdr_size);
+  ASSERT_LT(clean.iterations, 99);
+  EXPECT_EQ(json_of(late), json_of(clean));
+  const RunRecord ref_clean = run_reference(network(""), Algorithm::kAdaptive).runs[0];
+  const RunRecord ref_late =
+      run_reference(network("  - {kind: crash, sensor: 4, at_iteration: 99}"), Algorithm::kAdaptive).runs[0];
+  EXPECT_EQ(json_of(ref_late), json_of(ref_clean));
+}
+
+TEST(Faults, NetworkCrashAtAnIterationIsTheSweepsTurnAndMatchesTheReferenceLayout) {
+  // Sensor 4 crashes as it would send its DepthUpdate of iteration 6: the token of sweep 6 reached
+  // it, sensor 3 gives up on it and re-links, and the run ends degraded naming the iteration.
+  const std::string fault = "  - {kind: crash, sensor: 4, at_iteration: 6}";
+  const RunRecord r = run_network_one(network(fault), Algorithm::kAdaptive, {}, wire::cdr_size);
+  ASSERT_EQ(r.status, "degraded") << r.message;
+  ASSERT_EQ(r.lost_sensors.size(), 1u);
+  EXPECT_EQ(r.lost_sensors[0].first, 4);
+  EXPECT_GT(r.lost_sensors[0].second, 0.0);
+  EXPECT_EQ(r.lost_at_iteration, std::vector<int>{6});
+  EXPECT_NE(r.message.find("(iteration 6)"), std::string::npos) << r.message;
+  const auto j = nlohmann::json::parse(json_of(r))["runs"][0]["lost_sensors"][0];
+  EXPECT_EQ(j["lost_at_iteration"], 6);
+  EXPECT_EQ(j["lost_at_s"], r.lost_sensors[0].second);
+  // The crash happened during sweep 6: after the fault-free run's sweep 5 closed, before its
+  // sweep 6 closed (the decider's sweep objectives are the same up to 5).
+  const RunRecord clean = run_network_one(network(""), Algorithm::kAdaptive, {}, wire::cdr_size);
+  ASSERT_GT(r.history.size(), 6u);
+  for (size_t i = 0; i < 5; ++i) EXPECT_EQ(r.history[i].objective, clean.history[i].objective) << i;
+  // The reference run that drops sensor 4 at iteration 6 ends with the same live sensor layout
+  // within 5 cm (the network's sensor 3 moved once more with sensor 4 in its neighbourhood), the
+  // same number of iterations within 2, and a posterior error without the robot within 0.001.
+  const RunRecord ref = run_reference(network(fault), Algorithm::kAdaptive).runs[0];
+  for (size_t s = 0; s < r.sensors.size(); ++s) {
+    if (r.sensor_ids[s] == 4) continue;
+    EXPECT_NEAR(r.sensors[s].z_m, ref.sensors[s].z_m, 0.05) << "sensor " << s + 1;
+  }
+  EXPECT_NEAR(r.iterations, ref.iterations, 2);
+  EXPECT_NEAR(r.posterior_final_without_robot, ref.posterior_final_without_robot, 1e-3);
 }
 
 TEST(Faults, ReferenceModeRefusesChannelFaultsNamingTheEntry) {
