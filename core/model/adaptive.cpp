@@ -248,16 +248,19 @@ AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& ini
   auto relink = relinks.begin();
   record(0, 0.0);
   for (int it = 1; it <= params.max_iterations; ++it) {
+    bool judged = true;
     for (; relink != relinks.end() && relink->at_iteration <= it; ++relink) {
-      // The token chain found the loss in this sweep: the test starts afresh under the new chain.
+      // The token chain found the loss in this sweep: the test starts afresh under the new chain
+      // with the next sweep, as the first sensor's does (SensorAgent::close_sweep).
       controller.relink(relink->hoods, relink->shares, relink->lost);
       rule = ConvergenceRule(params);
-      rule_from = it - 1;
+      rule_from = it;
+      judged = false;
     }
     const AdaptiveController::Step step = controller.iterate();
     record(it, step.largest_move_m);
     result.iterations = it;
-    if (rule.update(it - rule_from, step.sweep_objective)) {
+    if (judged && rule.update(it - rule_from, step.sweep_objective)) {
       result.converged = true;
       break;
     }

@@ -189,8 +189,9 @@ class AdaptiveController {
 /// Runs Alg. 4 (with no waypoints and α = 0 it is Alg. 1) to convergence in-process (the
 /// parallel schedule: run_parallel, core/model/parallel.h).
 /// `progress` (may be empty) is called after every iteration. Each of `relinks` (ascending
-/// at_iteration) re-links the chain before its iteration and re-opens the convergence test there, as
-/// the token chain does when it finds a loss (min_iterations counted from that iteration on); the
+/// at_iteration) re-links the chain before its iteration and re-opens the convergence test, as the
+/// token chain does when it finds a loss (that iteration not judged, min_iterations counted from the
+/// next); the
 /// objective and posterior of the history leave the lost sensors out from then on.
 AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& initial, const AdaptiveParams& params,
                             const Normalization& norm, const std::function<void(const IterationRecord&)>& progress = {},

@@ -233,15 +233,21 @@ void SensorAgent::close_sweep(float partial, AgentContext& ctx) {
   const auto next = live_after(index_);
   const double objective = finish_objective(partial, plan_->params, plan_->norm);
   objectives_.push_back(objective);
+  bool judged = true;
   if (reopen_) {
     // The chain was re-linked in this sweep (a loss it found, or one the token brought back):
-    // the convergence test starts afresh under the new topology, min_iterations counted from here.
+    // the convergence test starts afresh under the new topology with the next sweep,
+    // min_iterations counted from there. This sweep is not judged: its sum mixes the two chains
+    // (a sensor that added its term before it learned of the loss summed its old slab, without
+    // its share of the lost sensor's), so it can lie below every sweep of the new chain and
+    // would make each of them quiet (docs/faults.md, "Re-opening").
     rule_ = ConvergenceRule(plan_->params);
-    rule_from_ = iteration_ - 1;
+    rule_from_ = iteration_;
     reopen_ = false;
     ++reopened_;
+    judged = false;
   }
-  const bool converged = rule_.update(iteration_ - rule_from_, objective);
+  const bool converged = judged && rule_.update(iteration_ - rule_from_, objective);
   if (converged || iteration_ >= plan_->params.max_iterations) {
     converged_at_ = ctx.now();
     return stop(converged ? TokenPhase::kConverged : TokenPhase::kStopped, ctx);
