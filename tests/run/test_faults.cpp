@@ -243,6 +243,32 @@ TEST(Faults, NetworkCrashAtAnIterationIsTheSweepsTurnAndMatchesTheReferenceLayou
   EXPECT_NEAR(r.posterior_final_without_robot, ref.posterior_final_without_robot, 1e-3);
 }
 
+TEST(Faults, TheSweepThatFindsALossIsNotJudgedByTheReopenedTest) {
+  // Sensor 3 dies at 500 s after its outward turn of sweep 11; sensor 4 adds its term with its
+  // old slab before it gives up on 3, so sweep 11's sum lacks sensor 4's share of sensor 3's
+  // slab and lies below every later sweep's. Judged, it made each later sweep quiet: the run
+  // stopped at min_iterations after the re-opening (30 iterations, posterior 0.6835, above the
+  // missing-sensor reference's 0.6800). Not judged, the re-linked chain adapts on.
+  const std::string detect = "faults_detection: {give_up_after: 5}\n";
+  const RunRecord clean = run_network_one(network("", detect), Algorithm::kAdaptive, {}, wire::cdr_size);
+  const RunRecord r = run_network_one(network("  - {kind: crash, sensor: 3, at_s: 500}", detect),
+                                      Algorithm::kAdaptive, {}, wire::cdr_size);
+  ASSERT_EQ(r.status, "degraded") << r.message;
+  size_t found = 0;  // the sweep whose sum first differs from the fault-free run's (1-based)
+  while (found < r.history.size() && found < clean.history.size() &&
+         r.history[found].objective == clean.history[found].objective)
+    ++found;
+  ++found;
+  ASSERT_LT(found, r.history.size());
+  double later = r.history[found].objective;
+  for (size_t i = found; i < r.history.size(); ++i) later = std::min(later, r.history[i].objective);
+  EXPECT_LT(r.history[found - 1].objective, later) << "sweep " << found << " is not the case this test is about";
+  EXPECT_GT(r.iterations, static_cast<int>(found) - 1 + 20);  // past min_iterations from the re-opening
+  const RunRecord own =
+      run_reference(network("  - {kind: crash, sensor: 3, at_s: 0}"), Algorithm::kAdaptive).runs[0];
+  EXPECT_LE(r.posterior_final, own.posterior_final);
+}
+
 TEST(Faults, ReferenceModeRefusesChannelFaultsNamingTheEntry) {
   const Scenario s =
       network("  - {kind: crash, sensor: 4, at_s: 0}\n  - {kind: silent, sensor: 2, from_s: 1, to_s: 2}");

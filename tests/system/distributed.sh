@@ -119,6 +119,15 @@ assert r['id'] == 4; print(repr(r['lost_at_s']))" "$work/dds/report.json") || fa
     "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs (parallel)"
     grep -q '"status": "degraded"' "$work/dds/report.json" || fail "the parallel report does not say degraded"
     grep -q '"schedule": "parallel"' "$work/dds/report.json" || fail "the report does not name the parallel schedule"
+    # ... and a crash at an iteration (faults[].at_iteration): the emulator's simulator crashes
+    # sensor 3 as it would send its DepthUpdate of sweep 4 and kills its process; equal to aquapath-sim.
+    { cat "$work/small.yaml"; echo "faults: [{kind: crash, sensor: 3, at_iteration: 4}]"; } >"$work/iteration.yaml"
+    AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/iteration.yaml" --algorithm adaptive --run "$run" \
+      --domain "$domain" --out "$work/dds" >/dev/null || fail "run.sh (at_iteration) exited $?"
+    "$sim" run "$work/iteration.yaml" --algorithm adaptive --mode network --quiet --out "$work/sim" >/dev/null
+    "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs (at_iteration)"
+    grep -q '"lost_at_iteration": 4' "$work/dds/report.json" || fail "the report does not list sensor 3 at iteration 4"
+    grep -q "sensor 3 crashed at simulated time" "$work/dds/logs/channel.log" || fail "the emulator did not kill sensor 3"
     no_leftovers
     ;;
   restart)
