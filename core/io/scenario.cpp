@@ -478,7 +478,7 @@ const std::vector<Entry>& entries() {
           .shown_default("— (crash: this or at_s)")
           .accepting("an iteration, 1 … 65535 (a crash; instead of at_s)")
           .doc("the sweep from which the sensor is gone: it takes part in iterations 1 … N-1 (Alg. 1 and ADAPTIVE, "
-               "sequential schedule; 1: the sensor never starts); see faults.md"),
+               "sequential schedule; VORONOI and TANBUG have none); see faults.md"),
       key("faults[].from_s", K::kNumber)
           .range(I::closed(0.0, 1e7))
           .unit("s")
