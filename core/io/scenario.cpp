@@ -917,7 +917,8 @@ void read_faults(const Values& v, Scenario& sc) {
       out.at_iteration = static_cast<int>(v.at(p + "at_iteration", 0.0));
     } else if (kind == "crash" || kind == "restart") {
       refuse("at_iteration");
-      if (kind == "crash" && !v.present(p + "at_s")) v.fail(p + "at_s", "missing: a crash fault needs at_s or at_iteration");
+      if (kind == "crash" && !v.present(p + "at_s"))
+        v.fail(p + "at_s", "missing: a crash fault needs at_s or at_iteration");
       need("at_s");
       refuse("from_s");
       refuse("to_s");

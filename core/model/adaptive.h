@@ -102,7 +102,7 @@ Layout without_lost(const Layout& layout, const std::vector<bool>& lost);
 /// What a run of the controller produced.
 struct AdaptiveResult {
   Layout initial;
-  Layout final;  ///< every sensor; a lost one where it was when it was lost
+  Layout final;            ///< every sensor; a lost one where it was when it was lost
   std::vector<bool> lost;  ///< per sensor: lost at a relink (empty: none)
   bool converged = false;
   int iterations = 0;

@@ -30,7 +30,8 @@ std::vector<ChainRelink> relinks_of(const Scenario& scenario, const SensingObjec
   for (const NodeFault& f : scenario.faults) {
     if (f.kind != NodeFault::Kind::kCrash || f.at_iteration <= 0) continue;
     const auto it = std::find(initial.sensor_ids.begin(), initial.sensor_ids.end(), static_cast<int>(f.node));
-    if (it != initial.sensor_ids.end()) drops.emplace_back(f.at_iteration, static_cast<size_t>(it - initial.sensor_ids.begin()));
+    if (it != initial.sensor_ids.end())
+      drops.emplace_back(f.at_iteration, static_cast<size_t>(it - initial.sensor_ids.begin()));
   }
   if (drops.empty()) return {};
   std::sort(drops.begin(), drops.end());
@@ -273,7 +274,7 @@ Report run_reference(const Scenario& scenario_in, Algorithm algorithm, const Pro
                      const RunOptions& options) {
   const Scenario scenario = scenario_in.faults.empty() ? scenario_in : without_crashed(scenario_in);
   std::vector<std::pair<int, double>> lost;  // missing from the start: in every run
-  std::vector<int> lost_at_iteration;  // per entry of lost
+  std::vector<int> lost_at_iteration;        // per entry of lost
   for (const NodeFault& f : scenario_in.faults) {
     if (!missing_from_start(f)) continue;
     if (std::count(scenario.missing.begin(), scenario.missing.end(), static_cast<int>(f.node)) &&

@@ -441,8 +441,7 @@ TEST(Scenario, ACrashAtAnIterationIsReadAndItsBadFormsRefusedNamingTheKey) {
   EXPECT_EQ(s.faults[0].at_iteration, 7);
   EXPECT_EQ(s.faults[0].from_s, 0.0);
   expect_refused(kMinimal + "faults: [{kind: crash, sensor: 2, at_iteration: 0}]", "faults[0].at_iteration", "0");
-  expect_refused(kMinimal + "faults: [{kind: crash, sensor: 2, at_iteration: 2.5}]", "faults[0].at_iteration",
-                 "2.5");
+  expect_refused(kMinimal + "faults: [{kind: crash, sensor: 2, at_iteration: 2.5}]", "faults[0].at_iteration", "2.5");
   expect_refused(kMinimal + "faults: [{kind: crash, sensor: 2, at_iteration: 65536}]", "faults[0].at_iteration");
   expect_refused(kMinimal + "faults: [{kind: crash, sensor: 2, at_iteration: three}]", "faults[0].at_iteration");
   // Exactly one of at_s and at_iteration; only a sensor's crash has one.
@@ -456,8 +455,7 @@ TEST(Scenario, ACrashAtAnIterationIsReadAndItsBadFormsRefusedNamingTheKey) {
   expect_refused(kMinimal + "faults: [{kind: loss_burst, from_s: 1, to_s: 2, probability: 0.5, at_iteration: 3}]",
                  "faults[0].at_iteration");
   // A restart needs a crash by time; the parallel schedule has no sweep iterations.
-  expect_refused(kMinimal +
-                     "faults: [{kind: crash, sensor: 2, at_iteration: 3}, {kind: restart, sensor: 2, at_s: 50}]",
+  expect_refused(kMinimal + "faults: [{kind: crash, sensor: 2, at_iteration: 3}, {kind: restart, sensor: 2, at_s: 50}]",
                  "faults[1].at_s", "no crash before");
   expect_refused(kMinimal + "faults: [{kind: restart, sensor: 2, at_iteration: 3}]", "faults[0].at_iteration");
   expect_refused(kMinimal + "adaptive: {schedule: parallel}\nfaults: [{kind: crash, sensor: 2, at_iteration: 3}]",

@@ -194,8 +194,7 @@ TEST(Faults, ReferenceCrashAtALaterIterationReLinksThereAndSaysWhich) {
   EXPECT_NE(r.sensors[3].z_m, clean.sensors[3].z_m);
   // The convergence test re-opened at 6: at least min_iterations (20) counted from there.
   EXPECT_GE(r.iterations, 6 + 20 - 1);
-  const Report again =
-      run_reference(network("  - {kind: crash, sensor: 4, at_iteration: 6}"), Algorithm::kAdaptive);
+  const Report again = run_reference(network("  - {kind: crash, sensor: 4, at_iteration: 6}"), Algorithm::kAdaptive);
   EXPECT_EQ(json_of(again.runs[0]), json_of(r));  // deterministic
 }
 
@@ -251,8 +250,8 @@ TEST(Faults, TheSweepThatFindsALossIsNotJudgedByTheReopenedTest) {
   // missing-sensor reference's 0.6800). Not judged, the re-linked chain adapts on.
   const std::string detect = "faults_detection: {give_up_after: 5}\n";
   const RunRecord clean = run_network_one(network("", detect), Algorithm::kAdaptive, {}, wire::cdr_size);
-  const RunRecord r = run_network_one(network("  - {kind: crash, sensor: 3, at_s: 500}", detect),
-                                      Algorithm::kAdaptive, {}, wire::cdr_size);
+  const RunRecord r = run_network_one(network("  - {kind: crash, sensor: 3, at_s: 500}", detect), Algorithm::kAdaptive,
+                                      {}, wire::cdr_size);
   ASSERT_EQ(r.status, "degraded") << r.message;
   size_t found = 0;  // the sweep whose sum first differs from the fault-free run's (1-based)
   while (found < r.history.size() && found < clean.history.size() &&
@@ -264,8 +263,7 @@ TEST(Faults, TheSweepThatFindsALossIsNotJudgedByTheReopenedTest) {
   for (size_t i = found; i < r.history.size(); ++i) later = std::min(later, r.history[i].objective);
   EXPECT_LT(r.history[found - 1].objective, later) << "sweep " << found << " is not the case this test is about";
   EXPECT_GT(r.iterations, static_cast<int>(found) - 1 + 20);  // past min_iterations from the re-opening
-  const RunRecord own =
-      run_reference(network("  - {kind: crash, sensor: 3, at_s: 0}"), Algorithm::kAdaptive).runs[0];
+  const RunRecord own = run_reference(network("  - {kind: crash, sensor: 3, at_s: 0}"), Algorithm::kAdaptive).runs[0];
   EXPECT_LE(r.posterior_final, own.posterior_final);
 }
 
