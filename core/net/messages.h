@@ -86,7 +86,7 @@ struct WaypointHandoff {
 
 /// The robot asks the sensor it is at for what it needs (next sensor or waypoints).
 struct RobotQuery {
-  std::uint8_t want = 0;  ///< 0: next sensor (TANBUG), 1: waypoints (ADAPTIVE)
+  std::uint8_t want = 0;  ///< 0: next sensor (TANBUG), 1: waypoints (ADAPTIVE), 2: waypoints, and the robot gave up on the sensor it asked before
   WirePoint position;
 };
 

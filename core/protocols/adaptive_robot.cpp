@@ -8,6 +8,8 @@ namespace aquapath::core {
 
 namespace {
 constexpr std::uint8_t kWantWaypoints = 1;  // RobotQuery::want
+// Waypoints; the robot gave up on the sensor it asked before this one (docs/faults.md).
+constexpr std::uint8_t kWantWaypointsAfterLoss = 2;
 }  // namespace
 
 AdaptiveRobot::AdaptiveRobot(const NetworkPlan& plan) : RobotAgent(plan) { handed_.assign(plan.sensor_count(), false); }
@@ -16,7 +18,7 @@ void AdaptiveRobot::start(AgentContext& ctx) { ctx.set_timer(kPollTimer, 10.0 * 
 
 void AdaptiveRobot::at_queue_end(AgentContext& ctx) {
   if (ask_) {
-    query(kWantWaypoints, ctx);
+    query(want_, ctx);
   } else if (from_ == end_) {
     arrive(ctx);
   }
@@ -56,18 +58,19 @@ void AdaptiveRobot::on_handoff(size_t s, const WaypointHandoff& h, AgentContext&
   }
   ask_ = s + 1 < plan_.sensor_count() ? std::optional<size_t>(s + 1) : std::nullopt;
   if (!ask_) queue_.push_back(end_);
+  want_ = kWantWaypoints;
   waiting_reply_ = false;
   ctx.cancel_timer(kQueryTimer);
   // Ask the next sensor right away if it can hear us; otherwise on the way.
   if (ask_ && hears(position(ctx.now()), *ask_)) {
-    query(kWantWaypoints, ctx);
+    query(want_, ctx);
   }
   go(ctx);
 }
 
 void AdaptiveRobot::on_reached_point(AgentContext& ctx) {
   if (ask_ && !waiting_reply_ && hears(from_, *ask_)) {
-    query(kWantWaypoints, ctx);
+    query(want_, ctx);
   }
 }
 
@@ -75,6 +78,7 @@ void AdaptiveRobot::on_ack(size_t s, const Ack&, AgentContext& ctx) {
   // The sensor it asks is there but not final yet (the parallel schedule): no back-off, ask
   // again in a timeout (a cycle of the schedule).
   if (!waiting_reply_ || !ask_ || s != *ask_) return;
+  want_ = kWantWaypoints;  // it has heard the notice
   retries_ = 0;
   unheard_queries_ = 0;
   ctx.set_timer(kQueryTimer, plan_.timeout_s);
@@ -100,7 +104,7 @@ void AdaptiveRobot::on_protocol_timer(std::uint32_t timer, AgentContext& ctx) {
              Phase::kTraversal, ctx);
     ctx.set_timer(kPollTimer, 10.0 * plan_.timeout_s);
   } else if (timer == kQueryTimer && waiting_reply_) {
-    retry_query(kWantWaypoints, ctx);
+    retry_query(want_, ctx);
   }
 }
 
@@ -118,6 +122,7 @@ void AdaptiveRobot::on_query_exhausted(AgentContext& ctx) {
   note_lost(plan_.sensor_id(gone), ctx.now());
   waiting_reply_ = false;
   ctx.cancel_timer(kQueryTimer);
+  want_ = kWantWaypointsAfterLoss;  // the next sensor's queries say so, until it answers
   skip_to(gone + 1, ctx);
 }
 

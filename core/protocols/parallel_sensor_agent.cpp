@@ -259,7 +259,7 @@ bool ParallelSensorAgent::valid(const Frame& f) const {
     }
     return true;
   }
-  if (const auto* q = std::get_if<RobotQuery>(&f.payload)) return f.src == kRobotId && q->want <= 1;
+  if (const auto* q = std::get_if<RobotQuery>(&f.payload)) return f.src == kRobotId && q->want <= 2;
   return false;  // nothing else is addressed to a sensor on this schedule
 }
 
@@ -300,7 +300,7 @@ void ParallelSensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
   if (const auto* u = std::get_if<DepthUpdate>(&frame.payload)) return on_depth_update(frame, *u, ctx.now());
   const auto& q = std::get<RobotQuery>(frame.payload);
   // Waypoints are settled only once Final; before that the robot asks again.
-  if (frame.dst != id() || q.want != 1 || plan_->protocol != Protocol::kAdaptive) return;
+  if (frame.dst != id() || q.want == 0 || plan_->protocol != Protocol::kAdaptive) return;
   if (logic_.state() == QuietState::kFinal) {
     handoff_due_ = true;
   } else {

@@ -70,6 +70,7 @@ class AdaptiveRobot : public RobotAgent {
   bool any_handed_ = false;
   size_t poll_ = 0;             // the sensor it polls at the start (the first it believes live)
   SimTime poll_heard_s_ = 0.0;  // when it last heard that sensor (or started polling it)
+  std::uint8_t want_ = 1;       // RobotQuery::want of its queries to ask_ (2 after a give-up)
 };
 
 }  // namespace aquapath::core

@@ -107,7 +107,7 @@ bool SensorAgent::valid(const Frame& f) const {
       if (!plan_->sensor_index(r->ids[i]) || r->positions[i].z_cm > max_cm) return false;
     }
   } else if (const auto* q = std::get_if<RobotQuery>(&f.payload)) {
-    if (q->want > 1) return false;
+    if (q->want > 2) return false;  // 2: waypoints, after the robot gave up on a sensor
   }
   return true;
 }
