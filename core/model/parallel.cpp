@@ -56,6 +56,8 @@ void ParallelSensor::relink(const std::vector<Neighbourhood>& hoods, const std::
   ++reopened_;
 }
 
+void ParallelSensor::freeze_waypoints() { frozen_ = true; }
+
 std::optional<size_t> ParallelSensor::live_prev() const {
   for (size_t t = index_; t-- > 0;) {
     if (!lost_[t]) return t;
@@ -145,7 +147,8 @@ ParallelSensor::Turn ParallelSensor::take_turn() {
       return turn;
     }
   }
-  for (size_t k : own_) turn.largest_move_m = std::max(turn.largest_move_m, move(k));
+  // Frozen (its waypoints handed to the robot): itself only, own_'s first.
+  for (size_t i = 0; i < (frozen_ ? 1 : own_.size()); ++i) turn.largest_move_m = std::max(turn.largest_move_m, move(own_[i]));
   const double j = term();
   terms_.push_back(j);
   const bool converged = rule_.update(turns_ - rule_from_, j);

@@ -75,6 +75,10 @@ class ParallelSensor {
   /// fresh step caps, unless it has taken max_iterations turns.
   void relink(const std::vector<Neighbourhood>& hoods, const std::vector<SensorShare>& shares,
               const std::vector<bool>& lost);
+  /// It has handed its waypoints to the robot (docs/faults.md, "after Final"): from now on it
+  /// moves itself only (a re-link included); its waypoints, adopted ones too, stay where they are.
+  void freeze_waypoints();
+  bool waypoints_frozen() const { return frozen_; }
   /// The nearest live sensor before / after it on the chain (none: it is the first / last).
   std::optional<size_t> live_prev() const;
   std::optional<size_t> live_next() const;
@@ -119,6 +123,7 @@ class ParallelSensor {
   ConvergenceRule rule_;
   int rule_from_ = 0;  // its turns before the rule's re-opening (relink): the rule counts from here
   int reopened_ = 0;
+  bool frozen_ = false;  // freeze_waypoints()
   double quiet_term_ = 0.0;  // its term when it went quiet
   int turns_ = 0;
   int final_turn_ = 0;

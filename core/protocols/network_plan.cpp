@@ -234,6 +234,20 @@ NetworkPlan NetworkPlan::relinked(const std::vector<bool>& lost, const std::vect
   return p;
 }
 
+NetworkPlan NetworkPlan::with_owners(const std::map<size_t, size_t>& given, const std::vector<bool>& lost) const {
+  NetworkPlan p = *this;
+  for (const auto& [w, s] : given) {
+    if (w >= p.owners.size() || s >= p.shares.size()) continue;
+    auto& from = p.shares[p.owners[w]].owned;
+    from.erase(std::remove(from.begin(), from.end(), w), from.end());
+    p.owners[w] = s;
+    if (s < lost.size() && lost[s]) continue;
+    auto& to = p.shares[s].owned;
+    to.insert(std::upper_bound(to.begin(), to.end(), w), w);
+  }
+  return p;
+}
+
 std::optional<size_t> NetworkPlan::sensor_index(NodeId id) const {
   const auto& ids = initial.sensor_ids;
   const auto it = std::lower_bound(ids.begin(), ids.end(), static_cast<int>(id));

@@ -3,6 +3,7 @@
 /// initial layout, the controller set-up and the retry timing. Shared read-only by the agents.
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -115,6 +116,10 @@ struct NetworkPlan {
   /// (neighbourhoods, slabs) but own no waypoints: theirs stay with the sensors that adopted them
   /// (each waypoint goes to the nearest sensor neither lost nor restarted).
   NetworkPlan relinked(const std::vector<bool>& lost, const std::vector<bool>& restarted = {}) const;
+  /// This plan with waypoint w owned by sensor s for each (w, s) of `given` (the parallel
+  /// schedule's hand-over after the robot's notice: docs/faults.md). A sensor `lost` marks is named
+  /// the owner but moves nothing (its share stays empty).
+  NetworkPlan with_owners(const std::map<size_t, size_t>& given, const std::vector<bool>& lost) const;
 };
 
 /// The plan a sensor agent acts on: the deployment's, or one re-linked round the sensors it takes
@@ -132,9 +137,12 @@ class RelinkablePlan {
   /// A re-linked plan is in use (not the deployment's).
   bool relinked() const { return relinked_ != nullptr; }
   /// The deployment re-linked round `lost`, with `restarted` in the chain owning no waypoints.
-  void relink(const std::vector<bool>& lost, const std::vector<bool>& restarted) {
+  /// `given`: waypoints whose owner is decided otherwise (NetworkPlan::with_owners).
+  void relink(const std::vector<bool>& lost, const std::vector<bool>& restarted,
+              const std::map<size_t, size_t>& given = {}) {
     retire();
-    relinked_ = std::make_shared<const NetworkPlan>(base_.relinked(lost, restarted));
+    NetworkPlan p = base_.relinked(lost, restarted);
+    relinked_ = std::make_shared<const NetworkPlan>(given.empty() ? std::move(p) : p.with_owners(given, lost));
   }
   /// Back to the deployment's plan (nobody lost or restarted).
   void reset() { retire(); }

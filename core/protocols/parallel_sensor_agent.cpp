@@ -70,6 +70,8 @@ Frame ParallelSensorAgent::state_frame() {
     u.token_to = waiting_for();
   } else if (rejoined()) {
     u.token_to = id();  // a join: "I restarted" (no sensor names itself otherwise)
+  } else if (notice_) {
+    u.token_to = base_.sensor_id(*notice_);  // "the robot gave up on it; I re-linked past it"
   }
   join_due_ = false;
   u.phase = phase_of(logic_.state());
@@ -89,6 +91,8 @@ Frame ParallelSensorAgent::handoff_frame() {
     h.waypoints.push_back(plan_->to_wire({plan_->initial.waypoints[w].x_m, logic_.depth(n + w)}));
   }
   handoff_due_ = false;
+  handed_ = true;
+  logic_.freeze_waypoints();  // they are where the robot goes now
   return Frame{id(), kRobotId, ++seq_, h};
 }
 
@@ -128,15 +132,16 @@ void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now) {
       heard_at_[*m] = std::max(heard_at_[*m], now);
     }
     marked_.erase(it, marked_.end());
+    if (notice_ && !lost_[*notice_]) notice_.reset();  // it is back: nothing to name
   }
   relink(now);
 }
 
 void ParallelSensorAgent::relink(SimTime now) {
   const auto set = [](const std::vector<bool>& v) { return std::find(v.begin(), v.end(), true) != v.end(); };
-  const bool any = set(lost_) || set(restarted_);
+  const bool any = set(lost_) || set(restarted_) || !given_.empty();
   if (any) {
-    plan_.relink(lost_, restarted_);
+    plan_.relink(lost_, restarted_, given_);
   } else {
     plan_.reset();
   }
@@ -146,10 +151,51 @@ void ParallelSensorAgent::relink(SimTime now) {
   if (const auto p = logic_.live_prev()) heard_at_[*p] = std::max(heard_at_[*p], now);
   if (const auto n = logic_.live_next()) heard_at_[*n] = std::max(heard_at_[*n], now);
   // The first live sensor hands the robot its waypoints unasked once Final.
-  if (plan_->protocol == Protocol::kAdaptive && !was_first && !logic_.live_prev() &&
+  if (plan_->protocol == Protocol::kAdaptive && !was_first && !logic_.live_prev() && !handed_ &&
       logic_.state() == QuietState::kFinal) {
     handoff_due_ = true;
   }
+}
+
+void ParallelSensorAgent::give_waypoints_of(size_t from, size_t to) {
+  for (size_t w = 0; w < plan_->owners.size(); ++w) {
+    if (plan_->owners[w] == from) given_[w] = to;
+  }
+}
+
+void ParallelSensorAgent::on_notice(SimTime now) {
+  // The robot asks the sensors in order: it gave up on the one before this one, and it has the
+  // waypoints of the sensors before that one, from their owners (they stay theirs).
+  if (index_ == 0) return;
+  const size_t gone = index_ - 1;
+  if (!told_) {
+    told_ = true;
+    for (size_t w = 0; w < plan_->owners.size(); ++w) {
+      if (plan_->owners[w] < gone) given_[w] = plan_->owners[w];
+    }
+  }
+  if (lost_[gone]) return;  // found already: its waypoints are ours or the robot's
+  give_waypoints_of(gone, index_);
+  notice_ = gone;
+  set_lost(gone, true, now);
+  // The new neighbour before it may have settled: it waits to hear it (it re-opens on hearing the
+  // notice, or it is found lost in turn).
+  if (const auto p = logic_.live_prev()) logic_.learn_state(*p, QuietState::kActive);
+}
+
+void ParallelSensorAgent::on_named(size_t sender, size_t named, SimTime now) {
+  if (named == index_) {
+    // The robot went past this sensor, alive: the sender hands its waypoints. Answer, so that the
+    // sender takes it back into the chain.
+    give_waypoints_of(index_, sender);
+    logic_.freeze_waypoints();
+    repeat_final_ = true;
+    relink(now);
+    return;
+  }
+  if (lost_[named] || (logic_.live_prev() != named && logic_.live_next() != named)) return;
+  give_waypoints_of(named, sender);
+  set_lost(named, true, now);
 }
 
 bool ParallelSensorAgent::heard_neighbours() const {
@@ -175,6 +221,9 @@ void ParallelSensorAgent::watch_neighbours(AgentContext& ctx) {
       // A neighbour by re-linking that no depth brings in range is gone for us at once: the chain is cut there.
       const bool cut = plan_.relinked() && !c.ideal && std::abs(plan_->initial.sensors[*nb].x_m - x) > c.range_m;
       if (!cut && ctx.now() - heard_at_[*nb] <= wait) continue;
+      // After the robot's notice a silent sensor before it died before it handed its waypoints
+      // (the robot went past it): this sensor hands them. One out of range (cut) had handed.
+      if (told_ && !cut && *nb < index_) give_waypoints_of(*nb, index_);
       set_lost(*nb, true, ctx.now());
       changed = true;
       break;
@@ -192,7 +241,7 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
   if (!was_final && logic_.state() == QuietState::kFinal) {
     final_round_ = round_ + 1;  // rounds count from 1, as run_parallel's
     final_at_ = ctx.now();
-    if (plan_->protocol == Protocol::kAdaptive && !logic_.live_prev()) handoff_due_ = true;  // the robot may start
+    if (plan_->protocol == Protocol::kAdaptive && !logic_.live_prev() && !handed_) handoff_due_ = true;  // the robot may start
   }
   if (logic_.depth(index_) != z_before) {
     z_from_ = position(ctx.now()).z_m;
@@ -276,6 +325,11 @@ void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate&
   } else if (join) {
     relink(now);
   }
+  // A sensor not Final that names another: the robot gave up on that one (docs/faults.md).
+  const bool final_sender = u.phase == phase_of(QuietState::kFinal);
+  if (!final_sender && u.token_to != 0 && u.token_to != frame.src) {
+    if (const auto named = plan_->sensor_index(u.token_to)) on_named(sender, *named, now);
+  }
   for (const DepthEntry& e : u.entries) {
     const size_t k = (e.node & kWaypointFlag) ? n + (e.node & ~kWaypointFlag) : *plan_->sensor_index(e.node);
     if (k < n && lost_[k]) continue;  // relayed news of a sensor we re-linked round
@@ -301,6 +355,7 @@ void ParallelSensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
   const auto& q = std::get<RobotQuery>(frame.payload);
   // Waypoints are settled only once Final; before that the robot asks again.
   if (frame.dst != id() || q.want == 0 || plan_->protocol != Protocol::kAdaptive) return;
+  if (q.want == 2) on_notice(ctx.now());
   if (logic_.state() == QuietState::kFinal) {
     handoff_due_ = true;
   } else {

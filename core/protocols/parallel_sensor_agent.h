@@ -37,6 +37,7 @@
 /// A restarted sensor (restarted()) names itself in token_to until it is Final (a join); who hears
 /// one takes it back, owning no waypoints (NetworkPlan::relinked's `restarted`).
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -74,6 +75,10 @@ class ParallelSensorAgent : public Agent {
   /// The sensors it found lost (and when), in the order it found them; a sensor that rejoined
   /// stays listed.
   const std::vector<std::pair<NodeId, SimTime>>& lost() const { return lost_at_; }
+  /// It had the robot's notice (RobotQuery.want = 2: the robot gave up on the sensor before it).
+  bool told() const { return told_; }
+  /// It handed its waypoints to the robot (they are frozen since: ParallelSensor::freeze_waypoints).
+  bool handed() const { return handed_; }
   /// It is a restarted sensor (see restarted()).
   bool rejoined() const { return restarted_[index_]; }
   /// The sensors it knows restarted (it heard their join), itself included if it is one.
@@ -101,8 +106,14 @@ class ParallelSensorAgent : public Agent {
   void watch_neighbours(AgentContext& ctx);
   /// Sensor s lost (true) or back (false): re-link.
   void set_lost(size_t s, bool lost, SimTime now);
-  /// Recomputes plan_ from lost_ and restarted_ and re-links the logic to it.
+  /// Recomputes plan_ from lost_, restarted_ and given_ and re-links the logic to it.
   void relink(SimTime now);
+  /// The robot's notice (RobotQuery.want = 2): it gave up on the sensor before this one.
+  void on_notice(SimTime now);
+  /// A frame that names a sensor the sender re-linked past on the robot's notice (`named`).
+  void on_named(size_t sender, size_t named, SimTime now);
+  /// The waypoints `from` owns in its plan now go to `to` in every later re-link (given_).
+  void give_waypoints_of(size_t from, size_t to);
   /// A restarted sensor has heard each of its chain neighbours since its restart.
   bool heard_neighbours() const;
 
@@ -111,6 +122,12 @@ class ParallelSensorAgent : public Agent {
   std::vector<bool> lost_;
   std::vector<bool> restarted_;  // sensors whose join it heard (and itself, restarted): own no waypoints
   std::vector<bool> heard_;      // a restarted sensor: per sensor, heard since its restart
+  // After the robot's notice (docs/faults.md, "after Final"): waypoints whose owner is decided
+  // otherwise than by nearness (the robot has them from their owner, or the told sensor hands them).
+  std::map<size_t, size_t> given_;
+  bool told_ = false;             // it had the robot's notice
+  std::optional<size_t> notice_;  // the sensor it re-linked past on the notice: named in token_to until Final
+  bool handed_ = false;           // it handed its waypoints to the robot
   std::vector<size_t> marked_;   // the sensors lost_ marks, in the order it found them
   std::vector<std::pair<NodeId, SimTime>> lost_at_;
   std::vector<SimTime> heard_at_;  // per sensor: its last frame heard, or when it became a neighbour

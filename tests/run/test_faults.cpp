@@ -613,6 +613,135 @@ TEST(Faults, ParallelNeighboursOfALossReOpen) {
   }
 }
 
+// A sensor lost after its neighbours knew it Final (docs/faults.md, "after Final"): nobody
+// watches it. The robot gives up on it, and its queries to the next sensor say so (RobotQuery.want
+// = 2). That sensor re-links past it, re-opens and names it in its frames; the sensor before it
+// hears that and re-opens too (it has handed its waypoints: it moves itself only). The told
+// sensor hands the robot the lost sensor's waypoints with its own. Measured: 0.0015 (sensor 5),
+// 0.0010 (sensor 7) and 0.0170 (sensors 4 and 5) below the missing-sensor reference; before, 0.0139,
+// 0.0143 and 0.0335 above it (bench/faults.sh ... parallel, t = 300 s).
+TEST(Faults, ParallelALossAfterFinalIsFoundByTheRobotsNotice) {
+  const auto clean = run_parallel_network("");  // the same run up to the crash
+  for (int killed : {5, 6}) {
+    const auto r = run_parallel_network(kills({killed}, 300));
+    ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+    // It and its neighbours were Final before the crash: nobody watched it.
+    for (int s : {killed - 1, killed, killed + 1}) {
+      EXPECT_GT(clean->sensor(s).final_at(), 0.0) << "sensor " << s;
+      EXPECT_LT(clean->sensor(s).final_at(), 300.0) << "sensor " << s;
+    }
+    const auto& robot_lost = r->nodes.robot->lost();
+    ASSERT_EQ(robot_lost.size(), 1u) << r->record.message;
+    EXPECT_EQ(robot_lost[0].first, static_cast<NodeId>(killed));
+    const SimTime gave_up = robot_lost[0].second;
+    // Both neighbours re-linked past it after the robot's give-up: the next one on the robot's
+    // notice, the one before on the next one's frames. Both re-opened and ended Final.
+    EXPECT_TRUE(r->sensor(killed + 1).told());
+    EXPECT_FALSE(r->sensor(killed - 1).told());
+    const auto found = finders(*r, static_cast<NodeId>(killed));
+    ASSERT_EQ(found.size(), 2u);
+    for (int nb : {killed - 1, killed + 1}) {
+      ASSERT_TRUE(found.count(static_cast<NodeId>(nb))) << "sensor " << nb;
+      EXPECT_GE(found.at(static_cast<NodeId>(nb)), gave_up) << "sensor " << nb;
+      EXPECT_GE(r->sensor(nb).logic().reopened(), 1) << "sensor " << nb;
+      EXPECT_EQ(r->sensor(nb).logic().state(), QuietState::kFinal) << "sensor " << nb;
+    }
+    // The sensor before had handed its waypoints: they stayed where the robot went.
+    EXPECT_TRUE(r->sensor(killed - 1).logic().waypoints_frozen());
+    // The told sensor handed the lost sensor's waypoints: the robot went through each of them,
+    // and through no waypoint twice.
+    const size_t lost_index = static_cast<size_t>(killed - 1);
+    const NetworkPlan& told = r->sensor(killed + 1).plan();
+    std::map<double, int> visits;
+    for (const Point& p : r->record.robot_path) ++visits[p.x_m];
+    for (size_t w = 0; w < r->plan.owners.size(); ++w) {
+      const double x = r->plan.initial.waypoints[w].x_m;
+      EXPECT_LE(visits[x], 1) << "waypoint " << w;
+      if (r->plan.owners[w] != lost_index) continue;
+      EXPECT_EQ(told.owners[w], lost_index + 1) << "waypoint " << w;
+      EXPECT_EQ(visits[x], 1) << "waypoint " << w;
+    }
+    EXPECT_EQ(r->record.robot_path.back().x_m, 165.0);
+    EXPECT_LE(r->record.posterior_final, missing_reference({killed}, "parallel") + 0.0005) << "sensor " << killed;
+  }
+  // Two at once: the robot gives up on 4, then on 5; sensor 6 is told of 5 and waits to hear 4,
+  // which it finds lost in turn, and hands the waypoints of both.
+  const auto pair = run_parallel_network(kills({4, 5}, 300));
+  ASSERT_EQ(pair->record.status, "degraded") << pair->record.message;
+  EXPECT_EQ(pair->nodes.robot->lost().size(), 2u);
+  EXPECT_TRUE(pair->sensor(6).told());
+  for (size_t w = 0; w < pair->plan.owners.size(); ++w) {
+    if (pair->plan.owners[w] == 3 || pair->plan.owners[w] == 4) EXPECT_EQ(pair->sensor(6).plan().owners[w], 5u);
+  }
+  EXPECT_EQ(pair->record.robot_path.back().x_m, 165.0);
+  EXPECT_LE(pair->record.posterior_final, missing_reference({4, 5}, "parallel") + 0.0005);
+}
+
+/// A context that keeps what the agent sends.
+struct KeepingContext : AgentContext {
+  SimTime t = 0.0;
+  std::vector<Frame> sent;
+  SimTime now() const override { return t; }
+  void send(const Frame& f, Phase) override { sent.push_back(f); }
+  void set_timer(std::uint32_t, SimTime) override {}
+  void cancel_timer(std::uint32_t) override {}
+  void send_surface(const Frame&) override {}
+};
+
+// The notice on the wire: a sensor that the robot's query tells (want = 2) re-links past the
+// sensor before it and names it in token_to while it is not Final; a neighbour of the named
+// sensor that hears this re-links past it too, and gives its waypoints to the sender. A sensor
+// that hears itself named (alive, but the robot went past it) answers and freezes its waypoints.
+TEST(Faults, ParallelTheRobotsNoticeTravelsInTokenTo) {
+  const Scenario s = parallel("");
+  const SensingObjective objective(s.column, s.covariance);
+  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
+  KeepingContext ctx;
+  ParallelSensorAgent told(plan, 5);  // sensor 6
+  told.on_start(ctx);
+  told.on_frame(Frame{kRobotId, 6, 1, RobotQuery{2, {}}}, ctx);
+  ASSERT_EQ(told.lost().size(), 1u);
+  EXPECT_EQ(told.lost()[0].first, NodeId{5});
+  EXPECT_TRUE(told.told());
+  EXPECT_EQ(told.logic().live_prev(), std::optional<size_t>(3));
+  for (size_t w = 0; w < plan.owners.size(); ++w) {
+    if (plan.owners[w] == 4) EXPECT_EQ(told.plan().owners[w], 5u) << "waypoint " << w;
+    if (plan.owners[w] < 4) EXPECT_EQ(told.plan().owners[w], plan.owners[w]) << "waypoint " << w;
+  }
+  // Its round: the frame names sensor 5 (it is Active, not Final).
+  ctx.t = plan.tdma.round_start(1);
+  told.on_timer(1, ctx);
+  told.on_timer(2, ctx);
+  const auto named = std::find_if(ctx.sent.begin(), ctx.sent.end(), [](const Frame& f) {
+    const auto* u = std::get_if<DepthUpdate>(&f.payload);
+    return u && u->token_to == 5;
+  });
+  ASSERT_NE(named, ctx.sent.end());
+  // Sensor 4 hears it: sensor 5 is lost for it too, and its waypoints go to sensor 6.
+  ParallelSensorAgent before(plan, 3);
+  before.on_start(ctx);
+  before.on_frame(*named, ctx);
+  ASSERT_EQ(before.lost().size(), 1u);
+  EXPECT_EQ(before.lost()[0].first, NodeId{5});
+  EXPECT_EQ(before.logic().live_next(), std::optional<size_t>(5));
+  for (size_t w = 0; w < plan.owners.size(); ++w) {
+    if (plan.owners[w] == 4) EXPECT_EQ(before.plan().owners[w], 5u) << "waypoint " << w;
+  }
+  // Sensor 5, alive, hears itself named: its waypoints are sensor 6's now, and it answers.
+  ParallelSensorAgent self(plan, 4);
+  self.on_start(ctx);
+  self.on_frame(*named, ctx);
+  EXPECT_TRUE(self.lost().empty());
+  EXPECT_TRUE(self.logic().waypoints_frozen());
+  EXPECT_TRUE(self.plan().shares[4].owned.empty());
+  // A sensor two away (sensor 8) is no neighbour of sensor 5: nothing changes.
+  ParallelSensorAgent far(plan, 7);
+  far.on_start(ctx);
+  far.on_frame(*named, ctx);
+  EXPECT_TRUE(far.lost().empty());
+  EXPECT_EQ(far.plan().owners, plan.owners);
+}
+
 TEST(Faults, ParallelNeighboursFindACrashedSensorWithinTheBoundAndReLink) {
   const auto clean = run_parallel_network("");
   ASSERT_EQ(clean->record.status, "ok") << clean->record.message;
