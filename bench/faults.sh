@@ -11,7 +11,8 @@
 #
 # Per comparison it prints how many runs are worse / better and the worst margin (the largest
 # amount by which a run is worse), for every kill and split at the fault-free run's convergence
-# (a kill after it finds the network stopped: see docs/faults.md, "re-opening the adaptation").
+# (a kill after it finds the network stopped: see docs/faults.md, "re-opening the adaptation"),
+# then against the own reference per kill time.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 sim="$1" step="${2:-100}" schedule="${3:-sequential}" give_up="${4:-}"
@@ -95,4 +96,8 @@ for kind in ("one", "two"):
             compare("vs own reference", part),
             compare(f"vs 4-and-9 reference {ref:.4f}", [(p, ref) for p, _ in part]),
             compare(f"vs no faults {clean_post:.4f}", [(p, clean_post) for p, _ in part])]))
+    # Per kill time, against each run's own reference only.
+    for t in sorted({t for _, _, t in deg}):
+        print(f"    kills at {t} s ({sum(1 for *_, u in deg if u == t)}): " +
+              compare("vs own reference", [(r["posterior_error"]["final"], own) for r, own, u in deg if u == t]))
 PY

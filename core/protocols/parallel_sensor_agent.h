@@ -14,6 +14,8 @@
 ///                                | its own Final once
 ///   RobotQuery (want waypoints)  | Final: hand its waypoints over in its next slot; else an
 ///                                | Ack in its next slot (here, not settled: ask again)
+///   RobotQuery, want 2 (notice)  | first: the robot gave up on the sensor before it: re-link
+///                                | past it, take all its waypoints, re-open; then as above
 ///   winch timer                  | the sensor reached its commanded depth
 ///
 /// The frame of a round, at most one: its DepthUpdate (phase = its state) when its depths, the
@@ -36,6 +38,9 @@
 /// all (it is the one cut off, or alone) waits three times as long before it declares anyone lost.
 /// A restarted sensor (restarted()) names itself in token_to until it is Final (a join); who hears
 /// one takes it back, owning no waypoints (NetworkPlan::relinked's `restarted`).
+/// After the robot's notice, the told sensor names the lost sensor in token_to until it is Final;
+/// a chain neighbour of the named sensor that hears it re-links past it too (its waypoints go to
+/// the sender). A sensor that has handed its waypoints moves itself only from then on.
 
 #include <map>
 #include <memory>
