@@ -305,7 +305,8 @@ Error check(const core::WaypointHandoff& p, const Limits& l) {
 }
 
 Error check(const core::RobotQuery& p, const Limits& l) {
-  if (p.want > 1) return "RobotQuery.want = " + std::to_string(p.want) + " is not 0 or 1";
+  if (p.want > core::kWantWaypointsAfterLoss)
+    return "RobotQuery.want = " + std::to_string(p.want) + " is not 0, 1 or 2";
   return check_point(p.position, "RobotQuery.position", l);
 }
 

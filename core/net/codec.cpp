@@ -161,8 +161,11 @@ std::vector<std::uint8_t> PackedCodec::encode(const Frame& f) const {
       for (std::size_t i = 0; i < np; ++i) point(h->waypoints[i]);
     }
   } else if (const auto* q = std::get_if<RobotQuery>(&f.payload)) {
-    w.put(saturate(q->want, 1), 1);
+    // want 0 and 1 in one bit; want 2 (kWantWaypointsAfterLoss) is 1 with a tail bit after the
+    // position, so the frames of 0 and 1 are what they always were.
+    w.put(q->want != kWantNextSensor, 1);
     point(q->position);
+    if (q->want >= kWantWaypointsAfterLoss) w.put(1, 1);
   } else if (const auto* a = std::get_if<Ack>(&f.payload)) {
     w.put(a->seq, seq_bits_);
   }
@@ -291,6 +294,7 @@ std::optional<Frame> PackedCodec::decode(const std::vector<std::uint8_t>& bytes,
       RobotQuery q;
       q.want = static_cast<std::uint8_t>(r.get(1));
       q.position = point();
+      if (q.want == kWantWaypoints && !r.at_end() && r.get(1)) q.want = kWantWaypointsAfterLoss;
       f.payload = q;
       break;
     }

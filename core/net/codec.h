@@ -19,7 +19,8 @@
 ///   WaypointHandoff own_indices (1) [else count, count × (index)]: the sender's waypoints;
 ///               plan_x (1): every x is the plan's for its index, then one z per index [else
 ///               count, count × (x, z)]
-///   RobotQuery  want (1), x, z
+///   RobotQuery  want (1: 0 next sensor, 1 waypoints), x, z, [after_loss (1), only for want 2,
+///               kWantWaypointsAfterLoss: then the want bit is 1 and this tail bit 1]
 ///   Ack         seq (16)
 /// A node code is a sensor id (0 … max id; 0 is "none"), max id + 1 the robot, + 2 the planner,
 /// + 3 broadcast. Depths are centimetres over [0, depth_m], x decimetres over [0, x_max_m]. A value

@@ -84,9 +84,16 @@ struct WaypointHandoff {
   std::vector<WirePoint> waypoints;
 };
 
+/// RobotQuery::want: what the robot asks for (the values are the IDL's).
+constexpr std::uint8_t kWantNextSensor = 0;  ///< TANBUG: name the next sensor
+constexpr std::uint8_t kWantWaypoints = 1;   ///< ADAPTIVE: your waypoints
+/// ADAPTIVE: your waypoints; the robot gave up on the sensor it asked before you (docs/faults.md,
+/// "After the stop"). A sensor that does not act on it answers as for kWantWaypoints.
+constexpr std::uint8_t kWantWaypointsAfterLoss = 2;
+
 /// The robot asks the sensor it is at for what it needs (next sensor or waypoints).
 struct RobotQuery {
-  std::uint8_t want = 0;  ///< 0: next sensor (TANBUG), 1: waypoints (ADAPTIVE)
+  std::uint8_t want = 0;  ///< kWantNextSensor, kWantWaypoints or kWantWaypointsAfterLoss
   WirePoint position;
 };
 

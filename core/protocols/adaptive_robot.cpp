@@ -6,17 +6,18 @@
 
 namespace aquapath::core {
 
-namespace {
-constexpr std::uint8_t kWantWaypoints = 1;  // RobotQuery::want
-}  // namespace
+AdaptiveRobot::AdaptiveRobot(const NetworkPlan& plan) : RobotAgent(plan) {
+  handed_.assign(plan.sensor_count(), false);
+  have_.assign(plan.initial.waypoints.size(), false);
+}
 
-AdaptiveRobot::AdaptiveRobot(const NetworkPlan& plan) : RobotAgent(plan) { handed_.assign(plan.sensor_count(), false); }
+std::uint8_t AdaptiveRobot::want() const { return after_loss_ ? kWantWaypointsAfterLoss : kWantWaypoints; }
 
 void AdaptiveRobot::start(AgentContext& ctx) { ctx.set_timer(kPollTimer, 10.0 * plan_.timeout_s); }
 
 void AdaptiveRobot::at_queue_end(AgentContext& ctx) {
   if (ask_) {
-    query(kWantWaypoints, ctx);
+    query(want(), ctx);
   } else if (from_ == end_) {
     arrive(ctx);
   }
@@ -36,7 +37,9 @@ bool AdaptiveRobot::hears(const Point& at, size_t s) const {
 }
 
 void AdaptiveRobot::on_handoff(size_t s, const WaypointHandoff& h, AgentContext& ctx) {
-  if (handed_[s]) return;
+  // The sensor asked again after the last one was gone (skip_to) hands over a second time.
+  const bool again = asked_back_ && ask_ == std::optional<size_t>(s);
+  if (handed_[s] && !again) return;
   // Not the sensor we are waiting for; a later one says the sensors between are gone (it hands
   // over unasked only when it is the first live sensor).
   const size_t expected = ask_ ? *ask_ : any_handed_ ? plan_.sensor_count() : poll_;
@@ -52,22 +55,27 @@ void AdaptiveRobot::on_handoff(size_t s, const WaypointHandoff& h, AgentContext&
       ++rejected_;
       continue;
     }
+    if (again && have_[h.indices[i]]) continue;  // handed over the first time
+    have_[h.indices[i]] = true;
     queue_.push_back({plan_.initial.waypoints[h.indices[i]].x_m, depth_from_wire(h.waypoints[i].z_cm)});
   }
-  ask_ = s + 1 < plan_.sensor_count() ? std::optional<size_t>(s + 1) : std::nullopt;
+  ask_ = !again && s + 1 < plan_.sensor_count() ? std::optional<size_t>(s + 1) : std::nullopt;
   if (!ask_) queue_.push_back(end_);
+  last_handed_ = s;
+  after_loss_ = false;
+  acks_ = 0;
   waiting_reply_ = false;
   ctx.cancel_timer(kQueryTimer);
   // Ask the next sensor right away if it can hear us; otherwise on the way.
   if (ask_ && hears(position(ctx.now()), *ask_)) {
-    query(kWantWaypoints, ctx);
+    query(want(), ctx);
   }
   go(ctx);
 }
 
 void AdaptiveRobot::on_reached_point(AgentContext& ctx) {
   if (ask_ && !waiting_reply_ && hears(from_, *ask_)) {
-    query(kWantWaypoints, ctx);
+    query(want(), ctx);
   }
 }
 
@@ -77,7 +85,12 @@ void AdaptiveRobot::on_ack(size_t s, const Ack&, AgentContext& ctx) {
   if (!waiting_reply_ || !ask_ || s != *ask_) return;
   retries_ = 0;
   unheard_queries_ = 0;
-  ctx.set_timer(kQueryTimer, plan_.timeout_s);
+  if (plan_.parallel()) return ctx.set_timer(kQueryTimer, plan_.timeout_s);
+  // On the token chain only a sensor that re-adapts after a loss the robot told it of answers an
+  // Ack. That takes sweeps of the chain, and it hands over unasked at the stop: ask now and then
+  // (1 to 16 timeouts), each query a frame on the channel the chain works on.
+  acks_ = std::min(acks_ + 1, 4);
+  ctx.set_timer(kQueryTimer, plan_.timeout_s * static_cast<double>(1 << acks_));
 }
 
 void AdaptiveRobot::on_protocol_timer(std::uint32_t timer, AgentContext& ctx) {
@@ -100,7 +113,7 @@ void AdaptiveRobot::on_protocol_timer(std::uint32_t timer, AgentContext& ctx) {
              Phase::kTraversal, ctx);
     ctx.set_timer(kPollTimer, 10.0 * plan_.timeout_s);
   } else if (timer == kQueryTimer && waiting_reply_) {
-    retry_query(kWantWaypoints, ctx);
+    retry_query(want(), ctx);
   }
 }
 
@@ -109,6 +122,9 @@ void AdaptiveRobot::on_heard(size_t s, AgentContext& ctx) {
   // On the parallel schedule the sensor it asks is there while the robot hears its broadcasts
   // (an Active sensor puts its news before the robot's Ack): give up only on a silent one.
   if (plan_.parallel() && waiting_reply_ && ask_ && s == *ask_) unheard_queries_ = 0;
+  // On the token chain a sensor that acknowledged re-adapts after a loss: while the robot hears it
+  // (its tokens), it is there, and a query lost in that traffic is no sign that it is gone.
+  if (!plan_.parallel() && acks_ > 0 && waiting_reply_ && ask_ && s == *ask_) retries_ = 0;
 }
 
 void AdaptiveRobot::on_query_exhausted(AgentContext& ctx) {
@@ -118,14 +134,36 @@ void AdaptiveRobot::on_query_exhausted(AgentContext& ctx) {
   note_lost(plan_.sensor_id(gone), ctx.now());
   waiting_reply_ = false;
   ctx.cancel_timer(kQueryTimer);
+  if (asked_back_) {
+    // The sensor it asked again after the last one is gone too: on to the end.
+    ask_ = std::nullopt;
+    after_loss_ = false;
+    queue_.push_back(end_);
+    return go(ctx);
+  }
   skip_to(gone + 1, ctx);
 }
 
 void AdaptiveRobot::skip_to(size_t s, AgentContext& ctx) {
   const size_t gone = s - 1;
   queue_.push_back({plan_.initial.sensors[gone].x_m, from_.z_m});
-  ask_ = s < plan_.sensor_count() ? std::optional<size_t>(s) : std::nullopt;
-  if (!ask_) queue_.push_back(end_);
+  // The sensor it asks next is told of the loss (docs/faults.md, "After the stop"). After the last
+  // sensor, on the token chain, it tells the last one that handed over, which then knows that
+  // every sensor after it is gone: when that one can hear it from there, and the robot lacks
+  // waypoints (when it has them all, the network knew of the losses and gave them to others).
+  after_loss_ = true;
+  acks_ = 0;
+  const bool lacks = std::find(have_.begin(), have_.end(), false) != have_.end();
+  if (s < plan_.sensor_count()) {
+    ask_ = s;
+  } else if (!plan_.parallel() && last_handed_ && lacks && hears(queue_.back(), *last_handed_)) {
+    ask_ = last_handed_;
+    asked_back_ = true;
+  } else {
+    ask_ = std::nullopt;
+    after_loss_ = false;
+    queue_.push_back(end_);
+  }
   go(ctx);
 }
 

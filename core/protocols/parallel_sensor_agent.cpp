@@ -259,7 +259,8 @@ bool ParallelSensorAgent::valid(const Frame& f) const {
     }
     return true;
   }
-  if (const auto* q = std::get_if<RobotQuery>(&f.payload)) return f.src == kRobotId && q->want <= 1;
+  if (const auto* q = std::get_if<RobotQuery>(&f.payload))
+    return f.src == kRobotId && q->want <= kWantWaypointsAfterLoss;
   return false;  // nothing else is addressed to a sensor on this schedule
 }
 
@@ -299,8 +300,10 @@ void ParallelSensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
   heard_any_at_ = ctx.now();
   if (const auto* u = std::get_if<DepthUpdate>(&frame.payload)) return on_depth_update(frame, *u, ctx.now());
   const auto& q = std::get<RobotQuery>(frame.payload);
-  // Waypoints are settled only once Final; before that the robot asks again.
-  if (frame.dst != id() || q.want != 1 || plan_->protocol != Protocol::kAdaptive) return;
+  // Waypoints are settled only once Final; before that the robot asks again. The notice of a
+  // loss (kWantWaypointsAfterLoss) is answered as the plain query on this schedule.
+  const bool waypoints = q.want == kWantWaypoints || q.want == kWantWaypointsAfterLoss;
+  if (frame.dst != id() || !waypoints || plan_->protocol != Protocol::kAdaptive) return;
   if (logic_.state() == QuietState::kFinal) {
     handoff_due_ = true;
   } else {

@@ -61,15 +61,23 @@ class AdaptiveRobot : public RobotAgent {
   void on_heard(size_t s, AgentContext& ctx) override;
 
  private:
-  /// Sensors s0 … s-1 are gone: note them, and head for the last one's anchored x (from where the
-  /// next is in range) to ask sensor s (none: the end).
+  /// Sensor s-1 is gone: head for its anchored x (from where the next is in range) to ask sensor s,
+  /// telling it of the loss (none: on the token chain the last sensor that handed over, once;
+  /// else the end).
   void skip_to(size_t s, AgentContext& ctx);
   /// The robot at `at` can reach sensor s (see adaptive_robot.cpp).
   bool hears(const Point& at, size_t s) const;
+  /// What it asks sensor ask_ for: kWantWaypointsAfterLoss after a give-up, else kWantWaypoints.
+  std::uint8_t want() const;
   std::vector<bool> handed_;  // sensors that handed over their waypoints
+  std::vector<bool> have_;    // waypoints queued or visited
   bool any_handed_ = false;
-  size_t poll_ = 0;             // the sensor it polls at the start (the first it believes live)
-  SimTime poll_heard_s_ = 0.0;  // when it last heard that sensor (or started polling it)
+  std::optional<size_t> last_handed_;  // the last sensor that handed over
+  bool after_loss_ = false;            // it gave up on the sensor it asked before ask_: tell ask_
+  bool asked_back_ = false;            // the last sensor was gone: it asked last_handed_ again
+  int acks_ = 0;                       // Acks of the query outstanding (the token chain backs off)
+  size_t poll_ = 0;                    // the sensor it polls at the start (the first it believes live)
+  SimTime poll_heard_s_ = 0.0;         // when it last heard that sensor (or started polling it)
 };
 
 }  // namespace aquapath::core

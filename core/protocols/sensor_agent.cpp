@@ -107,7 +107,7 @@ bool SensorAgent::valid(const Frame& f) const {
       if (!plan_->sensor_index(r->ids[i]) || r->positions[i].z_cm > max_cm) return false;
     }
   } else if (const auto* q = std::get_if<RobotQuery>(&f.payload)) {
-    if (q->want > 1) return false;
+    if (q->want > kWantWaypointsAfterLoss) return false;
   }
   return true;
 }
@@ -210,7 +210,9 @@ void SensorAgent::take_turn(TokenPhase phase, float partial, AgentContext& ctx) 
 void SensorAgent::turn_back(float partial, AgentContext& ctx) {
   const size_t n = plan_->sensor_count();
   const auto& owned = plan_->shares[index_].owned;
-  for (auto w = owned.rbegin(); w != owned.rend(); ++w) move_node(n + *w, ctx);
+  for (auto w = owned.rbegin(); w != owned.rend(); ++w) {
+    if (!frozen(*w)) move_node(n + *w, ctx);  // a waypoint the robot has stays where it went
+  }
   // This sensor's term of the sweep objective, from what it knows now.
   std::vector<Point> hood;
   for (size_t j : plan_->hoods[index_].known) hood.push_back({plan_->initial.node(j).x_m, known(j).cur});
@@ -270,7 +272,7 @@ void SensorAgent::stop(TokenPhase phase, AgentContext& ctx) {
 }
 
 void SensorAgent::after_stop(AgentContext& ctx) {
-  if (plan_->protocol == Protocol::kAdaptive && !live_before(index_)) handoff(kRobotId, ctx);
+  if (plan_->protocol == Protocol::kAdaptive && (!live_before(index_) || owes_handoff_)) handoff(kRobotId, ctx);
   if (plan_->protocol == Protocol::kVoronoi && !live_after(index_)) send_report(ctx);
 }
 
@@ -296,13 +298,40 @@ void SensorAgent::send_report(AgentContext& ctx) {
 void SensorAgent::handoff(NodeId to, AgentContext& ctx) {
   WaypointHandoff h;
   const size_t n = plan_->sensor_count();
-  for (size_t w : plan_->shares[index_].owned) {
+  for (size_t w : robot_waypoints()) {
     h.indices.push_back(static_cast<std::uint16_t>(w));
     h.waypoints.push_back(plan_->to_wire({plan_->initial.waypoints[w].x_m, known(n + w).cur}));
+  }
+  if (to == kRobotId) {
+    // The robot goes there: from now on these waypoints stay where they are (docs/faults.md).
+    for (size_t w : robot_waypoints()) {
+      if (!frozen(w)) frozen_.push_back(w);
+    }
+    handed_ = true;
+    owes_handoff_ = false;
   }
   // No Ack: a robot that misses it asks again (AdaptiveRobot polls the first sensor, queries the rest).
   ctx.send(Frame{id(), to, next_seq_++, h}, Phase::kTraversal);
 }
+
+std::vector<size_t> SensorAgent::robot_waypoints() const {
+  std::vector<size_t> out = plan_->shares[index_].owned;
+  if (lost_after_stop_.empty()) return out;
+  // Sensors lost after the stop (the robot's notice, or the re-adaptation it started) owned
+  // waypoints that nobody handed over. Those the re-link gave to sensors behind this one (the robot
+  // is past them) go to the robot with this sensor's own: the robot goes back for them.
+  std::vector<bool> at_stop = lost_;
+  for (size_t s : lost_after_stop_) at_stop[s] = false;
+  const NetworkPlan before = base_.relinked(at_stop, restarted_);
+  for (size_t w = 0; w < plan_->owners.size(); ++w) {
+    const size_t owner = plan_->owners[w];
+    if (owner < index_ && !lost_[owner] && lost_[before.owners[w]]) out.push_back(w);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+bool SensorAgent::frozen(size_t w) const { return std::find(frozen_.begin(), frozen_.end(), w) != frozen_.end(); }
 
 // ---------------------------------------------------------------------------------------------
 // Events
@@ -391,6 +420,7 @@ void SensorAgent::mark_lost(size_t s, SimTime now) {
   if (s >= lost_.size() || s == index_ || lost_[s]) return;
   lost_[s] = true;
   lost_at_.emplace_back(base_.sensor_id(s), now);
+  if (readapting_) lost_after_stop_.push_back(s);
   relink();
   // While the network adapts, a loss re-opens the convergence test (close_sweep); after the stop
   // the layout stays as it is (the robot has it).
@@ -475,6 +505,14 @@ void SensorAgent::on_depth_update(const Frame& frame, const DepthUpdate& u, Agen
   }
   turn_seq_ = frame.seq;
   const auto phase = static_cast<TokenPhase>(u.phase);
+  if (controller_finished() && !is_stop(phase) && u.iteration > iteration_) {
+    // A sweep after the stop: a sensor the robot told of a loss re-opened the adaptation.
+    ctx.cancel_timer(kTokenTimer);  // a stop still resent is overtaken by the sweep
+    state_ = State::kWaitingToken;
+    converged_ = false;
+    readapting_ = true;
+    iteration_ = u.iteration;  // the first sensor too: it counts on from the sweep's number
+  }
   if (phase == TokenPhase::kWaypointsMoveRelinked) reopen_ = true;  // passed on back (pass_token)
   // The first (live) sensor counts the iterations.
   // (a restarted one counts on from the token's).
@@ -488,16 +526,62 @@ void SensorAgent::on_depth_update(const Frame& frame, const DepthUpdate& u, Agen
 }
 
 void SensorAgent::on_robot_query(const Frame& frame, const RobotQuery& q, AgentContext& ctx) {
-  if (q.want == 0) {
+  if (q.want == kWantNextSensor) {
     NextSensor next;
     if (const auto t = live_after(index_)) {
       next.next_id = plan_->sensor_id(*t);
       next.position = plan_->to_wire({plan_->initial.sensors[*t].x_m, known(*t).cur});
     }
     ctx.send(Frame{id(), frame.src, frame.seq, next}, Phase::kTraversal);
+    return;
+  }
+  if (q.want == kWantWaypointsAfterLoss && plan_->run_controller && (controller_finished() || readapting_)) {
+    on_loss_notice(q, ctx);
+  }
+  if (readapting_ && !controller_finished()) {
+    // Re-adapting after the stop: here, not ready (the robot waits); it hands over at the stop.
+    ctx.send(Frame{id(), frame.src, frame.seq, Ack{frame.seq}}, Phase::kTraversal);
+    owes_handoff_ = true;
   } else if (controller_finished()) {  // waypoints are final only once the network has stopped
     handoff(frame.src, ctx);
   }
+}
+
+void SensorAgent::on_loss_notice(const RobotQuery& q, AgentContext& ctx) {
+  // The robot asks the sensors in order, so the one it gave up on is the one before this sensor.
+  // A sensor that handed its waypoints over already is asked again only after the last sensor was
+  // gone, and then every sensor after it was (AdaptiveRobot::skip_to); the robot is past it then.
+  // From a robot not past it, the notice is a resend that crossed the hand-off: the plain query.
+  std::vector<size_t> gone;
+  if (handed_) {
+    if (plan_->from_wire(q.position).x_m <= plan_->initial.sensors[index_].x_m) return;
+    for (size_t t = index_ + 1; t < lost_.size(); ++t) gone.push_back(t);
+  } else if (index_ > 0) {
+    gone.push_back(index_ - 1);
+  }
+  bool fresh = false;
+  for (size_t t : gone) {
+    if (lost_[t]) continue;                           // known already: the plain query
+    if (!readapting_) lost_after_stop_.push_back(t);  // (mark_lost notes it while re-adapting)
+    mark_lost(t, ctx.now());
+    fresh = true;
+  }
+  // Re-adapting already, the sweeps go on (this loss re-opens the test again, as any loss found
+  // while the network adapts). max_iterations is the run's total: with none left it hands over
+  // what it has (the adopted waypoints at the depths it last heard), as before the re-opening.
+  if (!fresh || !controller_finished() || iteration_ >= plan_->params.max_iterations) return;
+  // A sweep from here: outwards, then back to the first sensor with phase 2, which re-opens its
+  // convergence test (close_sweep). Its number is past the stop's and its sequence past every
+  // token of the old sweeps, so each stopped sensor takes it as fresh and re-opens too.
+  ctx.cancel_timer(kTokenTimer);
+  state_ = State::kWaitingToken;
+  converged_ = false;
+  readapting_ = true;
+  reopen_ = true;
+  ++iteration_;
+  turn_seq_ = static_cast<std::uint16_t>(turn_seq_ + 4 * plan_->sensor_count());
+  take_turn(TokenPhase::kSensorsMove, 0.0f, ctx);
+  if (!controller_finished()) arm_watchdog(ctx);
 }
 
 void SensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {

@@ -135,6 +135,14 @@ class SensorAgent : public Agent {
   bool valid(const Frame& frame) const;
   void send_report(AgentContext& ctx);
   void handoff(NodeId to, AgentContext& ctx);
+  /// What it hands the robot: its waypoints, and those of sensors lost after the stop that the
+  /// re-link gave to sensors behind it (the robot is past those; docs/faults.md).
+  std::vector<size_t> robot_waypoints() const;
+  /// It handed waypoint w to the robot: w stays where it is.
+  bool frozen(size_t w) const;
+  /// The robot gave up on a sensor and tells this one (kWantWaypointsAfterLoss): mark it lost and,
+  /// the network having stopped, start a sweep that re-opens the adaptation.
+  void on_loss_notice(const RobotQuery& q, AgentContext& ctx);
   bool expected_token(const Frame& frame, const DepthUpdate& update, SimTime now);
   /// The nearest live sensor after / before s on the chain, as far as this sensor knows.
   std::optional<size_t> live_after(size_t s) const;
@@ -183,6 +191,12 @@ class SensorAgent : public Agent {
   int reopened_ = 0;     // times the first sensor re-opened its convergence test
   std::vector<double> objectives_;
   std::optional<NodeId> unanswered_;  // set when it gave up on a node
+  // after the stop (docs/faults.md, "After the stop")
+  bool handed_ = false;                  // it handed its waypoints to the robot
+  std::vector<size_t> frozen_;           // the waypoints it handed: where the robot went, fixed
+  bool readapting_ = false;              // the network re-opened after the stop
+  bool owes_handoff_ = false;            // it acknowledged a query while re-adapting: hand over at the stop
+  std::vector<size_t> lost_after_stop_;  // sensors it found lost through the robot's notice or since
   // relays
   std::vector<std::uint16_t> report_ids_;
   std::vector<WirePoint> report_points_;

@@ -3,10 +3,6 @@
 
 namespace aquapath::core {
 
-namespace {
-constexpr std::uint8_t kWantNextSensor = 0;  // RobotQuery::want
-}  // namespace
-
 void TanBugRobot::start(AgentContext& ctx) {
   TanBugParams p = plan_.config.tanbug;
   p.start = start_;

@@ -421,7 +421,7 @@ TEST(WireValidate, RejectsOtherMalformedValues) {
   auto phase = depth_update(1);
   phase.phase = 8;  // 0..4 are the token phases, 5..7 the parallel states
   expect_rejected(frame(3, core::kBroadcast, 1, phase), "phase");
-  expect_rejected(frame(core::kRobotId, 3, 1, core::RobotQuery{2, at(45.0, 1.0)}), "want");
+  expect_rejected(frame(core::kRobotId, 3, 1, core::RobotQuery{3, at(45.0, 1.0)}), "want");
   auto unsorted = handoff(3);
   std::swap(unsorted.indices[0], unsorted.indices[1]);
   expect_rejected(frame(3, core::kRobotId, 1, unsorted), "not strictly ascending");

@@ -134,7 +134,7 @@ class Generator {
         break;
       }
       case 4:
-        f.payload = RobotQuery{static_cast<std::uint8_t>(in(0, 1)), point()};
+        f.payload = RobotQuery{static_cast<std::uint8_t>(in(0, 2)), point()};
         break;
       default:
         f.payload = Ack{static_cast<std::uint16_t>(in(0, 65535))};
@@ -205,6 +205,34 @@ TEST(PackedCodec, OutOfBoundValuesSaturate) {
   const auto& cut = std::get<PositionReport>(carried.payload);
   EXPECT_EQ(cut.ids.size(), 40u);
   EXPECT_EQ(cut.positions.size(), 40u);
+}
+
+// want 2 (the robot gave up on the sensor it asked before) is want 1 with a tail bit after the
+// position: the queries of want 0 and 1 keep the bits they always had, so a fault-free run's
+// frames are unchanged to the byte.
+TEST(PackedCodec, WantAfterLossIsATailBitAndLeavesTheOtherQueriesAsTheyWere) {
+  const PackedCodec codec(bounds());
+  // Header 27 bits, want 1, x 11 (bound 1650), z 12: 51 bits in 7 bytes; the tail bit is bit 51.
+  const Frame asked{kRobotId, 3, 9, RobotQuery{kWantWaypoints, {100, 200}}};
+  const std::vector<std::uint8_t> plain = codec.encode(asked);
+  ASSERT_EQ(plain.size(), 7u);
+  EXPECT_EQ(codec.size_bytes(Frame{kRobotId, 3, 9, RobotQuery{kWantNextSensor, {100, 200}}}), 7u);
+  const Frame told{kRobotId, 3, 9, RobotQuery{kWantWaypointsAfterLoss, {100, 200}}};
+  const std::vector<std::uint8_t> bytes = codec.encode(told);
+  ASSERT_EQ(bytes.size(), 7u);
+  std::vector<std::uint8_t> expected = plain;
+  expected[6] |= 0x10;  // bit 51: the tail bit, then zero padding
+  EXPECT_EQ(bytes, expected);
+  const auto back = codec.decode(bytes);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(std::get<RobotQuery>(back->payload).want, kWantWaypointsAfterLoss);
+  EXPECT_EQ(std::get<RobotQuery>(codec.carry(asked).payload).want, kWantWaypoints);
+  // Larger values saturate at 2; a tail bit after want 0 is no encoder's.
+  EXPECT_EQ(std::get<RobotQuery>(codec.carry(Frame{kRobotId, 3, 9, RobotQuery{7, {1, 2}}}).payload).want,
+            kWantWaypointsAfterLoss);
+  std::vector<std::uint8_t> tail_after_0 = bytes;
+  tail_after_0[3] &= static_cast<std::uint8_t>(~0x10u);  // bit 27: the want bit
+  EXPECT_FALSE(codec.decode(tail_after_0));
 }
 
 TEST(PackedCodec, RefusesBytesNoEncoderWrote) {

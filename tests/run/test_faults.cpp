@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -585,11 +586,127 @@ TEST(Faults, ALateLossReOpensTheAdaptationOnTheTokenChain) {
     const int min_iterations = r->plan.params.min_iterations;
     EXPECT_GT(r->record.iterations, min_iterations + 10) << "killed " << killed[0] << " at " << at_s << " s";
   }
-  // A loss the stop finds (after convergence) does not re-open: the robot has the layout.
-  const auto after = run_with_agents(network(kills({7}, 1400)));
+  // A loss after the stop of a sensor the robot has passed is found by nobody: nothing re-opens
+  // (a loss ahead of the robot does: AnAfterStopLossAheadOfTheRobotReOpensWithWhatTheRobotHasFrozen).
+  const auto after = run_with_agents(network(kills({2}, 1400)));
   ASSERT_EQ(after->record.status, "degraded");
   EXPECT_EQ(after->chain_sensor(1).reopened(), 0);
   EXPECT_EQ(after->record.iterations, run_with_agents(network(""))->record.iterations);
+}
+
+/// The waypoints sensors first … last - 1 (ids) own in the deployment plan, ascending.
+std::vector<size_t> owned_by(const NetworkPlan& plan, int first, int last) {
+  std::vector<size_t> out;
+  for (int id = first; id < last; ++id) {
+    const auto& owned = plan.shares[static_cast<size_t>(id - 1)].owned;
+    out.insert(out.end(), owned.begin(), owned.end());
+  }
+  return out;
+}
+
+// After the stop (docs/faults.md, "After the stop"): sensor 7 dies at 1 400 s, ahead of the robot
+// (it has the waypoints of sensors 1-4 then, 1-6 when it asks sensor 7). The robot gives up on it
+// and tells sensor 8 (RobotQuery.want = 2); sensor 8 re-links and starts a sweep, and the network
+// re-adapts (the first sensor re-opens its test) with the waypoints the robot has kept where they
+// are. The run ends 0.0070 below sensor 7's missing-sensor reference (measured; without this it
+// ended 0.0140 above it, bench/faults.sh): it must not be above it.
+TEST(Faults, AnAfterStopLossAheadOfTheRobotReOpensWithWhatTheRobotHasFrozen) {
+  const auto clean = run_with_agents(network(""));
+  const auto r = run_with_agents(network(kills({7}, 1400)));
+  ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+  ASSERT_EQ(r->record.lost_sensors.size(), 1u);
+  EXPECT_EQ(r->record.lost_sensors[0].first, 7);
+  EXPECT_GE(r->chain_sensor(1).reopened(), 1);
+  EXPECT_GT(r->record.iterations, clean->record.iterations + r->plan.params.min_iterations);
+  // The told sensor re-linked around sensor 7 and adopted waypoints of it.
+  const SensorAgent& told = r->chain_sensor(8);
+  ASSERT_FALSE(told.lost().empty());
+  EXPECT_EQ(told.lost().front().first, 7);
+  EXPECT_GT(told.plan().shares[7].owned.size(), r->plan.shares[7].owned.size());
+  // The robot ended its route, past sensor 7.
+  ASSERT_FALSE(r->record.robot_path.empty());
+  EXPECT_EQ(r->record.robot_path.back().x_m, 165.0);
+  // What the robot had before the loss, sensors 1-6's waypoints, is the fault-free run's to the
+  // bit, in its path and in those sensors' final state: frozen while the network re-adapted.
+  const std::vector<size_t> had = owned_by(r->plan, 1, 7);
+  const auto& path = r->record.robot_path;
+  const auto& clean_path = clean->record.robot_path;
+  ASSERT_GT(path.size(), had.size());
+  const size_t n = r->plan.sensor_count();
+  for (size_t i = 0; i < had.size(); ++i) {
+    EXPECT_EQ(path[i + 1].x_m, clean_path[i + 1].x_m) << "waypoint " << had[i];
+    EXPECT_EQ(path[i + 1].z_m, clean_path[i + 1].z_m) << "waypoint " << had[i];
+    const int owner = static_cast<int>(r->plan.owners[had[i]]) + 1;
+    EXPECT_EQ(r->chain_sensor(owner).known_depth(n + had[i]), path[i + 1].z_m) << "waypoint " << had[i];
+  }
+  // Sensors behind the robot still moved (their own depths).
+  bool moved = false;
+  for (size_t s = 0; s < 6; ++s) moved = moved || r->record.sensors[s].z_m != clean->record.sensors[s].z_m;
+  EXPECT_TRUE(moved);
+  EXPECT_LE(r->record.posterior_final, missing_reference({7}, "")) << r->record.posterior_final;
+}
+
+// The told sensor answers the robot with an Ack while the network re-adapts (sweeps of the chain,
+// far longer than a give-up), and hands over unasked at the stop: the robot waits for it and goes
+// on without sensor 7 alone. With give_up_after 5 a give-up takes at most give_up_s (493 s here)
+// and at least half that; the robot waited 1 146 s (measured), over two give-ups.
+TEST(Faults, TheRobotWaitsForTheToldSensorWhileTheNetworkReAdapts) {
+  const auto r = run_with_agents(network(kills({7}, 1400), "faults_detection: {give_up_after: 5}\n"));
+  ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+  const RobotAgent& robot = *r->nodes.robot;
+  ASSERT_EQ(robot.lost().size(), 1u) << robot.message();
+  EXPECT_EQ(robot.lost()[0].first, 7);
+  // From the give-up on sensor 7 to the told sensor's hand-off (the first sensor's second stop)
+  // lie several give-ups: the robot would have given up on sensor 8 by its resends alone.
+  const SimTime gave_up = robot.lost()[0].second;
+  const SimTime restopped = r->chain_sensor(1).converged_at();
+  EXPECT_GT(restopped - gave_up, 2.0 * r->plan.give_up_s());
+  EXPECT_GT(robot.arrived_at(), restopped);
+  EXPECT_EQ(r->record.robot_path.back().x_m, 165.0);
+  EXPECT_LE(r->record.posterior_final, missing_reference({7}, ""));
+}
+
+// The last sensor (10) dies after the stop, alone or with sensor 9 (two in a row: the robot gives
+// up on each, and the sensor it tells of 9 is gone too). With nobody after the last, the robot
+// tells the last sensor that handed over (8 or 9), which takes every sensor after it for gone and
+// re-opens. Measured: 0.0089 and 0.0254 below their missing-sensor references.
+TEST(Faults, AfterTheStopTheLastSensorAndTwoInARowAreReAdaptedFor) {
+  for (const std::vector<int>& killed : {std::vector<int>{10}, std::vector<int>{9, 10}}) {
+    const auto r = run_with_agents(network(kills(killed, 1400)));
+    ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+    EXPECT_EQ(r->record.lost_sensors.size(), killed.size());
+    EXPECT_GE(r->chain_sensor(1).reopened(), 1) << "killed " << killed[0];
+    EXPECT_EQ(r->nodes.robot->lost().size(), killed.size()) << r->nodes.robot->message();
+    EXPECT_EQ(r->record.robot_path.back().x_m, 165.0);
+    EXPECT_LE(r->record.posterior_final, missing_reference(killed, "")) << "killed " << killed[0];
+  }
+}
+
+// max_iterations is the run's total: a network that stopped at it has no sweep left, so the told
+// sensor re-links and hands over at once what it has, sensor 7's waypoints among them (at the
+// depths it last heard), and nothing re-opens.
+TEST(Faults, WithNoIterationsLeftTheToldSensorHandsOverWithoutReAdapting) {
+  const auto clean = run_with_agents(network(""));
+  const int used = clean->record.iterations;
+  const auto r = run_with_agents(parse_scenario(R"(
+seed: 1
+sensors: {spacing_m: 15, depths_m: [10, 10, 10, 10, 10, 10, 10, 10, 10, 10]}
+robot_waypoints: {per_gap: 3, depths_m: 10}
+adaptive: {alpha: 0.1, k: 4000, hops: 1, max_iterations: )" +
+                                                    std::to_string(used) + R"(}
+robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 165, z_m: 10}}
+)" + std::string(kModem) + "\nfaults:\n" + kills({7}, 1400),
+                                                "test"));
+  ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+  EXPECT_EQ(r->chain_sensor(1).reopened(), 0);
+  EXPECT_EQ(r->record.iterations, used);
+  // Sensor 7's waypoints are in the robot's path all the same.
+  for (size_t w : r->plan.shares[6].owned) {
+    const double x = r->plan.initial.waypoints[w].x_m;
+    EXPECT_TRUE(std::any_of(r->record.robot_path.begin(), r->record.robot_path.end(),
+                            [x](const Point& p) { return p.x_m == x; }))
+        << "waypoint at " << x;
+  }
 }
 
 // On the parallel schedule the lost sensor's neighbours re-open (Active again, a fresh rule and
