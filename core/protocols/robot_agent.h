@@ -22,9 +22,11 @@
 ///            |                              |                                | ask if in range
 ///
 /// TANBUG and ADAPTIVE ask one sensor at a time (a query outstanding until its answer, resent with
-/// back-off; after give_up_after resends the robot fails, or goes on without that sensor). A
-/// failure is an outcome, not a state: the robot finishes its leg and starts no other, and still
-/// takes in what the sensors send.
+/// back-off; after give_up_after resends the robot fails, or goes on without that sensor). An Ack
+/// says "there, not ready": the resends start again (ADAPTIVE). After going on without a sensor,
+/// the ADAPTIVE robot tells the next one (RobotQuery want 2, docs/faults.md). A failure is an
+/// outcome, not a state: the robot finishes its leg and starts no other, and still takes in what
+/// the sensors send.
 
 #include <memory>
 #include <optional>

@@ -27,9 +27,13 @@
 ///
 /// "Fresh" is newer in sequence space than the last token this sensor sent or handled; the
 /// answer is any newer DepthUpdate of the receiver, or its Ack. A give-up is an outcome, not a
-/// state: the sensor keeps serving the chain. Stopping and Stopped are final for the decision; a
-/// fresh token after the stop (only a misbehaving neighbour sends one) still runs its turn, and
-/// the sensor stays stopped. Beside the controller: the sensor's winch (moving until the motion
+/// state: the sensor keeps serving the chain. Stopping and Stopped are final for the decision, but
+/// for the robot's notice of a loss after the stop (RobotQuery want 2, ADAPTIVE: docs/faults.md):
+/// the told sensor re-links and starts a sweep numbered past the stop's, and a stopped sensor that
+/// takes a fresh token of a later iteration than its stop's adapts again (Passing), never moving
+/// the waypoints it handed to the robot; until it stops again it answers the robot with an Ack.
+/// Any other fresh token after the stop (only a misbehaving neighbour sends one) still runs its
+/// turn, and the sensor stays stopped. Beside the controller: the sensor's winch (moving until the motion
 /// timer), and in VORONOI the position report in flight (resent until its Ack).
 
 #include <memory>
