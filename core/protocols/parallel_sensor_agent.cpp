@@ -308,7 +308,8 @@ bool ParallelSensorAgent::valid(const Frame& f) const {
     }
     return true;
   }
-  if (const auto* q = std::get_if<RobotQuery>(&f.payload)) return f.src == kRobotId && q->want <= 2;
+  if (const auto* q = std::get_if<RobotQuery>(&f.payload))
+    return f.src == kRobotId && q->want <= kWantWaypointsAfterLoss;
   return false;  // nothing else is addressed to a sensor on this schedule
 }
 
@@ -353,9 +354,10 @@ void ParallelSensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
   heard_any_at_ = ctx.now();
   if (const auto* u = std::get_if<DepthUpdate>(&frame.payload)) return on_depth_update(frame, *u, ctx.now());
   const auto& q = std::get<RobotQuery>(frame.payload);
-  // Waypoints are settled only once Final; before that the robot asks again.
-  if (frame.dst != id() || q.want == 0 || plan_->protocol != Protocol::kAdaptive) return;
-  if (q.want == 2) on_notice(ctx.now());
+  // Waypoints are settled only once Final; before that the robot asks again. The notice of a
+  // loss (kWantWaypointsAfterLoss) tells this sensor that the one before it is gone.
+  if (frame.dst != id() || q.want == kWantNextSensor || plan_->protocol != Protocol::kAdaptive) return;
+  if (q.want == kWantWaypointsAfterLoss) on_notice(ctx.now());
   if (logic_.state() == QuietState::kFinal) {
     handoff_due_ = true;
   } else {

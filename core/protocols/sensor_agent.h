@@ -27,9 +27,13 @@
 ///
 /// "Fresh" is newer in sequence space than the last token this sensor sent or handled; the
 /// answer is any newer DepthUpdate of the receiver, or its Ack. A give-up is an outcome, not a
-/// state: the sensor keeps serving the chain. Stopping and Stopped are final for the decision; a
-/// fresh token after the stop (only a misbehaving neighbour sends one) still runs its turn, and
-/// the sensor stays stopped. Beside the controller: the sensor's winch (moving until the motion
+/// state: the sensor keeps serving the chain. Stopping and Stopped are final for the decision, but
+/// for the robot's notice of a loss after the stop (RobotQuery want 2, ADAPTIVE: docs/faults.md):
+/// the told sensor re-links and starts a sweep numbered past the stop's, and a stopped sensor that
+/// takes a fresh token of a later iteration than its stop's adapts again (Passing), never moving
+/// the waypoints it handed to the robot; until it stops again it answers the robot with an Ack.
+/// Any other fresh token after the stop (only a misbehaving neighbour sends one) still runs its
+/// turn, and the sensor stays stopped. Beside the controller: the sensor's winch (moving until the motion
 /// timer), and in VORONOI the position report in flight (resent until its Ack).
 
 #include <memory>
@@ -135,6 +139,14 @@ class SensorAgent : public Agent {
   bool valid(const Frame& frame) const;
   void send_report(AgentContext& ctx);
   void handoff(NodeId to, AgentContext& ctx);
+  /// What it hands the robot: its waypoints, and those of sensors lost after the stop that the
+  /// re-link gave to sensors behind it (the robot is past those; docs/faults.md).
+  std::vector<size_t> robot_waypoints() const;
+  /// It handed waypoint w to the robot: w stays where it is.
+  bool frozen(size_t w) const;
+  /// The robot gave up on a sensor and tells this one (kWantWaypointsAfterLoss): mark it lost and,
+  /// the network having stopped, start a sweep that re-opens the adaptation.
+  void on_loss_notice(const RobotQuery& q, AgentContext& ctx);
   bool expected_token(const Frame& frame, const DepthUpdate& update, SimTime now);
   /// The nearest live sensor after / before s on the chain, as far as this sensor knows.
   std::optional<size_t> live_after(size_t s) const;
@@ -183,6 +195,12 @@ class SensorAgent : public Agent {
   int reopened_ = 0;     // times the first sensor re-opened its convergence test
   std::vector<double> objectives_;
   std::optional<NodeId> unanswered_;  // set when it gave up on a node
+  // after the stop (docs/faults.md, "After the stop")
+  bool handed_ = false;                  // it handed its waypoints to the robot
+  std::vector<size_t> frozen_;           // the waypoints it handed: where the robot went, fixed
+  bool readapting_ = false;              // the network re-opened after the stop
+  bool owes_handoff_ = false;            // it acknowledged a query while re-adapting: hand over at the stop
+  std::vector<size_t> lost_after_stop_;  // sensors it found lost through the robot's notice or since
   // relays
   std::vector<std::uint16_t> report_ids_;
   std::vector<WirePoint> report_points_;
