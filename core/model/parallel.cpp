@@ -148,7 +148,8 @@ ParallelSensor::Turn ParallelSensor::take_turn() {
     }
   }
   // Frozen (its waypoints handed to the robot): itself only, own_'s first.
-  for (size_t i = 0; i < (frozen_ ? 1 : own_.size()); ++i) turn.largest_move_m = std::max(turn.largest_move_m, move(own_[i]));
+  for (size_t i = 0; i < (frozen_ ? 1 : own_.size()); ++i)
+    turn.largest_move_m = std::max(turn.largest_move_m, move(own_[i]));
   const double j = term();
   terms_.push_back(j);
   const bool converged = rule_.update(turns_ - rule_from_, j);

@@ -123,7 +123,7 @@ class ParallelSensor {
   ConvergenceRule rule_;
   int rule_from_ = 0;  // its turns before the rule's re-opening (relink): the rule counts from here
   int reopened_ = 0;
-  bool frozen_ = false;  // freeze_waypoints()
+  bool frozen_ = false;      // freeze_waypoints()
   double quiet_term_ = 0.0;  // its term when it went quiet
   int turns_ = 0;
   int final_turn_ = 0;

@@ -80,10 +80,10 @@ void AdaptiveRobot::on_reached_point(AgentContext& ctx) {
 }
 
 void AdaptiveRobot::on_ack(size_t s, const Ack&, AgentContext& ctx) {
-  // The sensor it asks is there but not final yet (the parallel schedule): no back-off, ask
-  // again in a timeout (a cycle of the schedule).
+  // The sensor it asks is there but not ready yet (not Final on the parallel schedule; re-adapting
+  // after the robot's notice on the token chain): no give-up. It has heard the notice, if any.
   if (!waiting_reply_ || !ask_ || s != *ask_) return;
-  after_loss_ = false;  // it has heard the notice
+  after_loss_ = false;
   retries_ = 0;
   unheard_queries_ = 0;
   if (plan_.parallel()) return ctx.set_timer(kQueryTimer, plan_.timeout_s);

@@ -143,8 +143,11 @@ NetworkPlan NetworkPlan::make(const ProtocolConfig& config, const SensingObjecti
   const size_t largest = std::max(in_slot, bytes(frames.report));
   // A slot carries one DepthUpdate or one hand-off (no position report runs with the controller).
   if (p.parallel()) {
-    const Frame query{kRobotId, p.initial.sensor_ids.empty() ? NodeId{0} : p.sensor_id(0), 0, RobotQuery{1, {}}};
-    p.tdma = make_tdma(p, in_slot, bytes(query));
+    // The robot's slot: its query, the notice of a loss (want 2: a tail bit under packed) included.
+    const NodeId to = p.initial.sensor_ids.empty() ? NodeId{0} : p.sensor_id(0);
+    const Frame query{kRobotId, to, 0, RobotQuery{kWantWaypoints, {}}};
+    const Frame notice{kRobotId, to, 0, RobotQuery{kWantWaypointsAfterLoss, {}}};
+    p.tdma = make_tdma(p, in_slot, std::max(bytes(query), bytes(notice)));
   }
   if (!p.config.channel.ideal) {
     // Long enough for the largest frame there and its answer back, over the range, plus a guard.

@@ -166,13 +166,13 @@ void ParallelSensorAgent::give_waypoints_of(size_t from, size_t to) {
 void ParallelSensorAgent::on_notice(SimTime now) {
   // The robot asks the sensors in order: it gave up on the one before this one, and it has the
   // waypoints of the sensors before that one, from their owners (they stay theirs).
-  if (index_ == 0) return;
+  // The robot's resends say the same until its Ack; they change nothing (and the sensor it named
+  // may have answered by then, alive: on_named).
+  if (index_ == 0 || told_) return;
   const size_t gone = index_ - 1;
-  if (!told_) {
-    told_ = true;
-    for (size_t w = 0; w < plan_->owners.size(); ++w) {
-      if (plan_->owners[w] < gone) given_[w] = plan_->owners[w];
-    }
+  told_ = true;
+  for (size_t w = 0; w < plan_->owners.size(); ++w) {
+    if (plan_->owners[w] < gone) given_[w] = plan_->owners[w];
   }
   if (lost_[gone]) return;  // found already: its waypoints are ours or the robot's
   give_waypoints_of(gone, index_);
@@ -185,8 +185,9 @@ void ParallelSensorAgent::on_notice(SimTime now) {
 
 void ParallelSensorAgent::on_named(size_t sender, size_t named, SimTime now) {
   if (named == index_) {
-    // The robot went past this sensor, alive: the sender hands its waypoints. Answer, so that the
-    // sender takes it back into the chain.
+    // The robot went past this sensor, alive: the sender (its chain neighbour, told by the robot)
+    // hands its waypoints. Answer, so that the sender takes it back into the chain.
+    if (logic_.live_prev() != sender && logic_.live_next() != sender) return;
     give_waypoints_of(index_, sender);
     logic_.freeze_waypoints();
     repeat_final_ = true;
@@ -241,7 +242,8 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
   if (!was_final && logic_.state() == QuietState::kFinal) {
     final_round_ = round_ + 1;  // rounds count from 1, as run_parallel's
     final_at_ = ctx.now();
-    if (plan_->protocol == Protocol::kAdaptive && !logic_.live_prev() && !handed_) handoff_due_ = true;  // the robot may start
+    if (plan_->protocol == Protocol::kAdaptive && !logic_.live_prev() && !handed_)
+      handoff_due_ = true;  // the robot may start
   }
   if (logic_.depth(index_) != z_before) {
     z_from_ = position(ctx.now()).z_m;

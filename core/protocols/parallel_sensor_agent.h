@@ -133,7 +133,7 @@ class ParallelSensorAgent : public Agent {
   bool told_ = false;             // it had the robot's notice
   std::optional<size_t> notice_;  // the sensor it re-linked past on the notice: named in token_to until Final
   bool handed_ = false;           // it handed its waypoints to the robot
-  std::vector<size_t> marked_;   // the sensors lost_ marks, in the order it found them
+  std::vector<size_t> marked_;    // the sensors lost_ marks, in the order it found them
   std::vector<std::pair<NodeId, SimTime>> lost_at_;
   std::vector<SimTime> heard_at_;  // per sensor: its last frame heard, or when it became a neighbour
   SimTime heard_any_at_ = 0.0;     // the last frame heard from anyone

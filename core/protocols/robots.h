@@ -73,7 +73,7 @@ class AdaptiveRobot : public RobotAgent {
   std::vector<bool> have_;    // waypoints queued or visited
   bool any_handed_ = false;
   std::optional<size_t> last_handed_;  // the last sensor that handed over
-  bool after_loss_ = false;            // it gave up on the sensor it asked before ask_: tell ask_
+  bool after_loss_ = false;            // it gave up on the sensor before ask_: tell ask_ (until its Ack or hand-off)
   bool asked_back_ = false;            // the last sensor was gone: it asked last_handed_ again
   int acks_ = 0;                       // Acks of the query outstanding (the token chain backs off)
   size_t poll_ = 0;                    // the sensor it polls at the start (the first it believes live)

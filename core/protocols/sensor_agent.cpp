@@ -107,7 +107,8 @@ bool SensorAgent::valid(const Frame& f) const {
       if (!plan_->sensor_index(r->ids[i]) || r->positions[i].z_cm > max_cm) return false;
     }
   } else if (const auto* q = std::get_if<RobotQuery>(&f.payload)) {
-    if (q->want > kWantWaypointsAfterLoss) return false;
+    // Only the robot asks; a notice of a loss (want 2) from anyone else would cut the chain.
+    if (f.src != kRobotId || q->want > kWantWaypointsAfterLoss) return false;
   }
   return true;
 }
@@ -541,7 +542,8 @@ void SensorAgent::on_robot_query(const Frame& frame, const RobotQuery& q, AgentC
     ctx.send(Frame{id(), frame.src, frame.seq, next}, Phase::kTraversal);
     return;
   }
-  if (q.want == kWantWaypointsAfterLoss && plan_->run_controller && (controller_finished() || readapting_)) {
+  if (q.want == kWantWaypointsAfterLoss && plan_->protocol == Protocol::kAdaptive && plan_->run_controller &&
+      (controller_finished() || readapting_)) {
     on_loss_notice(q, ctx);
   }
   if (readapting_ && !controller_finished()) {

@@ -32,8 +32,10 @@
 /// the told sensor re-links and starts a sweep numbered past the stop's, and a stopped sensor that
 /// takes a fresh token of a later iteration than its stop's adapts again (Passing), never moving
 /// the waypoints it handed to the robot; until it stops again it answers the robot with an Ack.
-/// Any other fresh token after the stop (only a misbehaving neighbour sends one) still runs its
-/// turn, and the sensor stays stopped. Beside the controller: the sensor's winch (moving until the motion
+/// (A neighbour's watchdog sweep of a later iteration, from one that missed the stop on a lossy
+/// channel, re-opens it the same way; none of the shipped lossy scenarios has one.) Any other
+/// fresh token after the stop (only a misbehaving neighbour sends one) still runs its turn, and
+/// the sensor stays stopped. Beside the controller: the sensor's winch (moving until the motion
 /// timer), and in VORONOI the position report in flight (resent until its Ack).
 
 #include <memory>

@@ -911,7 +911,9 @@ TEST(Faults, ParallelALossAfterFinalIsFoundByTheRobotsNotice) {
   EXPECT_EQ(pair->nodes.robot->lost().size(), 2u);
   EXPECT_TRUE(pair->sensor(6).told());
   for (size_t w = 0; w < pair->plan.owners.size(); ++w) {
-    if (pair->plan.owners[w] == 3 || pair->plan.owners[w] == 4) EXPECT_EQ(pair->sensor(6).plan().owners[w], 5u);
+    if (pair->plan.owners[w] == 3 || pair->plan.owners[w] == 4) {
+      EXPECT_EQ(pair->sensor(6).plan().owners[w], 5u);
+    }
   }
   EXPECT_EQ(pair->record.robot_path.back().x_m, 165.0);
   EXPECT_LE(pair->record.posterior_final, missing_reference({4, 5}, "parallel") + 0.0005);
@@ -945,8 +947,12 @@ TEST(Faults, ParallelTheRobotsNoticeTravelsInTokenTo) {
   EXPECT_TRUE(told.told());
   EXPECT_EQ(told.logic().live_prev(), std::optional<size_t>(3));
   for (size_t w = 0; w < plan.owners.size(); ++w) {
-    if (plan.owners[w] == 4) EXPECT_EQ(told.plan().owners[w], 5u) << "waypoint " << w;
-    if (plan.owners[w] < 4) EXPECT_EQ(told.plan().owners[w], plan.owners[w]) << "waypoint " << w;
+    if (plan.owners[w] == 4) {
+      EXPECT_EQ(told.plan().owners[w], 5u) << "waypoint " << w;
+    }
+    if (plan.owners[w] < 4) {
+      EXPECT_EQ(told.plan().owners[w], plan.owners[w]) << "waypoint " << w;
+    }
   }
   // Its round: the frame names sensor 5 (it is Active, not Final).
   ctx.t = plan.tdma.round_start(1);
@@ -965,7 +971,9 @@ TEST(Faults, ParallelTheRobotsNoticeTravelsInTokenTo) {
   EXPECT_EQ(before.lost()[0].first, NodeId{5});
   EXPECT_EQ(before.logic().live_next(), std::optional<size_t>(5));
   for (size_t w = 0; w < plan.owners.size(); ++w) {
-    if (plan.owners[w] == 4) EXPECT_EQ(before.plan().owners[w], 5u) << "waypoint " << w;
+    if (plan.owners[w] == 4) {
+      EXPECT_EQ(before.plan().owners[w], 5u) << "waypoint " << w;
+    }
   }
   // Sensor 5, alive, hears itself named: its waypoints are sensor 6's now, and it answers.
   ParallelSensorAgent self(plan, 4);
