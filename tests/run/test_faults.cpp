@@ -674,6 +674,23 @@ TEST(Faults, ARelinkedAwayPlanLivesUntilTheNextCallback) {
   }
 }
 
+// Only the robot's queries count on the token chain: a notice of a loss (want 2) from a sensor
+// would cut the chain there. It is refused, and nothing is marked lost.
+TEST(Faults, ANoticeFromAnyoneButTheRobotIsRefused) {
+  const Scenario s = network("");
+  const SensingObjective objective(s.column, s.covariance);
+  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
+  ClockContext ctx;
+  SensorAgent agent(plan, 4);  // sensor 5
+  agent.on_start(ctx);
+  const int sent = ctx.sent;
+  agent.on_frame(Frame{4, 5, 1, RobotQuery{kWantWaypointsAfterLoss, {}}}, ctx);
+  agent.on_frame(Frame{kPlannerId, 5, 2, RobotQuery{kWantWaypoints, {}}}, ctx);
+  EXPECT_EQ(agent.rejected(), 2);
+  EXPECT_TRUE(agent.lost().empty());
+  EXPECT_EQ(ctx.sent, sent);
+}
+
 /// The posterior error of the network with `killed` never there: the §5.9.5 missing-sensor
 /// reference run (reference mode, crashed at 0 s).
 double missing_reference(const std::vector<int>& killed, const std::string& schedule) {
@@ -982,6 +999,22 @@ TEST(Faults, ParallelTheRobotsNoticeTravelsInTokenTo) {
   EXPECT_TRUE(self.lost().empty());
   EXPECT_TRUE(self.logic().waypoints_frozen());
   EXPECT_TRUE(self.plan().shares[4].owned.empty());
+  // The name counts only from a chain neighbour: sensor 5 named by sensor 8 gives nothing away.
+  DepthUpdate from_far = std::get<DepthUpdate>(named->payload);
+  ParallelSensorAgent self_far(plan, 4);
+  self_far.on_start(ctx);
+  self_far.on_frame(Frame{8, kBroadcast, named->seq, from_far}, ctx);
+  EXPECT_FALSE(self_far.logic().waypoints_frozen());
+  EXPECT_EQ(self_far.plan().owners, plan.owners);
+  // Sensor 5 is heard (it answers, alive): sensor 6 takes it back, and the robot's notice resent
+  // before its Ack marks it lost no more.
+  DepthUpdate alive;
+  alive.phase = static_cast<std::uint8_t>(TokenPhase::kActive);
+  alive.entries = {{5, 1000}};
+  told.on_frame(Frame{5, kBroadcast, 50, alive}, ctx);
+  ASSERT_EQ(told.logic().live_prev(), std::optional<size_t>(4));
+  told.on_frame(Frame{kRobotId, 6, 2, RobotQuery{2, {}}}, ctx);
+  EXPECT_EQ(told.logic().live_prev(), std::optional<size_t>(4));
   // A sensor two away (sensor 8) is no neighbour of sensor 5: nothing changes.
   ParallelSensorAgent far(plan, 7);
   far.on_start(ctx);
