@@ -128,6 +128,27 @@ assert r['id'] == 4; print(repr(r['lost_at_s']))" "$work/dds/report.json") || fa
     "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs (at_iteration)"
     grep -q '"lost_at_iteration": 4' "$work/dds/report.json" || fail "the report does not list sensor 3 at iteration 4"
     grep -q "sensor 3 crashed at simulated time" "$work/dds/logs/channel.log" || fail "the emulator did not kill sensor 3"
+    # ... and the robot's notice (RobotQuery.want = 2, docs/faults.md): on bench/faults.sh's network
+    # a kill the network cannot see (after the stop on the token chain, sensor 7 ahead of the robot;
+    # after its neighbours knew sensor 5 Final on the parallel schedule) is found by the robot's
+    # give-up and re-adapted for (more iterations than without the kill); equal to aquapath-sim.
+    for case in "sequential 7@1400" "parallel 5@300"; do
+      set -- $case
+      sed "s/^adaptive: {\(.*\)}/adaptive: {\1, schedule: $1}\nchannel: {bit_rate_bps: 300, frame_overhead_bytes: 8, sound_speed_mps: 1500, range_m: 40}/; /missing:/d" \
+        "$src/deploy/scenarios/thesis-5-9-5-missing.yaml" >"$work/notice.yaml"
+      grep -q "schedule: $1" "$work/notice.yaml" || fail "sed"
+      AQUAPATH_BIN="$build" timeout 300 "$src/deploy/run.sh" "$work/notice.yaml" --algorithm adaptive --run "$run" \
+        --domain "$domain" --kill "$2" --out "$work/dds" >/dev/null 2>&1 || fail "run.sh (notice, $1) exited $?"
+      "$sim" run "$work/notice.yaml" --algorithm adaptive --mode network --quiet --out "$work/clean" >/dev/null
+      { cat "$work/notice.yaml"; echo "faults: [{kind: crash, sensor: ${2%@*}, at_s: ${2#*@}}]"; } >"$work/crash.yaml"
+      "$sim" run "$work/crash.yaml" --algorithm adaptive --mode network --quiet --out "$work/sim" >/dev/null
+      "$sim" compare-reports "$work/dds/report.json" "$work/sim/report.json" || fail "the distributed report differs (notice, $1)"
+      python3 - "$work/dds/report.json" "$work/clean/report.json" <<'PY' || fail "no re-adaptation after the notice ($1)"
+import json, sys
+killed, clean = (json.load(open(f))["runs"][0] for f in sys.argv[1:3])
+sys.exit(not (killed["status"] == "degraded" and killed["iterations"] > clean["iterations"]))
+PY
+    done
     no_leftovers
     ;;
   restart)
