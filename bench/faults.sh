@@ -12,7 +12,8 @@
 # Per comparison it prints how many runs are worse / better and the worst margin (the largest
 # amount by which a run is worse), for every kill and split at the fault-free run's convergence
 # (a kill after it finds the network stopped: see docs/faults.md, "re-opening the adaptation"),
-# then against the own reference per kill time.
+# then against the own reference per kill time, and names the runs worse than their own reference
+# (one-SENSOR-T, two-A-B-T).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 sim="$1" step="${2:-100}" schedule="${3:-sequential}" give_up="${4:-}"
@@ -77,11 +78,13 @@ for kind in ("one", "two"):
             continue
         name = os.path.basename(p)
         killed, t = name.rsplit("-", 1)
-        rows.append((run(p), own_ref[killed], int(t)))
+        rows.append((run(p), own_ref[killed], int(t), name))
     status = {}
-    for r, _, _ in rows:
+    for r, *_ in rows:
         status[r["status"]] = status.get(r["status"], 0) + 1
-    deg = [(r, own, t) for r, own, t in rows if r["status"] == "degraded"]
+    deg = [(r, own, t) for r, own, t, _ in rows if r["status"] == "degraded"]
+    worse = [(n, r["posterior_error"]["final"] - own) for r, own, _, n in rows
+             if r["status"] == "degraded" and r["posterior_error"]["final"] > own]
     post = [r["posterior_error"]["final"] for r, _, _ in deg]
     sim_s = sorted(r["sim_time_s"] for r, _, _ in deg)
     print(f"{kind} sensor(s) killed: {len(rows)} runs, status {status}; degraded posterior "
@@ -100,4 +103,5 @@ for kind in ("one", "two"):
     for t in sorted({t for _, _, t in deg}):
         print(f"    kills at {t} s ({sum(1 for *_, u in deg if u == t)}): " +
               compare("vs own reference", [(r["posterior_error"]["final"], own) for r, own, u in deg if u == t]))
+    print("  worse than own reference: " + (", ".join(f"{n} ({m:+.4f})" for n, m in worse) or "none"))
 PY

@@ -15,7 +15,7 @@ ParallelSensor::ParallelSensor(const SensingObjective& objective, const Adaptive
                                size_t index)
     : objective_(objective),
       params_(params),
-      norm_(norm),
+      norm_(&norm),
       initial_(initial),
       hoods_(&hoods),
       shares_(&shares),
@@ -49,6 +49,19 @@ void ParallelSensor::relink(const std::vector<Neighbourhood>& hoods, const std::
   cap_.assign(own_.size(), params_.max_step_m);
   last_step_.assign(own_.size(), 0.0);
   if (turns_ >= params_.max_iterations) return;
+  state_ = QuietState::kActive;
+  rule_ = ConvergenceRule(params_);
+  rule_from_ = turns_;
+  converged_ = false;
+  ++reopened_;
+}
+
+void ParallelSensor::restart_from_plan() {
+  // One that has taken max_iterations turns moves no more: it stays where it is.
+  if (turns_ >= params_.max_iterations) return;
+  for (size_t i = 0; i < (frozen_ ? 1 : own_.size()); ++i) depth_[own_[i]] = initial_.node(own_[i]).z_m;
+  cap_.assign(own_.size(), params_.max_step_m);
+  last_step_.assign(own_.size(), 0.0);
   state_ = QuietState::kActive;
   rule_ = ConvergenceRule(params_);
   rule_from_ = turns_;
@@ -92,7 +105,7 @@ double ParallelSensor::move(size_t k) {
   // fifth (up to max_step_m) when it keeps its direction. Capped steps of the thesis' gain
   // otherwise circle the optimum for ever, which a sensor's own rule cannot tell from progress
   // once its neighbours circle too (the sequential sweep's global rule calls that quiet).
-  const double raw = -params_.k * combined_gradient_z(objective_, params_, norm_, known, nb.self_position, nb.x_lo_m,
+  const double raw = -params_.k * combined_gradient_z(objective_, params_, *norm_, known, nb.self_position, nb.x_lo_m,
                                                       nb.x_hi_m, k >= n, chain);
   const size_t slot = static_cast<size_t>(std::find(own_.begin(), own_.end(), k) - own_.begin());
   double& cap = cap_[slot];
@@ -123,7 +136,7 @@ double ParallelSensor::term() const {
     }
   }
   const SensorShare& share = (*shares_)[index_];
-  return local_objective(objective_, params_, norm_, known, share.slab_lo_m, share.slab_hi_m, pairs);
+  return local_objective(objective_, params_, *norm_, known, share.slab_lo_m, share.slab_hi_m, pairs);
 }
 
 ParallelSensor::Turn ParallelSensor::take_turn() {

@@ -75,6 +75,15 @@ class ParallelSensor {
   /// fresh step caps, unless it has taken max_iterations turns.
   void relink(const std::vector<Neighbourhood>& hoods, const std::vector<SensorShare>& shares,
               const std::vector<bool>& lost);
+  /// A loss was found in the network (docs/faults.md, "the loss wave"): it adapts again from the
+  /// deployment plan. Its own nodes go back to their planned depths (its waypoints only if they are
+  /// not frozen: the robot has those) and it re-opens as relink() does (Active, a fresh rule from
+  /// this turn, fresh step caps), unless it has taken max_iterations turns. What it knows of the
+  /// other nodes is kept (their owners' frames bring the news).
+  void restart_from_plan();
+  /// The objective's normalization from now on (outliving the sensor, or until the next call):
+  /// after a loss, the live layout's (docs/faults.md, "the loss wave").
+  void set_normalization(const Normalization& norm) { norm_ = &norm; }
   /// It has handed its waypoints to the robot (docs/faults.md, "after Final"): from now on it
   /// moves itself only (a re-link included); its waypoints, adopted ones too, stay where they are.
   void freeze_waypoints();
@@ -99,7 +108,7 @@ class ParallelSensor {
   bool converged() const { return converged_; }
   /// Its term of the objective after each turn it moved in.
   const std::vector<double>& terms() const { return terms_; }
-  /// Times a re-link re-opened it (see relink()).
+  /// Times it re-opened (relink(), restart_from_plan(); a loss its chain neighbour found counts twice).
   int reopened() const { return reopened_; }
 
  private:
@@ -108,7 +117,7 @@ class ParallelSensor {
 
   const SensingObjective& objective_;
   const AdaptiveParams& params_;
-  const Normalization& norm_;
+  const Normalization* norm_;
   const Layout& initial_;
   const std::vector<Neighbourhood>* hoods_;
   const std::vector<SensorShare>* shares_;

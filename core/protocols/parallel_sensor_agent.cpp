@@ -74,6 +74,8 @@ Frame ParallelSensorAgent::state_frame() {
     u.token_to = base_.sensor_id(*notice_);  // "the robot gave up on it; I re-linked past it"
   }
   join_due_ = false;
+  u.iteration = epoch_;  // the losses it knows of (the loss wave; 0 without one)
+  epoch_sent_ = epoch_;
   u.phase = phase_of(logic_.state());
   u.entries = entries();
   last_sent_ = u.entries;
@@ -121,6 +123,9 @@ void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now) {
   if (s >= lost_.size() || s == index_ || lost_[s] == lost) return;
   if (lost) {
     lost_[s] = true;
+    // Found it lost (its own watch, the robot's notice, a neighbour's name): a loss wave starts
+    // here (docs/faults.md): it adapts again from the plan, and its frames say so (epoch_).
+    ++epoch_;
     marked_.push_back(s);
     lost_at_.emplace_back(base_.sensor_id(s), now);
   } else {
@@ -135,6 +140,13 @@ void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now) {
     if (notice_ && !lost_[*notice_]) notice_.reset();  // it is back: nothing to name
   }
   relink(now);
+  if (lost) restart_from_plan();
+}
+
+void ParallelSensorAgent::restart_from_plan() {
+  logic_.restart_from_plan();
+  // A hand-off not sent yet waits for its Final again: the robot gets the re-adapted waypoints.
+  if (!handed_ && logic_.state() != QuietState::kFinal) handoff_due_ = false;
 }
 
 void ParallelSensorAgent::relink(SimTime now) {
@@ -146,6 +158,22 @@ void ParallelSensorAgent::relink(SimTime now) {
     plan_.reset();
   }
   const bool was_first = !logic_.live_prev();
+  // The objective's normalization is the live layout's, as if the lost sensors had never been
+  // deployed (reference mode's missing sensors): every sensor that knows the same losses has the same.
+  if (set(lost_)) {
+    Layout live;
+    live.waypoints = base_.initial.waypoints;
+    for (size_t s = 0; s < lost_.size(); ++s) {
+      if (lost_[s]) continue;
+      live.sensors.push_back(base_.initial.sensors[s]);
+      live.sensor_ids.push_back(base_.initial.sensor_ids[s]);
+    }
+    live_norm_ = std::make_unique<const Normalization>(make_normalization(*base_.objective, live));
+    logic_.set_normalization(*live_norm_);
+  } else {
+    logic_.set_normalization(base_.norm);
+    live_norm_.reset();
+  }
   logic_.relink(plan_->hoods, plan_->shares, lost_);
   // A new chain neighbour gets a full lost_after_s() from now before it can be lost in turn.
   if (const auto p = logic_.live_prev()) heard_at_[*p] = std::max(heard_at_[*p], now);
@@ -236,7 +264,6 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
   round_ += 2;
   if (plan_->parallel()) watch_neighbours(ctx);
   const bool was_final = logic_.state() == QuietState::kFinal;
-  const double z_before = logic_.depth(index_);
   // A restarted sensor knows nothing of its neighbours' depths until it hears them.
   if (!rejoined() || heard_neighbours()) logic_.take_turn();
   if (!was_final && logic_.state() == QuietState::kFinal) {
@@ -245,7 +272,8 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
     if (plan_->protocol == Protocol::kAdaptive && !logic_.live_prev() && !handed_)
       handoff_due_ = true;  // the robot may start
   }
-  if (logic_.depth(index_) != z_before) {
+  // The winch goes where the logic is (a loss wave may have reset it before this turn).
+  if (logic_.depth(index_) != z_to_) {
     z_from_ = position(ctx.now()).z_m;
     z_to_ = logic_.depth(index_);
     t_cmd_ = ctx.now();
@@ -255,7 +283,8 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
 
   // This round's frame: news first, then the robot's hand-off, then a heartbeat.
   const std::vector<DepthEntry> now_entries = entries();
-  const bool changed = logic_.state() != last_state_sent_ || repeat_final_ || now_entries.size() != last_sent_.size() ||
+  const bool changed = logic_.state() != last_state_sent_ || repeat_final_ || epoch_ != epoch_sent_ ||
+                       now_entries.size() != last_sent_.size() ||
                        !std::equal(now_entries.begin(), now_entries.end(), last_sent_.begin(),
                                    [](const DepthEntry& a, const DepthEntry& b) { return !differs(a, b); });
   std::optional<std::pair<Frame, Phase>> out;
@@ -343,6 +372,16 @@ void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate&
   }
   const auto state = static_cast<QuietState>(u.phase - static_cast<std::uint8_t>(TokenPhase::kActive));
   logic_.learn_state(sender, state);
+  // The loss wave: a sender that knows of more losses than this sensor (it found one, or heard of
+  // one) has adapted again from the plan; so does this one, and it passes the count on. A
+  // restarted sensor takes the count it first hears as it is: the network re-adapted before it
+  // came back, and it starts from where its winch stopped.
+  if (u.iteration > epoch_) {
+    const bool adopt = rejoined() && !epoch_heard_;
+    epoch_ = u.iteration;
+    if (!adopt) restart_from_plan();
+  }
+  epoch_heard_ = true;
   // A Final neighbour that has not heard our Final names us: say it again.
   if (u.token_to == id() && logic_.state() == QuietState::kFinal) repeat_final_ = true;
 }

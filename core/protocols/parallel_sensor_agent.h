@@ -41,6 +41,12 @@
 /// After the robot's notice, the told sensor names the lost sensor in token_to until it is Final;
 /// a chain neighbour of the named sensor that hears it re-links past it too (its waypoints go to
 /// the sender). A sensor that has handed its waypoints moves itself only from then on.
+/// The loss wave: a sensor that finds a loss (any of the above) restarts its adaptation from the
+/// plan (ParallelSensor::restart_from_plan) and counts it; its DepthUpdates carry the count of
+/// losses it knows of in `iteration` (0, as without faults, until it knows of one). A sensor that
+/// hears a higher count than its own restarts from the plan too and takes that count, so the whole
+/// chain adapts again without the lost sensor, as the missing-sensor run does (docs/faults.md).
+/// Its normalization is the live layout's from the loss on.
 
 #include <map>
 #include <memory>
@@ -111,6 +117,8 @@ class ParallelSensorAgent : public Agent {
   void watch_neighbours(AgentContext& ctx);
   /// Sensor s lost (true) or back (false): re-link.
   void set_lost(size_t s, bool lost, SimTime now);
+  /// The loss wave: the logic adapts again from the plan (ParallelSensor::restart_from_plan).
+  void restart_from_plan();
   /// Recomputes plan_ from lost_, restarted_ and given_ and re-links the logic to it.
   void relink(SimTime now);
   /// The robot's notice (RobotQuery.want = 2): it gave up on the sensor before this one.
@@ -150,6 +158,12 @@ class ParallelSensorAgent : public Agent {
   NodeId waiting_for() const;
   bool repeat_final_ = false;
   bool join_due_ = false;  // a restarted sensor's first round: announce itself
+  // The loss wave (docs/faults.md): the losses it knows of, found by itself or heard in a frame's
+  // `iteration` (0 on this schedule without a loss); each new one restarts it from the plan.
+  std::unique_ptr<const Normalization> live_norm_;  // the live layout's normalization (relink): lost sensors left out
+  std::uint16_t epoch_ = 0;
+  std::uint16_t epoch_sent_ = 0;
+  bool epoch_heard_ = false;  // a restarted sensor: it has heard a frame since its restart
   bool handoff_due_ = false;
   std::optional<std::uint16_t> ack_due_;  // the robot's query to acknowledge (not final yet)
   std::optional<Frame> slot_frame_;       // to send at its slot

@@ -850,9 +850,11 @@ robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 165, z_m: 10}}
 }
 
 // On the parallel schedule the lost sensor's neighbours re-open (Active again, a fresh rule and
-// step caps, the adopted waypoints moved too) and the run ends within 0.003 of its missing-sensor
-// reference (measured: 0.0001 above, 0.0016 below). Before, they went quiet again after patience
-// turns without moving the adopted waypoints: 0.0094 and 0.0089 above it.
+// step caps, the adopted waypoints moved too), and so does every other live sensor: the loss
+// wave (docs/faults.md) restarts the network from the plan. The run ends within 0.003 of its
+// missing-sensor reference (measured with the wave: 0.0051 and 0.0028 below it; with the
+// neighbours alone re-opening, 0.0001 above and 0.0016 below). Before the re-opening they went
+// quiet again after patience turns without moving the adopted waypoints: 0.0094 and 0.0089 above it.
 TEST(Faults, ParallelNeighboursOfALossReOpen) {
   for (int killed : {5, 2}) {
     const auto r = run_parallel_network(kills({killed}, 200));
@@ -860,13 +862,37 @@ TEST(Faults, ParallelNeighboursOfALossReOpen) {
     EXPECT_LE(r->record.posterior_final, missing_reference({killed}, "parallel") + 0.003) << "sensor " << killed;
     for (int nb : {killed - 1, killed + 1}) {
       EXPECT_GE(r->sensor(nb).logic().reopened(), 1) << "sensor " << nb;
-      EXPECT_EQ(r->sensor(nb).logic().state(), QuietState::kFinal) << "sensor " << nb;
     }
+    // The wave: every live sensor re-opened (before it, the others stayed as they were), and all
+    // ended Final.
     for (int other = 1; other <= 10; ++other) {
-      if (std::abs(other - killed) > 1) {
-        EXPECT_EQ(r->sensor(other).logic().reopened(), 0) << "sensor " << other;
-      }
+      if (other == killed) continue;
+      EXPECT_GE(r->sensor(other).logic().reopened(), 1) << "sensor " << other;
+      EXPECT_EQ(r->sensor(other).logic().state(), QuietState::kFinal) << "sensor " << other;
     }
+  }
+}
+
+// A sensor dead from the start (docs/faults.md, "the loss wave"). Its neighbours adapt for
+// lost_after_s() round its planned depth before they find it lost; re-adapting from there ended
+// worse than the run without it: 0.0022, 0.0056, 0.0011, 0.0062 and 0.0020 above the
+// missing-sensor reference for sensors 4 to 8 (bench/faults.sh ... parallel, t = 0). The finders
+// now restart from the plan and their frames carry the count of losses they know of; every sensor
+// that hears a higher count restarts too and passes it on. Measured: 0.0055 to 0.0068 below the
+// reference; asserted: no worse than it. Every live sensor took the count (1) and re-opened.
+TEST(Faults, ParallelASensorDeadFromTheStartIsNoWorseThanItsMissingSensorReference) {
+  for (int killed : {4, 5, 6, 7, 8}) {
+    const auto r = run_parallel_network(kills({killed}, 0));
+    ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+    const double ref = missing_reference({killed}, "parallel");
+    EXPECT_LE(r->record.posterior_final, ref) << "sensor " << killed << ": " << r->record.posterior_final - ref;
+    EXPECT_EQ(finders(*r, static_cast<NodeId>(killed)).size(), 2u) << "sensor " << killed;
+    for (int other = 1; other <= 10; ++other) {
+      if (other == killed) continue;
+      EXPECT_GE(r->sensor(other).logic().reopened(), 1) << "sensor " << other;
+      EXPECT_EQ(r->sensor(other).logic().state(), QuietState::kFinal) << "sensor " << other;
+    }
+    EXPECT_EQ(r->record.robot_path.back().x_m, 165.0);
   }
 }
 
@@ -1021,6 +1047,64 @@ TEST(Faults, ParallelTheRobotsNoticeTravelsInTokenTo) {
   far.on_frame(*named, ctx);
   EXPECT_TRUE(far.lost().empty());
   EXPECT_EQ(far.plan().owners, plan.owners);
+}
+
+// The loss wave on the wire: the finder's frames carry the count of losses it knows of in
+// `iteration` (0 on this schedule otherwise). A sensor that hears a higher count restarts from
+// the plan (its nodes back at their planned depths, Active, re-opened) and sends the count on in
+// its next frame; an equal or lower count changes nothing. A restarted sensor takes the first
+// count it hears as it is (it starts from where its winch stopped).
+TEST(Faults, ParallelTheLossWaveTravelsInIteration) {
+  const Scenario s = parallel("");
+  const SensingObjective objective(s.column, s.covariance);
+  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
+  // Sensor 3 after a few rounds: it has moved.
+  KeepingContext ctx;
+  ParallelSensorAgent a(plan, 2);
+  a.on_start(ctx);
+  for (int r = 0; r < 6; ++r) {
+    ctx.t = plan.tdma.round_start(2 * r);
+    a.on_timer(1, ctx);
+    a.on_timer(2, ctx);
+  }
+  ASSERT_GT(a.logic().turns(), 0);
+  ASSERT_NE(a.logic().depth(2), plan.initial.sensors[2].z_m);
+  for (const Frame& f : ctx.sent) {
+    if (const auto* u = std::get_if<DepthUpdate>(&f.payload)) {
+      EXPECT_EQ(u->iteration, 0);  // no loss known: no count
+    }
+  }
+  const int reopened = a.logic().reopened();
+  DepthUpdate wave;
+  wave.phase = static_cast<std::uint8_t>(TokenPhase::kActive);
+  wave.entries = {{5, 1000}};
+  wave.iteration = 1;
+  a.on_frame(Frame{5, kBroadcast, 7, wave}, ctx);
+  EXPECT_EQ(a.logic().depth(2), plan.initial.sensors[2].z_m);
+  for (size_t w : plan.shares[2].owned) {
+    EXPECT_EQ(a.logic().depth(plan.sensor_count() + w), plan.initial.waypoints[w].z_m) << "waypoint " << w;
+  }
+  EXPECT_EQ(a.logic().state(), QuietState::kActive);
+  EXPECT_EQ(a.logic().reopened(), reopened + 1);
+  EXPECT_TRUE(a.lost().empty());  // a count, not a name: it re-links past nobody
+  // The same count again changes nothing.
+  a.on_frame(Frame{5, kBroadcast, 8, wave}, ctx);
+  EXPECT_EQ(a.logic().reopened(), reopened + 1);
+  // Its next round sends the count on.
+  ctx.sent.clear();
+  ctx.t = plan.tdma.round_start(12);
+  a.on_timer(1, ctx);
+  a.on_timer(2, ctx);
+  ASSERT_FALSE(ctx.sent.empty());
+  const auto* out = std::get_if<DepthUpdate>(&ctx.sent.back().payload);
+  ASSERT_NE(out, nullptr);
+  EXPECT_EQ(out->iteration, 1);
+  // A restarted sensor adopts the first count it hears: it stays at its winch's depth.
+  auto back = ParallelSensorAgent::restarted(plan, 2, 17.0);
+  back->on_start(ctx);
+  back->on_frame(Frame{5, kBroadcast, 9, wave}, ctx);
+  EXPECT_EQ(back->logic().depth(2), 17.0);
+  EXPECT_EQ(back->logic().reopened(), 0);
 }
 
 TEST(Faults, ParallelNeighboursFindACrashedSensorWithinTheBoundAndReLink) {
@@ -1200,10 +1284,13 @@ TEST(Faults, ParallelRestartBeforeItWasFoundLostAndOfTheFirstSensor) {
   EXPECT_EQ(first->record.robot_path.back().x_m, 165.0);
 }
 
+// The restart comes after the neighbours found sensor 5 lost (about 240 s) and before the run
+// without it ends (385 s; 423 s before the loss wave restarted the network from the plan, when
+// this restart was at 400 s).
 TEST(Faults, ParallelAlg1RestartRejoins) {
   const std::string crash = "  - {kind: crash, sensor: 5, at_s: 50}";
   const auto lost = run_parallel_network(crash, Algorithm::kDepth);
-  const auto r = run_parallel_network(crash + "\n  - {kind: restart, sensor: 5, at_s: 400}", Algorithm::kDepth);
+  const auto r = run_parallel_network(crash + "\n  - {kind: restart, sensor: 5, at_s: 300}", Algorithm::kDepth);
   ASSERT_EQ(r->record.status, "degraded") << r->record.message;
   ASSERT_EQ(r->record.restarted_sensors.size(), 1u);
   EXPECT_EQ(finders(*r, 5).size(), 2u);
@@ -1212,7 +1299,7 @@ TEST(Faults, ParallelAlg1RestartRejoins) {
   EXPECT_EQ(r->sensor(4).logic().live_next(), std::optional<size_t>(4));
   EXPECT_EQ(r->sensor(6).logic().live_prev(), std::optional<size_t>(4));
   EXPECT_NE(r->record.sensors[4].z_m, lost->record.sensors[4].z_m);
-  EXPECT_GT(r->record.sim_time_end_s, 400.0);
+  EXPECT_GT(r->record.sim_time_end_s, 300.0);
 }
 
 TEST(Faults, ParallelLossBurstIsSurvived) {
