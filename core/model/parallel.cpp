@@ -57,8 +57,12 @@ void ParallelSensor::relink(const std::vector<Neighbourhood>& hoods, const std::
 }
 
 void ParallelSensor::restart_from_plan() {
-  // One that has taken max_iterations turns moves no more: it stays where it is.
-  if (turns_ >= params_.max_iterations) return;
+  // One without the turns left to converge again (min_iterations and patience) keeps the layout it
+  // has: a restart then would end it near the plan, unconverged. relink() has re-opened it.
+  if (static_cast<long long>(turns_) + params_.min_iterations + params_.patience >
+      static_cast<long long>(params_.max_iterations)) {
+    return;
+  }
   for (size_t i = 0; i < (frozen_ ? 1 : own_.size()); ++i) depth_[own_[i]] = initial_.node(own_[i]).z_m;
   cap_.assign(own_.size(), params_.max_step_m);
   last_step_.assign(own_.size(), 0.0);

@@ -78,8 +78,10 @@ class ParallelSensor {
   /// A loss was found in the network (docs/faults.md, "the loss wave"): it adapts again from the
   /// deployment plan. Its own nodes go back to their planned depths (its waypoints only if they are
   /// not frozen: the robot has those) and it re-opens as relink() does (Active, a fresh rule from
-  /// this turn, fresh step caps), unless it has taken max_iterations turns. What it knows of the
-  /// other nodes is kept (their owners' frames bring the news).
+  /// this turn, fresh step caps), unless fewer than min_iterations + patience of its
+  /// max_iterations turns are left (it could not converge again: it keeps its layout, re-opened by
+  /// relink() if its neighbours changed). What it knows of the other nodes is kept (their owners'
+  /// frames bring the news).
   void restart_from_plan();
   /// The objective's normalization from now on (outliving the sensor, or until the next call):
   /// after a loss, the live layout's (docs/faults.md, "the loss wave").

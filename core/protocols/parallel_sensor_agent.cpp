@@ -119,13 +119,22 @@ double ParallelSensorAgent::lost_after_s(const NetworkPlan& plan) {
   return (beats + 1.0) * plan.tdma.cycle_s();
 }
 
-void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now) {
+std::uint16_t ParallelSensorAgent::loss_count_bound() const {
+  // What the packed codec carries in `iteration` (network_plan.cpp, codec_bounds), so that both
+  // codecs carry the same count.
+  const long long bound =
+      static_cast<long long>(plan_->params.max_iterations) + static_cast<long long>(plan_->sensor_count()) + 1;
+  return static_cast<std::uint16_t>(std::min<long long>(bound, 65535));
+}
+
+void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now, bool wave) {
   if (s >= lost_.size() || s == index_ || lost_[s] == lost) return;
   if (lost) {
     lost_[s] = true;
     // Found it lost (its own watch, the robot's notice, a neighbour's name): a loss wave starts
-    // here (docs/faults.md): it adapts again from the plan, and its frames say so (epoch_).
-    ++epoch_;
+    // here (docs/faults.md): it adapts again from the plan, and its frames say so (epoch_). The
+    // count saturates at what the frames carry.
+    if (wave && epoch_ < loss_count_bound()) ++epoch_;
     marked_.push_back(s);
     lost_at_.emplace_back(base_.sensor_id(s), now);
   } else {
@@ -140,7 +149,7 @@ void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now) {
     if (notice_ && !lost_[*notice_]) notice_.reset();  // it is back: nothing to name
   }
   relink(now);
-  if (lost) restart_from_plan();
+  if (lost && wave) restart_from_plan();
 }
 
 void ParallelSensorAgent::restart_from_plan() {
@@ -158,7 +167,8 @@ void ParallelSensorAgent::relink(SimTime now) {
     plan_.reset();
   }
   const bool was_first = !logic_.live_prev();
-  // The objective's normalization is the live layout's, as if the lost sensors had never been
+  // The objective's normalization is the live layout's as far as this sensor knows it (its lost_;
+  // a sensor restarted by a count alone names nobody and keeps the plan's), as if the lost sensors had never been
   // deployed (reference mode's missing sensors): every sensor that knows the same losses has the same.
   if (set(lost_)) {
     Layout live;
@@ -239,7 +249,8 @@ void ParallelSensorAgent::watch_neighbours(AgentContext& ctx) {
   // Final may fall silent (its depths are settled, nobody waits for its news).
   const double limit = lost_after_s(*plan_);
   // Heard nobody for half of it: it may be the one cut off (a silent window), so wait three times as long.
-  const double wait = ctx.now() - heard_any_at_ > 0.5 * limit ? 3.0 * limit : limit;
+  const bool heard_nobody = ctx.now() - heard_any_at_ > 0.5 * limit;
+  const double wait = heard_nobody ? 3.0 * limit : limit;
   // The channel is the deployment's (re-linking leaves it as it is).
   const ChannelConfig& c = base_.config.channel;
   const double x = plan_->initial.sensors[index_].x_m;
@@ -253,7 +264,9 @@ void ParallelSensorAgent::watch_neighbours(AgentContext& ctx) {
       // After the robot's notice a silent sensor before it died before it handed its waypoints
       // (the robot went past it): this sensor hands them. One out of range (cut) had handed.
       if (told_ && !cut && *nb < index_) give_waypoints_of(*nb, index_);
-      set_lost(*nb, true, ctx.now());
+      // Having heard nobody, it is more likely the one cut off (a silent window): it re-links, but
+      // starts no loss wave, or on its return its count would restart the whole network again.
+      set_lost(*nb, true, ctx.now(), /*wave=*/!heard_nobody);
       changed = true;
       break;
     }
@@ -328,6 +341,7 @@ void ParallelSensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
 bool ParallelSensorAgent::valid(const Frame& f) const {
   if (const auto* u = std::get_if<DepthUpdate>(&f.payload)) {
     if (!plan_->sensor_index(f.src) || !parallel_phase(u->phase)) return false;
+    if (u->iteration > loss_count_bound()) return false;  // the loss count (the loss wave)
     const auto max_cm = depth_to_wire(plan_->objective->column().depth_m);
     for (const DepthEntry& e : u->entries) {
       if (e.depth_cm > max_cm) return false;

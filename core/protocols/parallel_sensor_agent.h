@@ -46,7 +46,11 @@
 /// losses it knows of in `iteration` (0, as without faults, until it knows of one). A sensor that
 /// hears a higher count than its own restarts from the plan too and takes that count, so the whole
 /// chain adapts again without the lost sensor, as the missing-sensor run does (docs/faults.md).
-/// Its normalization is the live layout's from the loss on.
+/// A sensor that knows which sensors are lost (it found them, was told, or heard them named) uses
+/// the live layout's normalization from then on; one restarted by a count alone keeps the plan's
+/// (the count names nobody). The count saturates at loss_count_bound(); a frame with more is
+/// refused. A sensor that heard nobody for a while re-links without a wave (it is more likely the
+/// one cut off), and one without min_iterations + patience turns left does not restart.
 
 #include <map>
 #include <memory>
@@ -115,8 +119,11 @@ class ParallelSensorAgent : public Agent {
 
   /// Looks at its chain neighbours at its round (the table's fault rule above).
   void watch_neighbours(AgentContext& ctx);
-  /// Sensor s lost (true) or back (false): re-link.
-  void set_lost(size_t s, bool lost, SimTime now);
+  /// Sensor s lost (true) or back (false): re-link. A loss counts for the loss wave (restart from
+  /// the plan, epoch_ + 1) unless `wave` is false.
+  void set_lost(size_t s, bool lost, SimTime now, bool wave = true);
+  /// The highest loss count a frame may carry (and epoch_ reaches): the packed codec's bound.
+  std::uint16_t loss_count_bound() const;
   /// The loss wave: the logic adapts again from the plan (ParallelSensor::restart_from_plan).
   void restart_from_plan();
   /// Recomputes plan_ from lost_, restarted_ and given_ and re-links the logic to it.

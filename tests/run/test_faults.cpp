@@ -1107,6 +1107,45 @@ TEST(Faults, ParallelTheLossWaveTravelsInIteration) {
   EXPECT_EQ(back->logic().reopened(), 0);
 }
 
+// The loss count is bounded: a frame with more than the packed codec carries (max_iterations +
+// sensors + 1) is refused and restarts nobody, so one frame cannot push the count out of reach.
+TEST(Faults, ParallelALossCountAboveTheBoundIsRefused) {
+  const Scenario s = parallel("");
+  const SensingObjective objective(s.column, s.covariance);
+  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
+  KeepingContext ctx;
+  ParallelSensorAgent a(plan, 2);
+  a.on_start(ctx);
+  const auto bound = static_cast<std::uint16_t>(s.adaptive.max_iterations + 10 + 1);
+  DepthUpdate u;
+  u.phase = static_cast<std::uint8_t>(TokenPhase::kActive);
+  u.entries = {{4, 1000}};
+  u.iteration = static_cast<std::uint16_t>(bound + 1);
+  a.on_frame(Frame{4, kBroadcast, 7, u}, ctx);
+  EXPECT_EQ(a.rejected(), 1);
+  EXPECT_EQ(a.logic().reopened(), 0);
+  u.iteration = bound;  // the bound itself is a count like any other
+  a.on_frame(Frame{4, kBroadcast, 8, u}, ctx);
+  EXPECT_EQ(a.rejected(), 1);
+  EXPECT_EQ(a.logic().reopened(), 1);
+}
+
+// A sensor cut off for long (a silent window longer than 3 lost_after_s) finds its neighbours,
+// and theirs, lost one after the other while it hears nobody. It re-links past them but starts no
+// loss wave: on its return its frames carry the count it heard before the window, and the rest of
+// the network restarts from the plan once, for its own loss, not again for the cut-off sensor's
+// finds.
+TEST(Faults, ParallelACutOffSensorStartsNoSecondWave) {
+  const auto r = run_parallel_network("  - {kind: silent, sensor: 7, from_s: 20, to_s: 2400}");
+  ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+  EXPECT_GE(r->sensor(7).lost().size(), 2u);  // it found its neighbours lost while cut off
+  EXPECT_EQ(finders(*r, 7).size(), 2u);       // and they found it
+  for (int other : {1, 2, 3, 4, 10}) {
+    EXPECT_EQ(r->sensor(other).logic().reopened(), 1) << "sensor " << other;
+  }
+  EXPECT_GT(r->record.sim_time_end_s, 2400.0);  // it came back before the end
+}
+
 TEST(Faults, ParallelNeighboursFindACrashedSensorWithinTheBoundAndReLink) {
   const auto clean = run_parallel_network("");
   ASSERT_EQ(clean->record.status, "ok") << clean->record.message;
