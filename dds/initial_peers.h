@@ -8,6 +8,7 @@
 /// processes of one host and domain consecutive ids from 0 (the next free port), so the run's
 /// own participants are all within it. Unset: ids 0..255, as before.
 
+#include <fastdds/rtps/common/PortParameters.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
 #include <cstdint>
@@ -43,15 +44,33 @@ inline std::uint32_t initial_peers_range(const char* participants) {
   return range < kAllParticipantIds ? range : kAllParticipantIds;
 }
 
+/// How many participant ids of `domain` have unicast ports (metatraffic and user, the larger
+/// offset) within 65 535 for the participant's port parameters, at most kAllParticipantIds. With
+/// the defaults that is 256 up to domain 230, 188 on domain 231 and 63 on domain 232: Fast DDS
+/// refuses a participant whose initial peers range reaches past the last port ("Calculated port
+/// number is too high"), and no participant can have those ids anyway.
+inline std::uint32_t participant_ids_with_ports(const eprosima::fastrtps::rtps::PortParameters& port, int domain) {
+  const long long offset = port.offsetd1 > port.offsetd3 ? port.offsetd1 : port.offsetd3;
+  const long long first = static_cast<long long>(port.portBase) +
+                          static_cast<long long>(port.domainIDGain) * (domain < 0 ? 0 : domain) + offset;
+  if (first > 65535) return 1;  // the domain itself is out of reach; Fast DDS says so
+  if (port.participantIDGain == 0) return kAllParticipantIds;
+  const long long ids = (65535 - first) / port.participantIDGain + 1;
+  return ids < static_cast<long long>(kAllParticipantIds) ? static_cast<std::uint32_t>(ids) : kAllParticipantIds;
+}
+
 /// The range for this process, from its environment.
 inline std::uint32_t initial_peers_range() { return initial_peers_range(std::getenv("AQUAPATH_PARTICIPANTS")); }
 
-/// Sets the participant's initial peers range and, for a run of known size, its initial
-/// announcements (see above).
+/// Sets the participant's initial peers range on `domain` (no further than the domain's ports
+/// reach: participant_ids_with_ports) and, for a run of known size, its initial announcements
+/// (see above).
 inline void configure_initial_peers(eprosima::fastdds::dds::DomainParticipantQos& qos,
-                                    eprosima::fastdds::rtps::UDPv4TransportDescriptor& udp) {
+                                    eprosima::fastdds::rtps::UDPv4TransportDescriptor& udp, int domain) {
   const char* participants = std::getenv("AQUAPATH_PARTICIPANTS");
-  udp.maxInitialPeersRange = initial_peers_range(participants);
+  const std::uint32_t range = initial_peers_range(participants);
+  const std::uint32_t reach = participant_ids_with_ports(qos.wire_protocol().port, domain);
+  udp.maxInitialPeersRange = range < reach ? range : reach;
   if (participants != nullptr) {
     qos.wire_protocol().builtin.discovery_config.initial_announcements.count = kInitialAnnouncements;
   }

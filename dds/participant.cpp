@@ -162,7 +162,7 @@ Participant::Participant(int domain, const std::string& name, const NetworkConfi
     // on to a transport the participant brings itself.
     udp->sendBufferSize = qos.transport().send_socket_buffer_size;
     udp->receiveBufferSize = qos.transport().listen_socket_buffer_size;
-    configure_initial_peers(qos, *udp);  // the run's participant ids, not 256 (dds/initial_peers.h)
+    configure_initial_peers(qos, *udp, domain);  // the run's participant ids, not 256 (dds/initial_peers.h)
     qos.transport().user_transports.push_back(udp);
   }
   auto& builtin = qos.wire_protocol().builtin;

@@ -16,6 +16,7 @@
 
 #include "aquapathPubSubTypes.h"
 #include "dds/discovery_probe.h"
+#include "dds/initial_peers.h"
 #include "dds/participant.h"
 #include "dds/topics.h"
 
@@ -129,7 +130,10 @@ TEST(Profiles, AnInterfaceReplacesTheProfilesTransport) {
   auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(
       qos.transport().user_transports.front());
   ASSERT_TRUE(udp);
-  EXPECT_EQ(udp->maxInitialPeersRange, 256u);  // ours (dds/initial_peers.h), not the profile's 33
+  // Ours (dds/initial_peers.h), not the profile's 33: every id of the domain whose ports fit (256
+  // up to domain 230, 188 on this test's domain 231).
+  EXPECT_EQ(udp->maxInitialPeersRange, participant_ids_with_ports(qos.wire_protocol().port, test_domain()));
+  EXPECT_GT(udp->maxInitialPeersRange, 33u);
   ASSERT_EQ(udp->interfaceWhiteList.size(), 1u);
   EXPECT_EQ(udp->interfaceWhiteList.front(), "127.0.0.1");
   EXPECT_NEAR(seconds(qos.wire_protocol().builtin.discovery_config.leaseDuration), 7.0, 1e-9);  // still the profile's
