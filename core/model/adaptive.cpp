@@ -149,6 +149,7 @@ AdaptiveController::AdaptiveController(const SensingObjective& objective, const 
   for (size_t k = 0; k < layout_.node_count(); ++k) {
     layout_.node(k).z_m = quantize_depth(objective.column().clamp_depth(layout_.node(k).z_m));
   }
+  initial_ = layout_;
 }
 
 double AdaptiveController::move(size_t k) {
@@ -183,6 +184,20 @@ void AdaptiveController::relink(std::vector<Neighbourhood> hoods, std::vector<Se
   hoods_ = std::move(hoods);
   shares_ = std::move(shares);
   lost_ = std::move(lost);
+}
+
+void AdaptiveController::restart_from_plan() {
+  const size_t n = layout_.sensors.size();
+  bool first = true;
+  for (size_t s = 0; s < n; ++s) {
+    if (s < lost_.size() && lost_[s]) continue;
+    layout_.sensors[s].z_m = initial_.sensors[s].z_m;
+    if (first) {
+      first = false;  // the first live sensor keeps its waypoints where they are
+      continue;
+    }
+    for (size_t w : shares_[s].owned) layout_.waypoints[w].z_m = initial_.waypoints[w].z_m;
+  }
 }
 
 AdaptiveController::Step AdaptiveController::iterate() {
@@ -264,6 +279,7 @@ AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& ini
       result.converged = true;
       break;
     }
+    if (!judged) controller.restart_from_plan();  // the next sweep adapts from the plan
   }
   result.final = controller.layout();
   result.lost = controller.lost();

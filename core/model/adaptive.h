@@ -166,6 +166,10 @@ class AdaptiveController {
   /// the next iteration on the sensors `lost` marks neither move nor add a term; their waypoints
   /// move with the sensors that adopted them, from where they are.
   void relink(std::vector<Neighbourhood> hoods, std::vector<SensorShare> shares, std::vector<bool> lost);
+  /// After the sweep that re-linked: every live sensor goes back to its initial depth and so do
+  /// the waypoints it owns, but the first live sensor's, as the network's restart on the token
+  /// chain does (SensorAgent::start_sweep, docs/faults.md).
+  void restart_from_plan();
   /// Per sensor: lost (relink); empty when nothing was lost.
   const std::vector<bool>& lost() const { return lost_; }
   const Layout& layout() const { return layout_; }
@@ -176,6 +180,7 @@ class AdaptiveController {
   AdaptiveParams params_;
   Normalization norm_;
   Layout layout_;
+  Layout initial_;  // layout_ at the start (quantized): restart_from_plan's depths
   Layout before_;
   std::vector<Neighbourhood> hoods_;
   std::vector<SensorShare> shares_;

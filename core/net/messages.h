@@ -55,13 +55,19 @@ enum class TokenPhase : std::uint8_t {
   kFinal = 7,   ///< parallel: settled for good
 };
 
+/// DepthUpdate.objective_partial of an outward token (kSensorsMove), which carries no sum: this
+/// sweep restarts the adaptation from the plan (docs/faults.md, "the restart on the token chain").
+/// Any other value there is 0, as before.
+inline constexpr float kRestartFromPlan = 1.0f;
+
 /// Depth controller state (Alg. 1 and Alg. 4): the sender's depth, its waypoints' depths and the
 /// depths it relays for nodes up to hops-1 away; the sweep token and its partial objective.
 struct DepthUpdate {
   std::uint16_t iteration = 0;
   std::uint8_t phase = 0;      ///< a TokenPhase: 0 sensors move, 1 waypoints move, 3 converged, 4 stopped; 5-7 parallel
   std::uint16_t token_to = 0;  ///< the sensor whose turn is next (0: none)
-  float objective_partial = 0.0f;  ///< running sum of the sweep's local objectives
+  float objective_partial =
+      0.0f;  ///< back tokens: running sum of the sweep's local objectives; outward: kRestartFromPlan or 0
   std::vector<DepthEntry> entries;
 };
 

@@ -199,10 +199,13 @@ void SensorAgent::take_turn(TokenPhase phase, float partial, AgentContext& ctx) 
     case TokenPhase::kConverged:
     case TokenPhase::kStopped:
       return stop(phase, ctx);
-    case TokenPhase::kSensorsMove:
-      move_self(ctx);
-      if (const auto next = live_after(index_)) return pass_token(*next, TokenPhase::kSensorsMove, 0.0f, ctx);
+    case TokenPhase::kSensorsMove: {
+      const bool restart = start_sweep(partial == kRestartFromPlan, ctx);
+      if (const auto next = live_after(index_)) {
+        return pass_token(*next, TokenPhase::kSensorsMove, restart ? kRestartFromPlan : 0.0f, ctx);
+      }
       return turn_back(0.0f, ctx);  // the last sensor turns the token round
+    }
     default:
       return turn_back(partial, ctx);  // kWaypointsMove, kWaypointsMoveRelinked
   }
@@ -237,6 +240,7 @@ void SensorAgent::close_sweep(float partial, AgentContext& ctx) {
   const double objective = finish_objective(partial, plan_->params, plan_->norm);
   objectives_.push_back(objective);
   bool judged = true;
+  bool restart_next = false;
   if (reopen_) {
     // The chain was re-linked in this sweep (a loss it found, or one the token brought back):
     // the convergence test starts afresh under the new topology with the next sweep,
@@ -249,6 +253,9 @@ void SensorAgent::close_sweep(float partial, AgentContext& ctx) {
     reopen_ = false;
     ++reopened_;
     judged = false;
+    // Before the stop, the next sweep restarts from the plan (its outward token says so). After
+    // it, the robot has part of the waypoints and the sensors behind it adapt from where they are.
+    restart_next = !readapting_;
   }
   const bool converged = judged && rule_.update(iteration_ - rule_from_, objective);
   if (converged || iteration_ >= plan_->params.max_iterations) {
@@ -262,8 +269,32 @@ void SensorAgent::close_sweep(float partial, AgentContext& ctx) {
     ctx.set_timer(kSelfTimer, 0.0);
     return;
   }
-  move_self(ctx);  // the next sweep's first turn
-  pass_token(*next, TokenPhase::kSensorsMove, 0.0f, ctx);
+  // The next sweep's first turn. After a re-opening before the stop the sweep restarts from the
+  // plan: its token says so to every other sensor. The first sensor goes back to its planned depth
+  // but keeps its waypoints where they are (docs/faults.md: restarting them too left the runs
+  // that lost sensor 1 worse than their reference).
+  if (restart_next) {
+    set_own(index_, plan_->initial.sensors[index_].z_m, ctx.now());
+    ++restarts_;
+  }
+  move_self(ctx);
+  pass_token(*next, TokenPhase::kSensorsMove, restart_next ? kRestartFromPlan : 0.0f, ctx);
+}
+
+bool SensorAgent::start_sweep(bool restart, AgentContext& ctx) {
+  if (restart) {
+    // The restart on the token chain (docs/faults.md): its nodes go back to their planned depths,
+    // the waypoints the robot has excepted, and the sweep adapts from there, as the network
+    // without the lost sensor does from its deployment.
+    const size_t n = plan_->sensor_count();
+    set_own(index_, plan_->initial.sensors[index_].z_m, ctx.now());
+    for (size_t w : plan_->shares[index_].owned) {
+      if (!frozen(w)) set_own(n + w, plan_->initial.waypoints[w].z_m, ctx.now());
+    }
+    ++restarts_;
+  }
+  move_self(ctx);
+  return restart;
 }
 
 void SensorAgent::stop(TokenPhase phase, AgentContext& ctx) {
@@ -641,8 +672,9 @@ void SensorAgent::route_around(AgentContext& ctx) {
     return;
   }
   if (gone > index_) {
-    // Outwards: it already moved itself; the last live sensor turns the token round.
-    if (const auto next = live_after(index_)) return pass_token(*next, phase, 0.0f, ctx);
+    // Outwards: it already moved itself; the last live sensor turns the token round. The token
+    // keeps its kRestartFromPlan (an outward token carries nothing else there).
+    if (const auto next = live_after(index_)) return pass_token(*next, phase, partial, ctx);
     return turn_back(0.0f, ctx);
   }
   // Back: its term is in the sum; the first live sensor closes the sweep.

@@ -102,6 +102,8 @@ class SensorAgent : public Agent {
   const std::vector<std::pair<NodeId, SimTime>>& lost() const { return lost_at_; }
   /// Times this sensor, as the first, re-opened its convergence test after a loss (docs/faults.md).
   int reopened() const { return reopened_; }
+  /// Sweeps in which it went back to its planned depths (the restart on the token chain).
+  int restarts() const { return restarts_; }
   /// It is a restarted sensor (see restarted()).
   bool rejoined() const { return restarted_[index_]; }
 
@@ -125,6 +127,9 @@ class SensorAgent : public Agent {
   void on_robot_query(const Frame& frame, const RobotQuery& query, AgentContext& ctx);
   void take_turn(TokenPhase phase, float partial, AgentContext& ctx);
   void move_self(AgentContext& ctx);
+  /// Its outward turn of a sweep: back to the plan first when the sweep restarts (the token's
+  /// kRestartFromPlan), then move_self. Returns whether it restarted.
+  bool start_sweep(bool restart, AgentContext& ctx);
   void turn_back(float partial, AgentContext& ctx);
   void close_sweep(float partial, AgentContext& ctx);
   void stop(TokenPhase phase, AgentContext& ctx);
@@ -194,6 +199,7 @@ class SensorAgent : public Agent {
   ConvergenceRule rule_;
   int rule_from_ = 0;    // the iterations before the rule's (re)start: it counts from rule_from_ + 1
   bool reopen_ = false;  // a loss found in this sweep, not yet passed back (or, the first: not yet acted on)
+  int restarts_ = 0;     // sweeps it restarted from the plan in
   int reopened_ = 0;     // times the first sensor re-opened its convergence test
   std::vector<double> objectives_;
   std::optional<NodeId> unanswered_;  // set when it gave up on a node

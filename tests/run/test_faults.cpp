@@ -1107,6 +1107,85 @@ TEST(Faults, ParallelTheLossWaveTravelsInIteration) {
   EXPECT_EQ(back->logic().reopened(), 0);
 }
 
+// The restart on the token chain (docs/faults.md): after the sweep that re-linked, the next
+// sweep's outward token carries kRestartFromPlan and every live sensor goes back to its planned
+// depth (its waypoints too, but the first sensor's) before it moves. The kills before the stop
+// that ended worse than their own missing-sensor reference (bench/faults.sh, sequential: sensors
+// 4 and 6 at 700 s, 4–6 at 800 s, 4–7 at 1 000 s; by up to 0.0013, on the rule's slow drift) end
+// no worse than it: measured 0.0015 to 0.0060 below for these.
+TEST(Faults, AfterALossBeforeTheStopTheChainRestartsFromThePlan) {
+  for (const auto& [killed, at_s] : std::vector<std::pair<int, int>>{{4, 700}, {6, 700}, {5, 800}, {7, 1000}}) {
+    const auto r = run_with_agents(network(kills({killed}, at_s)));
+    ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+    const double ref = run_reference(network(kills({killed}, 0)), Algorithm::kAdaptive).runs[0].posterior_final;
+    EXPECT_LE(r->record.posterior_final, ref) << "sensor " << killed << " at " << at_s << " s";
+    for (int s = 1; s <= 10; ++s) {
+      if (s == killed) continue;
+      EXPECT_EQ(r->chain_sensor(s).restarts(), 1) << "sensor " << s << " (killed " << killed << ")";
+    }
+    EXPECT_EQ(r->record.robot_path.back().x_m, 165.0);
+  }
+  // Without a loss nobody restarts.
+  const auto clean = run_with_agents(network(""));
+  for (int s = 1; s <= 10; ++s) EXPECT_EQ(clean->chain_sensor(s).restarts(), 0) << "sensor " << s;
+}
+
+// On the wire: an outward token with kRestartFromPlan in objective_partial sends its receiver back
+// to its planned depth before its step, and the receiver passes the mark on; any other value
+// there changes nothing.
+TEST(Faults, TheRestartTravelsInTheOutwardTokensPartial) {
+  const Scenario s = network("");
+  const SensingObjective objective(s.column, s.covariance);
+  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
+  const auto token = [](NodeId from, NodeId to, TokenPhase phase, std::uint16_t iteration, std::uint16_t seq,
+                        float partial) {
+    DepthUpdate u;
+    u.iteration = iteration;
+    u.phase = static_cast<std::uint8_t>(phase);
+    u.token_to = to;
+    u.objective_partial = partial;
+    u.entries = {{from, depth_to_wire(10.0)}};
+    return Frame{from, kBroadcast, seq, u};
+  };
+  // The last token sensor 4 handed to `to`.
+  const auto handed = [](const KeepingContext& ctx, NodeId to) -> const DepthUpdate* {
+    for (auto f = ctx.sent.rbegin(); f != ctx.sent.rend(); ++f) {
+      const auto* u = std::get_if<DepthUpdate>(&f->payload);
+      if (u && u->token_to == to) return u;
+    }
+    return nullptr;
+  };
+  for (const float partial : {0.0f, 0.5f, kRestartFromPlan}) {
+    KeepingContext ctx;
+    SensorAgent a(plan, 3);  // sensor 4
+    a.on_start(ctx);
+    // Sweep 1: out from sensor 3, back from sensor 5.
+    a.on_frame(token(3, 4, TokenPhase::kSensorsMove, 1, 1, 0.0f), ctx);
+    const DepthUpdate* first = handed(ctx, 5);
+    ASSERT_NE(first, nullptr);
+    const double after_one = depth_from_wire(first->entries[0].depth_cm);
+    ASSERT_NE(after_one, plan.initial.sensors[3].z_m);
+    a.on_frame(token(5, 4, TokenPhase::kWaypointsMove, 1, 3, 0.5f), ctx);  // seq: one past its own token's
+    ASSERT_NE(handed(ctx, 3), nullptr);
+    // Sweep 2's outward token, with `partial`.
+    ctx.sent.clear();
+    a.on_frame(token(3, 4, TokenPhase::kSensorsMove, 2, 5, partial), ctx);
+    const DepthUpdate* out = handed(ctx, 5);
+    ASSERT_NE(out, nullptr) << partial;
+    const double z = depth_from_wire(out->entries[0].depth_cm);
+    if (partial == kRestartFromPlan) {
+      // One step from the plan with the same neighbours: where its first turn took it.
+      EXPECT_EQ(z, after_one);
+      EXPECT_EQ(out->objective_partial, kRestartFromPlan);
+      EXPECT_EQ(a.restarts(), 1);
+    } else {
+      EXPECT_NE(z, after_one) << partial;  // a second step, from where the first took it
+      EXPECT_EQ(out->objective_partial, 0.0f) << partial;
+      EXPECT_EQ(a.restarts(), 0) << partial;
+    }
+  }
+}
+
 // The loss count is bounded: a frame with more than the packed codec carries (max_iterations +
 // sensors + 1) is refused and restarts nobody, so one frame cannot push the count out of reach.
 TEST(Faults, ParallelALossCountAboveTheBoundIsRefused) {
