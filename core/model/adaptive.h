@@ -168,7 +168,7 @@ class AdaptiveController {
   void relink(std::vector<Neighbourhood> hoods, std::vector<SensorShare> shares, std::vector<bool> lost);
   /// After the sweep that re-linked: every live sensor goes back to its initial depth and so do
   /// the waypoints it owns, but the first live sensor's, as the network's restart on the token
-  /// chain does (SensorAgent::start_sweep, docs/faults.md).
+  /// chain does (SensorAgent::restart_from_plan, docs/faults.md).
   void restart_from_plan();
   /// Per sensor: lost (relink); empty when nothing was lost.
   const std::vector<bool>& lost() const { return lost_; }

@@ -15,7 +15,7 @@ ParallelSensor::ParallelSensor(const SensingObjective& objective, const Adaptive
                                size_t index)
     : objective_(objective),
       params_(params),
-      norm_(&norm),
+      norm_(norm),
       initial_(initial),
       hoods_(&hoods),
       shares_(&shares),
@@ -48,7 +48,12 @@ void ParallelSensor::relink(const std::vector<Neighbourhood>& hoods, const std::
   for (size_t w : shares[index_].owned) own_.push_back(initial_.sensors.size() + w);
   cap_.assign(own_.size(), params_.max_step_m);
   last_step_.assign(own_.size(), 0.0);
-  if (turns_ >= params_.max_iterations) return;
+  if (turns_ < params_.max_iterations) reopen();
+}
+
+void ParallelSensor::reopen() {
+  cap_.assign(own_.size(), params_.max_step_m);
+  last_step_.assign(own_.size(), 0.0);
   state_ = QuietState::kActive;
   rule_ = ConvergenceRule(params_);
   rule_from_ = turns_;
@@ -64,13 +69,7 @@ void ParallelSensor::restart_from_plan() {
     return;
   }
   for (size_t i = 0; i < (frozen_ ? 1 : own_.size()); ++i) depth_[own_[i]] = initial_.node(own_[i]).z_m;
-  cap_.assign(own_.size(), params_.max_step_m);
-  last_step_.assign(own_.size(), 0.0);
-  state_ = QuietState::kActive;
-  rule_ = ConvergenceRule(params_);
-  rule_from_ = turns_;
-  converged_ = false;
-  ++reopened_;
+  reopen();
 }
 
 void ParallelSensor::freeze_waypoints() { frozen_ = true; }
@@ -109,7 +108,7 @@ double ParallelSensor::move(size_t k) {
   // fifth (up to max_step_m) when it keeps its direction. Capped steps of the thesis' gain
   // otherwise circle the optimum for ever, which a sensor's own rule cannot tell from progress
   // once its neighbours circle too (the sequential sweep's global rule calls that quiet).
-  const double raw = -params_.k * combined_gradient_z(objective_, params_, *norm_, known, nb.self_position, nb.x_lo_m,
+  const double raw = -params_.k * combined_gradient_z(objective_, params_, norm_, known, nb.self_position, nb.x_lo_m,
                                                       nb.x_hi_m, k >= n, chain);
   const size_t slot = static_cast<size_t>(std::find(own_.begin(), own_.end(), k) - own_.begin());
   double& cap = cap_[slot];
@@ -140,7 +139,7 @@ double ParallelSensor::term() const {
     }
   }
   const SensorShare& share = (*shares_)[index_];
-  return local_objective(objective_, params_, *norm_, known, share.slab_lo_m, share.slab_hi_m, pairs);
+  return local_objective(objective_, params_, norm_, known, share.slab_lo_m, share.slab_hi_m, pairs);
 }
 
 ParallelSensor::Turn ParallelSensor::take_turn() {

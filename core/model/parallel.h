@@ -83,9 +83,9 @@ class ParallelSensor {
   /// relink() if its neighbours changed). What it knows of the other nodes is kept (their owners'
   /// frames bring the news).
   void restart_from_plan();
-  /// The objective's normalization from now on (outliving the sensor, or until the next call):
-  /// after a loss, the live layout's (docs/faults.md, "the loss wave").
-  void set_normalization(const Normalization& norm) { norm_ = &norm; }
+  /// The objective's normalization from now on: after a loss, the live layout's (docs/faults.md,
+  /// "the loss wave").
+  void set_normalization(const Normalization& norm) { norm_ = norm; }
   /// It has handed its waypoints to the robot (docs/faults.md, "after Final"): from now on it
   /// moves itself only (a re-link included); its waypoints, adopted ones too, stay where they are.
   void freeze_waypoints();
@@ -116,10 +116,13 @@ class ParallelSensor {
  private:
   double move(size_t k);
   double term() const;
+  /// Adapts again from this turn: Active, a fresh rule (min_iterations counted from here) and
+  /// fresh step caps (relink(), restart_from_plan()).
+  void reopen();
 
   const SensingObjective& objective_;
   const AdaptiveParams& params_;
-  const Normalization* norm_;
+  Normalization norm_;
   const Layout& initial_;
   const std::vector<Neighbourhood>* hoods_;
   const std::vector<SensorShare>* shares_;

@@ -65,11 +65,7 @@ CodecBounds codec_bounds(const NetworkPlan& p, const SensingObjective& objective
     if (end) x_max = std::max(x_max, end->x_m);
   }
   b.max_x_dm = x_to_wire(x_max, q);
-  // The parallel schedule's frames carry the sender's turns, at most max_iterations + the Final wave.
-  const long long turns =
-      static_cast<long long>(p.params.max_iterations) +
-      (p.params.schedule == Schedule::kParallel ? static_cast<long long>(p.initial.sensors.size()) + 1 : 0);
-  b.max_iteration = static_cast<std::uint16_t>(std::min<long long>(turns, 65535));
+  b.max_iteration = p.max_wire_iteration();
   return b;
 }
 
@@ -181,6 +177,13 @@ std::vector<DepthEntry> NetworkPlan::depth_entries(size_t s, const std::function
     if (t != s) add_sensor(t);
   }
   return out;
+}
+
+std::uint16_t NetworkPlan::max_wire_iteration() const {
+  // The parallel schedule's frames carry the sender's turns, at most max_iterations + the Final wave.
+  const long long turns = static_cast<long long>(params.max_iterations) +
+                          (params.schedule == Schedule::kParallel ? static_cast<long long>(sensor_count()) + 1 : 0);
+  return static_cast<std::uint16_t>(std::min<long long>(turns, 65535));
 }
 
 NetworkPlan NetworkPlan::relinked(const std::vector<bool>& lost, const std::vector<bool>& restarted) const {

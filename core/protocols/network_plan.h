@@ -97,6 +97,9 @@ struct NetworkPlan {
   /// The parallel schedule's sensor agents run (the controller with `schedule: parallel`).
   bool parallel() const { return run_controller && params.schedule == Schedule::kParallel; }
   size_t sensor_count() const { return initial.sensors.size(); }
+  /// The largest DepthUpdate.iteration a frame carries: a sweep number (max_iterations), on the
+  /// parallel schedule the sender's turns with the Final wave, or its loss count (ParallelSensorAgent).
+  std::uint16_t max_wire_iteration() const;
   /// The run's x quantum (`channel.x_quantum_m`): every position an agent sends or decodes.
   double x_quantum_m() const { return config.channel.x_quantum_m; }
   /// A position as the wire carries it, and back, with the run's x quantum.

@@ -119,14 +119,6 @@ double ParallelSensorAgent::lost_after_s(const NetworkPlan& plan) {
   return (beats + 1.0) * plan.tdma.cycle_s();
 }
 
-std::uint16_t ParallelSensorAgent::loss_count_bound() const {
-  // What the packed codec carries in `iteration` (network_plan.cpp, codec_bounds), so that both
-  // codecs carry the same count.
-  const long long bound =
-      static_cast<long long>(plan_->params.max_iterations) + static_cast<long long>(plan_->sensor_count()) + 1;
-  return static_cast<std::uint16_t>(std::min<long long>(bound, 65535));
-}
-
 void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now, bool wave) {
   if (s >= lost_.size() || s == index_ || lost_[s] == lost) return;
   if (lost) {
@@ -134,7 +126,7 @@ void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now, bool wave) 
     // Found it lost (its own watch, the robot's notice, a neighbour's name): a loss wave starts
     // here (docs/faults.md): it adapts again from the plan, and its frames say so (epoch_). The
     // count saturates at what the frames carry.
-    if (wave && epoch_ < loss_count_bound()) ++epoch_;
+    if (wave && epoch_ < plan_->max_wire_iteration()) ++epoch_;
     marked_.push_back(s);
     lost_at_.emplace_back(base_.sensor_id(s), now);
   } else {
@@ -170,20 +162,8 @@ void ParallelSensorAgent::relink(SimTime now) {
   // The objective's normalization is the live layout's as far as this sensor knows it (its lost_;
   // a sensor restarted by a count alone names nobody and keeps the plan's), as if the lost sensors had never been
   // deployed (reference mode's missing sensors): every sensor that knows the same losses has the same.
-  if (set(lost_)) {
-    Layout live;
-    live.waypoints = base_.initial.waypoints;
-    for (size_t s = 0; s < lost_.size(); ++s) {
-      if (lost_[s]) continue;
-      live.sensors.push_back(base_.initial.sensors[s]);
-      live.sensor_ids.push_back(base_.initial.sensor_ids[s]);
-    }
-    live_norm_ = std::make_unique<const Normalization>(make_normalization(*base_.objective, live));
-    logic_.set_normalization(*live_norm_);
-  } else {
-    logic_.set_normalization(base_.norm);
-    live_norm_.reset();
-  }
+  logic_.set_normalization(set(lost_) ? make_normalization(*base_.objective, without_lost(base_.initial, lost_))
+                                      : base_.norm);
   logic_.relink(plan_->hoods, plan_->shares, lost_);
   // A new chain neighbour gets a full lost_after_s() from now before it can be lost in turn.
   if (const auto p = logic_.live_prev()) heard_at_[*p] = std::max(heard_at_[*p], now);
@@ -341,7 +321,7 @@ void ParallelSensorAgent::on_timer(std::uint32_t timer, AgentContext& ctx) {
 bool ParallelSensorAgent::valid(const Frame& f) const {
   if (const auto* u = std::get_if<DepthUpdate>(&f.payload)) {
     if (!plan_->sensor_index(f.src) || !parallel_phase(u->phase)) return false;
-    if (u->iteration > loss_count_bound()) return false;  // the loss count (the loss wave)
+    if (u->iteration > plan_->max_wire_iteration()) return false;  // the loss count (the loss wave)
     const auto max_cm = depth_to_wire(plan_->objective->column().depth_m);
     for (const DepthEntry& e : u->entries) {
       if (e.depth_cm > max_cm) return false;

@@ -48,9 +48,10 @@
 /// chain adapts again without the lost sensor, as the missing-sensor run does (docs/faults.md).
 /// A sensor that knows which sensors are lost (it found them, was told, or heard them named) uses
 /// the live layout's normalization from then on; one restarted by a count alone keeps the plan's
-/// (the count names nobody). The count saturates at loss_count_bound(); a frame with more is
-/// refused. A sensor that heard nobody for a while re-links without a wave (it is more likely the
-/// one cut off), and one without min_iterations + patience turns left does not restart.
+/// (the count names nobody). The count saturates at NetworkPlan::max_wire_iteration() (what the
+/// packed codec carries, so that both codecs agree); a frame with more is refused. A sensor that heard nobody for a
+/// while re-links without a wave (it is more likely the one cut off), and one without min_iterations + patience turns
+/// left does not restart.
 
 #include <map>
 #include <memory>
@@ -122,8 +123,6 @@ class ParallelSensorAgent : public Agent {
   /// Sensor s lost (true) or back (false): re-link. A loss counts for the loss wave (restart from
   /// the plan, epoch_ + 1) unless `wave` is false.
   void set_lost(size_t s, bool lost, SimTime now, bool wave = true);
-  /// The highest loss count a frame may carry (and epoch_ reaches): the packed codec's bound.
-  std::uint16_t loss_count_bound() const;
   /// The loss wave: the logic adapts again from the plan (ParallelSensor::restart_from_plan).
   void restart_from_plan();
   /// Recomputes plan_ from lost_, restarted_ and given_ and re-links the logic to it.
@@ -167,7 +166,6 @@ class ParallelSensorAgent : public Agent {
   bool join_due_ = false;  // a restarted sensor's first round: announce itself
   // The loss wave (docs/faults.md): the losses it knows of, found by itself or heard in a frame's
   // `iteration` (0 on this schedule without a loss); each new one restarts it from the plan.
-  std::unique_ptr<const Normalization> live_norm_;  // the live layout's normalization (relink): lost sensors left out
   std::uint16_t epoch_ = 0;
   std::uint16_t epoch_sent_ = 0;
   bool epoch_heard_ = false;  // a restarted sensor: it has heard a frame since its restart

@@ -200,7 +200,9 @@ void SensorAgent::take_turn(TokenPhase phase, float partial, AgentContext& ctx) 
     case TokenPhase::kStopped:
       return stop(phase, ctx);
     case TokenPhase::kSensorsMove: {
-      const bool restart = start_sweep(partial == kRestartFromPlan, ctx);
+      const bool restart = partial == kRestartFromPlan;
+      if (restart) restart_from_plan(/*waypoints=*/true, ctx.now());
+      move_self(ctx);
       if (const auto next = live_after(index_)) {
         return pass_token(*next, TokenPhase::kSensorsMove, restart ? kRestartFromPlan : 0.0f, ctx);
       }
@@ -273,28 +275,23 @@ void SensorAgent::close_sweep(float partial, AgentContext& ctx) {
   // plan: its token says so to every other sensor. The first sensor goes back to its planned depth
   // but keeps its waypoints where they are (docs/faults.md: restarting them too left the runs
   // that lost sensor 1 worse than their reference).
-  if (restart_next) {
-    set_own(index_, plan_->initial.sensors[index_].z_m, ctx.now());
-    ++restarts_;
-  }
+  if (restart_next) restart_from_plan(/*waypoints=*/false, ctx.now());
   move_self(ctx);
   pass_token(*next, TokenPhase::kSensorsMove, restart_next ? kRestartFromPlan : 0.0f, ctx);
 }
 
-bool SensorAgent::start_sweep(bool restart, AgentContext& ctx) {
-  if (restart) {
-    // The restart on the token chain (docs/faults.md): its nodes go back to their planned depths,
-    // the waypoints the robot has excepted, and the sweep adapts from there, as the network
-    // without the lost sensor does from its deployment.
+void SensorAgent::restart_from_plan(bool waypoints, SimTime now) {
+  // The restart on the token chain (docs/faults.md): back at its planned depth (and its waypoints,
+  // those the robot has excepted), the sweep adapts from there, as the network without the lost
+  // sensor does from its deployment.
+  set_own(index_, plan_->initial.sensors[index_].z_m, now);
+  if (waypoints) {
     const size_t n = plan_->sensor_count();
-    set_own(index_, plan_->initial.sensors[index_].z_m, ctx.now());
     for (size_t w : plan_->shares[index_].owned) {
-      if (!frozen(w)) set_own(n + w, plan_->initial.waypoints[w].z_m, ctx.now());
+      if (!frozen(w)) set_own(n + w, plan_->initial.waypoints[w].z_m, now);
     }
-    ++restarts_;
   }
-  move_self(ctx);
-  return restart;
+  ++restarts_;
 }
 
 void SensorAgent::stop(TokenPhase phase, AgentContext& ctx) {

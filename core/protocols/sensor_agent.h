@@ -127,9 +127,9 @@ class SensorAgent : public Agent {
   void on_robot_query(const Frame& frame, const RobotQuery& query, AgentContext& ctx);
   void take_turn(TokenPhase phase, float partial, AgentContext& ctx);
   void move_self(AgentContext& ctx);
-  /// Its outward turn of a sweep: back to the plan first when the sweep restarts (the token's
-  /// kRestartFromPlan), then move_self. Returns whether it restarted.
-  bool start_sweep(bool restart, AgentContext& ctx);
+  /// The restart on the token chain, before its outward step: back to its planned depth, and its
+  /// waypoints too if `waypoints` (the first sensor keeps them: docs/faults.md).
+  void restart_from_plan(bool waypoints, SimTime now);
   void turn_back(float partial, AgentContext& ctx);
   void close_sweep(float partial, AgentContext& ctx);
   void stop(TokenPhase phase, AgentContext& ctx);

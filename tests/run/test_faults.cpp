@@ -973,6 +973,17 @@ struct KeepingContext : AgentContext {
   void send_surface(const Frame&) override {}
 };
 
+/// A scenario's ADAPTIVE run plan with the objective it points into (neither copied nor moved).
+struct PlanOf {
+  explicit PlanOf(Scenario sc)
+      : scenario(std::move(sc)),
+        objective(scenario.column, scenario.covariance),
+        plan(make_run_plan(scenario, objective, Algorithm::kAdaptive, {}, wire::cdr_size)) {}
+  Scenario scenario;
+  SensingObjective objective;
+  NetworkPlan plan;
+};
+
 // The notice on the wire: a sensor that the robot's query tells (want = 2) re-links past the
 // sensor before it and names it in token_to while it is not Final; a neighbour of the named
 // sensor that hears this re-links past it too, and gives its waypoints to the sender. A sensor
@@ -1055,9 +1066,9 @@ TEST(Faults, ParallelTheRobotsNoticeTravelsInTokenTo) {
 // its next frame; an equal or lower count changes nothing. A restarted sensor takes the first
 // count it hears as it is (it starts from where its winch stopped).
 TEST(Faults, ParallelTheLossWaveTravelsInIteration) {
-  const Scenario s = parallel("");
-  const SensingObjective objective(s.column, s.covariance);
-  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
+  const PlanOf p(parallel(""));
+  const Scenario& s = p.scenario;
+  const NetworkPlan& plan = p.plan;
   // Sensor 3 after a few rounds: it has moved.
   KeepingContext ctx;
   ParallelSensorAgent a(plan, 2);
@@ -1134,9 +1145,9 @@ TEST(Faults, AfterALossBeforeTheStopTheChainRestartsFromThePlan) {
 // to its planned depth before its step, and the receiver passes the mark on; any other value
 // there changes nothing.
 TEST(Faults, TheRestartTravelsInTheOutwardTokensPartial) {
-  const Scenario s = network("");
-  const SensingObjective objective(s.column, s.covariance);
-  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
+  const PlanOf p(network(""));
+  const Scenario& s = p.scenario;
+  const NetworkPlan& plan = p.plan;
   const auto token = [](NodeId from, NodeId to, TokenPhase phase, std::uint16_t iteration, std::uint16_t seq,
                         float partial) {
     DepthUpdate u;
@@ -1189,9 +1200,9 @@ TEST(Faults, TheRestartTravelsInTheOutwardTokensPartial) {
 // The loss count is bounded: a frame with more than the packed codec carries (max_iterations +
 // sensors + 1) is refused and restarts nobody, so one frame cannot push the count out of reach.
 TEST(Faults, ParallelALossCountAboveTheBoundIsRefused) {
-  const Scenario s = parallel("");
-  const SensingObjective objective(s.column, s.covariance);
-  const NetworkPlan plan = make_run_plan(s, objective, Algorithm::kAdaptive, {}, wire::cdr_size);
+  const PlanOf p(parallel(""));
+  const Scenario& s = p.scenario;
+  const NetworkPlan& plan = p.plan;
   KeepingContext ctx;
   ParallelSensorAgent a(plan, 2);
   a.on_start(ctx);
