@@ -5,9 +5,11 @@
 # shipped missing-sensor scenario's reference run (deploy/scenarios/thesis-5-9-5-missing.yaml,
 # sensors 4 and 9 absent) and (c) the same run without faults. Network mode, in process.
 #
-#   bench/faults.sh SIM [STEP_S] [SCHEDULE] [GIVE_UP_AFTER]
+#   bench/faults.sh SIM [STEP_S] [SCHEDULE] [GIVE_UP_AFTER] [MODE]
 #     STEP_S: kill times 0, STEP_S, … up to the fault-free run's end; SCHEDULE: sequential or
-#     parallel; GIVE_UP_AFTER: faults_detection.give_up_after (default: the key's, 30)
+#     parallel; GIVE_UP_AFTER: faults_detection.give_up_after (default: the key's, 30);
+#     MODE: network (default), or reference: the kills are crashes at iterations 2, 2 + STEP, …
+#     up to the fault-free run's iterations (sequential only: reference mode has no clock)
 #
 # Per comparison it prints how many runs are worse / better and the worst margin (the largest
 # amount by which a run is worse), for every kill and split at the fault-free run's convergence
@@ -16,7 +18,7 @@
 # (one-SENSOR-T, two-A-B-T).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-sim="$1" step="${2:-100}" schedule="${3:-sequential}" give_up="${4:-}"
+sim="$1" step="${2:-100}" schedule="${3:-sequential}" give_up="${4:-}" mode="${5:-network}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 base="$work/base.yaml"
@@ -38,30 +40,44 @@ for pair in "${pairs[@]}"; do
   set -- $pair
   run reference "ref-two-$1-$2" "{kind: crash, sensor: $1, at_s: 0}" "{kind: crash, sensor: $2, at_s: 0}"
 done
-end="$(python3 -c "import json;print(int(json.load(open('$work/clean/report.json'))['runs'][0]['sim_time_s']))")"
-for ((t = 0; t <= end; t += step)); do
-  for s in 1 2 3 4 5 6 7 8 9 10; do run network "one-$s-$t" "{kind: crash, sensor: $s, at_s: $t}"; done
+if [[ "$mode" == reference ]]; then
+  "$sim" run "$base" --mode reference --out "$work/clean" --quiet >/dev/null
+  end="$(python3 -c "import json;print(json.load(open('$work/clean/report.json'))['runs'][0]['iterations'])")"
+  first=2 at=at_iteration
+else
+  end="$(python3 -c "import json;print(int(json.load(open('$work/clean/report.json'))['runs'][0]['sim_time_s']))")"
+  first=0 at=at_s
+fi
+for ((t = first; t <= end; t += step)); do
+  for s in 1 2 3 4 5 6 7 8 9 10; do run "$mode" "one-$s-$t" "{kind: crash, sensor: $s, $at: $t}"; done
   for pair in "${pairs[@]}"; do
     set -- $pair
-    run network "two-$1-$2-$t" "{kind: crash, sensor: $1, at_s: $t}" "{kind: crash, sensor: $2, at_s: $t}"
+    run "$mode" "two-$1-$2-$t" "{kind: crash, sensor: $1, $at: $t}" "{kind: crash, sensor: $2, $at: $t}"
   done
 done
-python3 - "$work" <<'PY'
+python3 - "$work" "$mode" <<'PY'
 import glob, json, os, re, sys
-work = sys.argv[1]
+work, mode = sys.argv[1], sys.argv[2]
 def run(path):
     return json.load(open(os.path.join(path, "report.json")))["runs"][0]
 ref = run(os.path.join(work, "ref"))["posterior_error"]["final"]
 clean = run(os.path.join(work, "clean"))
 clean_post = clean["posterior_error"]["final"]
-converged_s = clean["sim_time_converged_s"]
+# Reference mode has no clock: its kills are at iterations, split at the fault-free run's last.
+converged_s = clean["iterations"] if mode == "reference" else clean["sim_time_converged_s"]
+unit = "" if mode == "reference" else " s"
+when_word = "iteration " if mode == "reference" else ""
+
 own_ref = {}
 for p in glob.glob(os.path.join(work, "ref-*")):
     if os.path.isdir(p):
         own_ref[os.path.basename(p)[4:]] = run(p)["posterior_error"]["final"]
 print(f"missing-sensor reference (sensors 4, 9 absent): posterior {ref:.4f}")
-print(f"no faults, network mode: posterior {clean_post:.4f}, converged at {converged_s:.0f} s, "
-      f"{clean['sim_time_s']:.0f} s simulated")
+if mode == "reference":
+    print(f"no faults, reference mode: posterior {clean_post:.4f}, {converged_s} iterations")
+else:
+    print(f"no faults, network mode: posterior {clean_post:.4f}, converged at {converged_s:.0f} s, "
+          f"{clean['sim_time_s']:.0f} s simulated")
 print("own missing-sensor references (crashed at 0, reference mode): " +
       ", ".join(f"{k} {v:.4f}" for k, v in sorted(own_ref.items(), key=lambda kv: [int(x) for x in kv[0].split('-')[1:]])))
 def compare(label, pairs):  # pairs: (posterior, reference)
@@ -86,12 +102,13 @@ for kind in ("one", "two"):
     worse = [(n, r["posterior_error"]["final"] - own) for r, own, _, n in rows
              if r["status"] == "degraded" and r["posterior_error"]["final"] > own]
     post = [r["posterior_error"]["final"] for r, _, _ in deg]
-    sim_s = sorted(r["sim_time_s"] for r, _, _ in deg)
+    sim_s = sorted(r.get("sim_time_s", 0.0) for r, _, _ in deg)
     print(f"{kind} sensor(s) killed: {len(rows)} runs, status {status}; degraded posterior "
           f"min {min(post):.4f} mean {sum(post)/len(post):.4f} max {max(post):.4f}; "
           f"simulated s min {sim_s[0]:.0f} median {sim_s[len(sim_s) // 2]:.0f} max {sim_s[-1]:.0f}")
-    for when, sel in (("all kills", lambda t: True), (f"kills before {converged_s:.0f} s", lambda t: t < converged_s),
-                      (f"kills from {converged_s:.0f} s", lambda t: t >= converged_s)):
+    for when, sel in (("all kills", lambda t: True),
+                      (f"kills before {when_word}{converged_s:.0f}{unit}", lambda t: t < converged_s),
+                      (f"kills from {when_word}{converged_s:.0f}{unit}", lambda t: t >= converged_s)):
         part = [(r["posterior_error"]["final"], own) for r, own, t in deg if sel(t)]
         if not part:
             continue
@@ -101,7 +118,7 @@ for kind in ("one", "two"):
             compare(f"vs no faults {clean_post:.4f}", [(p, clean_post) for p, _ in part])]))
     # Per kill time, against each run's own reference only.
     for t in sorted({t for _, _, t in deg}):
-        print(f"    kills at {t} s ({sum(1 for *_, u in deg if u == t)}): " +
+        print(f"    kills at {when_word}{t}{unit} ({sum(1 for *_, u in deg if u == t)}): " +
               compare("vs own reference", [(r["posterior_error"]["final"], own) for r, own, u in deg if u == t]))
     print("  worse than own reference: " + (", ".join(f"{n} ({m:+.4f})" for n, m in worse) or "none"))
 PY

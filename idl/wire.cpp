@@ -258,7 +258,9 @@ Error check(const core::DepthUpdate& p, const Limits& l) {
     } else if (!is_sensor(e.node, l)) {
       return bad_id((field + ".node").c_str(), e.node, sensor_range(l) + " nor a waypoint");
     }
-    if (e.depth_cm > max_cm) {
+    // A sensor entry of kLostDepthCm is no depth: it names a sensor the sender knows lost.
+    const bool name = e.depth_cm == core::kLostDepthCm && !(e.node & core::kWaypointFlag);
+    if (e.depth_cm > max_cm && !name) {
       return field + ".depth_cm = " + std::to_string(e.depth_cm) + " (" + metres(core::depth_from_wire(e.depth_cm)) +
              ") exceeds max_depth_m " + metres(l.max_depth_m);
     }

@@ -133,7 +133,7 @@ const std::vector<Entry>& entries() {
   const Interval wire_x = I::closed(0.0, lim::kMaxWireX_m);
   const std::string on_wire = "; at most 65535 x quanta (6553.5 with the default channel.x_quantum_m)";
   const Interval span_x = I::closed(-lim::kMaxWireX_m, 2.0 * lim::kMaxWireX_m);
-  const Interval span_z = I::closed(-lim::kMaxDepth_m, 2.0 * lim::kMaxDepth_m);
+  const Interval span_z = I::closed(-lim::kWireZ_m, 2.0 * lim::kWireZ_m);
   const Interval sigma = I::closed(0.01, 1e5);
   const Interval level_db = I::closed(-1000.0, 1000.0);
   const Interval length_m = Interval{0.0, lim::kMaxX_m, true, false};  // (0, 6553.5]

@@ -33,7 +33,9 @@ inline constexpr double kMaxX_m = 6553.5;  ///< the wire's x with the default qu
 /// The wire's x with the coarsest quantum (channel_limits::kXQuantum_m); each scenario's own
 /// bound is 65535 of its `channel.x_quantum_m`, checked across keys.
 inline constexpr double kMaxWireX_m = 65535.0 * 10.0;
-inline constexpr double kMaxDepth_m = 655.35;   ///< the wire's z: uint16 centimetres
+inline constexpr double kWireZ_m = 655.35;  ///< the wire's z: uint16 centimetres
+/// The deepest column: 65534 cm, the wire's 65535 (core::kLostDepthCm) names a lost sensor.
+inline constexpr double kMaxDepth_m = 655.34;
 inline constexpr double kMaxWhole = 9e15;       ///< whole numbers: |v| <= 9e15 (exact in a double)
 inline constexpr double kMaxSensors = 32767;    ///< sensor ids 1 … 32767 (below the wire's waypoint flag)
 inline constexpr double kMaxWaypoints = 32768;  ///< waypoint indices 0 … 32767 on the wire

@@ -184,18 +184,14 @@ void AdaptiveController::relink(std::vector<Neighbourhood> hoods, std::vector<Se
   hoods_ = std::move(hoods);
   shares_ = std::move(shares);
   lost_ = std::move(lost);
+  norm_ = make_normalization(objective_, without_lost(initial_, lost_));
 }
 
 void AdaptiveController::restart_from_plan() {
   const size_t n = layout_.sensors.size();
-  bool first = true;
   for (size_t s = 0; s < n; ++s) {
     if (s < lost_.size() && lost_[s]) continue;
     layout_.sensors[s].z_m = initial_.sensors[s].z_m;
-    if (first) {
-      first = false;  // the first live sensor keeps its waypoints where they are
-      continue;
-    }
     for (size_t w : shares_[s].owned) layout_.waypoints[w].z_m = initial_.waypoints[w].z_m;
   }
 }
@@ -250,7 +246,8 @@ AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& ini
     // A lost sensor senses nothing (the network's report leaves it out the same way).
     const Layout live = controller.lost().empty() ? Layout{} : without_lost(controller.layout(), controller.lost());
     const Layout& layout = controller.lost().empty() ? controller.layout() : live;
-    r.objective = combined_objective(objective, norm, params.alpha, layout, &r.sensing, &r.path_cost_m);
+    r.objective =
+        combined_objective(objective, controller.normalization(), params.alpha, layout, &r.sensing, &r.path_cost_m);
     r.largest_move_m = largest;
     if (posterior) r.posterior = posterior->mean(layout.nodes());
     result.history.push_back(r);

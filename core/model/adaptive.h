@@ -165,11 +165,15 @@ class AdaptiveController {
   /// node and `shares` per sensor as NetworkPlan::relinked gives them, node indices unchanged. From
   /// the next iteration on the sensors `lost` marks neither move nor add a term; their waypoints
   /// move with the sensors that adopted them, from where they are.
+  /// The objective's normalization becomes the live layout's (the lost sensors left out), as the
+  /// missing-sensor run's and the network's (SensorAgent::relink).
   void relink(std::vector<Neighbourhood> hoods, std::vector<SensorShare> shares, std::vector<bool> lost);
   /// After the sweep that re-linked: every live sensor goes back to its initial depth and so do
-  /// the waypoints it owns, but the first live sensor's, as the network's restart on the token
-  /// chain does (SensorAgent::restart_from_plan, docs/faults.md).
+  /// the waypoints it owns, as the network's restart on the token chain does
+  /// (SensorAgent::restart_from_plan, docs/faults.md).
   void restart_from_plan();
+  /// The normalization the controller steps and sums with (relink's after a loss).
+  const Normalization& normalization() const { return norm_; }
   /// Per sensor: lost (relink); empty when nothing was lost.
   const std::vector<bool>& lost() const { return lost_; }
   const Layout& layout() const { return layout_; }

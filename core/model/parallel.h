@@ -86,6 +86,7 @@ class ParallelSensor {
   /// The objective's normalization from now on: after a loss, the live layout's (docs/faults.md,
   /// "the loss wave").
   void set_normalization(const Normalization& norm) { norm_ = norm; }
+  const Normalization& normalization() const { return norm_; }
   /// It has handed its waypoints to the robot (docs/faults.md, "after Final"): from now on it
   /// moves itself only (a re-link included); its waypoints, adopted ones too, stay where they are.
   void freeze_waypoints();

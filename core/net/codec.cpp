@@ -1,6 +1,7 @@
 #include "core/net/codec.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -72,7 +73,9 @@ PackedCodec::PackedCodec(const CodecBounds& b) : bounds_(b) {
   iteration_bits_ = bits_for(b.max_iteration);
   waypoint_bits_ = bits_for(b.waypoints > 0 ? b.waypoints - 1 : 0);
   entry_index_bits_ = std::max(bits_for(b.max_sensor_id), waypoint_bits_);
-  depth_bits_ = bits_for(b.max_depth_cm);
+  // One code past the deepest depth: kLostDepthCm, a sensor named lost (the same width unless
+  // max_depth_cm + 1 is a power of two).
+  depth_bits_ = bits_for(std::uint64_t{b.max_depth_cm} + 1);
   x_bits_ = bits_for(b.max_x_dm);
   count_bits_ = bits_for(std::max<std::size_t>(b.max_entries, 1));
 }
@@ -107,10 +110,20 @@ std::vector<std::uint8_t> PackedCodec::encode(const Frame& f) const {
     w.put(saturate(u->phase, 7), 3);
     w.put(u->token_to != 0, 1);
     if (u->token_to != 0) node(u->token_to);
-    std::uint32_t raw = 0;
-    std::memcpy(&raw, &u->objective_partial, sizeof raw);
-    w.put(raw != 0, 1);
-    if (raw != 0) w.put(raw, 32);
+    if (saturate(u->phase, 7) >= static_cast<std::uint8_t>(TokenPhase::kActive)) {  // the phase as written
+      // The parallel schedule carries no sum: objective_partial names a lost sensor (an id) or
+      // is 0 (docs/faults.md, "the names of the lost"), so it travels as a node id. A value that
+      // is no sensor id travels as 0.
+      const float f = u->objective_partial;
+      const bool id = f >= 1.0f && f <= static_cast<float>(max_id) && f == std::floor(f);
+      w.put(id, 1);
+      if (id) node(static_cast<NodeId>(f));
+    } else {
+      std::uint32_t raw = 0;
+      std::memcpy(&raw, &u->objective_partial, sizeof raw);
+      w.put(raw != 0, 1);
+      if (raw != 0) w.put(raw, 32);
+    }
     const std::vector<std::uint16_t> block = own_block(f.src);
     bool own = !block.empty() && u->entries.size() >= block.size();
     for (std::size_t i = 0; own && i < block.size(); ++i) own = u->entries[i].node == block[i];
@@ -128,7 +141,8 @@ std::vector<std::uint8_t> PackedCodec::encode(const Frame& f) const {
       const std::uint64_t index = waypoint ? e.node & ~kWaypointFlag : e.node;
       const std::uint64_t max_index = waypoint ? (bounds_.waypoints > 0 ? bounds_.waypoints - 1 : 0) : max_id;
       w.put(saturate(index, max_index), entry_index_bits_);
-      w.put(saturate(e.depth_cm, bounds_.max_depth_cm), depth_bits_);
+      const bool lost = !waypoint && e.depth_cm == kLostDepthCm;
+      w.put(lost ? std::uint64_t{bounds_.max_depth_cm} + 1 : saturate(e.depth_cm, bounds_.max_depth_cm), depth_bits_);
     }
   } else if (const auto* r = std::get_if<PositionReport>(&f.payload)) {
     node(r->relay_to);
@@ -214,7 +228,16 @@ std::optional<Frame> PackedCodec::decode(const std::vector<std::uint8_t>& bytes,
         u.iteration = static_cast<std::uint16_t>(bounded(iteration_bits_, bounds_.max_iteration, "iteration"));
       u.phase = static_cast<std::uint8_t>(r.get(3));
       if (r.get(1)) u.token_to = node();
-      if (r.get(1)) {
+      if (u.phase >= static_cast<std::uint8_t>(TokenPhase::kActive)) {
+        if (r.get(1)) {  // the parallel schedule's name of a lost sensor
+          const NodeId id = node();
+          if ((id == 0 || id > max_id) && !r.bad) {
+            why = "a name that is no sensor id";
+            r.bad = true;
+          }
+          u.objective_partial = static_cast<float>(id);
+        }
+      } else if (r.get(1)) {
         const auto raw = static_cast<std::uint32_t>(r.get(32));
         std::memcpy(&u.objective_partial, &raw, sizeof raw);
       }
@@ -235,7 +258,10 @@ std::optional<Frame> PackedCodec::decode(const std::vector<std::uint8_t>& bytes,
         const bool waypoint = r.get(1) != 0;
         const std::uint64_t index = bounded(entry_index_bits_, waypoint ? max_w : max_id, "entry node");
         e.node = static_cast<std::uint16_t>(waypoint ? (kWaypointFlag | index) : index);
-        e.depth_cm = static_cast<std::uint16_t>(bounded(depth_bits_, bounds_.max_depth_cm, "depth"));
+        // A sensor entry one past the deepest depth names a lost sensor (kLostDepthCm).
+        const std::uint64_t max_code = std::uint64_t{bounds_.max_depth_cm} + (waypoint ? 0 : 1);
+        const std::uint64_t depth = bounded(depth_bits_, max_code, "depth");
+        e.depth_cm = depth > bounds_.max_depth_cm ? kLostDepthCm : static_cast<std::uint16_t>(depth);
         u.entries.push_back(e);
       }
       f.payload = std::move(u);

@@ -60,6 +60,12 @@ enum class TokenPhase : std::uint8_t {
 /// Any other value there is 0, as before.
 inline constexpr float kRestartFromPlan = 1.0f;
 
+/// DepthEntry::depth_cm of a sensor entry that names a sensor the sender knows lost, no depth
+/// (docs/faults.md, "the names of the lost"): tokens of a sweep that re-links or restarts list
+/// them after the sender's own entries, so that every sensor adapts to the same live layout.
+/// Runs without a loss never send one.
+inline constexpr std::uint16_t kLostDepthCm = 0xFFFF;
+
 /// Depth controller state (Alg. 1 and Alg. 4): the sender's depth, its waypoints' depths and the
 /// depths it relays for nodes up to hops-1 away; the sweep token and its partial objective.
 struct DepthUpdate {

@@ -23,8 +23,10 @@ ParallelSensorAgent::ParallelSensorAgent(const NetworkPlan& plan, size_t index, 
     : base_(plan),
       plan_(plan, std::move(own)),
       lost_(plan.sensor_count(), false),
+      named_(plan.sensor_count(), false),
       restarted_(plan.sensor_count(), false),
       heard_at_(plan.sensor_count(), 0.0),
+      heard_direct_(plan.sensor_count(), false),
       index_(index),
       // The base plan's objective, parameters and layout (they outlive every re-linked plan); the
       // neighbourhoods and shares of plan_ (relink() hands the logic each new plan's).
@@ -76,6 +78,9 @@ Frame ParallelSensorAgent::state_frame() {
   join_due_ = false;
   u.iteration = epoch_;  // the losses it knows of (the loss wave; 0 without one)
   epoch_sent_ = epoch_;
+  // One of the sensors it knows lost, by id (a whole number, exact in a float; 0: none). No sum
+  // travels on this schedule, so the field was always 0, and the CDR frame keeps its size.
+  u.objective_partial = static_cast<float>(next_name());
   u.phase = phase_of(logic_.state());
   u.entries = entries();
   last_sent_ = u.entries;
@@ -158,12 +163,15 @@ void ParallelSensorAgent::relink(SimTime now) {
   } else {
     plan_.reset();
   }
+  // The sensors it found lost and those it heard named: the live layout as far as it knows it.
+  std::vector<bool> gone(lost_.size(), false);
+  for (size_t s = 0; s < gone.size(); ++s) gone[s] = lost_[s] || named_[s];
   const bool was_first = !logic_.live_prev();
-  // The objective's normalization is the live layout's as far as this sensor knows it (its lost_;
-  // a sensor restarted by a count alone names nobody and keeps the plan's), as if the lost sensors had never been
-  // deployed (reference mode's missing sensors): every sensor that knows the same losses has the same.
-  logic_.set_normalization(set(lost_) ? make_normalization(*base_.objective, without_lost(base_.initial, lost_))
-                                      : base_.norm);
+  // The objective's normalization is the live layout's as far as this sensor knows it (the
+  // sensors it found lost or heard named), as if the lost sensors had never been deployed
+  // (reference mode's missing sensors): every sensor that knows the same losses has the same.
+  logic_.set_normalization(set(gone) ? make_normalization(*base_.objective, without_lost(base_.initial, gone))
+                                     : base_.norm);
   logic_.relink(plan_->hoods, plan_->shares, lost_);
   // A new chain neighbour gets a full lost_after_s() from now before it can be lost in turn.
   if (const auto p = logic_.live_prev()) heard_at_[*p] = std::max(heard_at_[*p], now);
@@ -173,6 +181,27 @@ void ParallelSensorAgent::relink(SimTime now) {
       logic_.state() == QuietState::kFinal) {
     handoff_due_ = true;
   }
+}
+
+void ParallelSensorAgent::on_name(size_t s, SimTime now) {
+  // Not itself, nor one it knows of, nor one it heard itself within lost_after_s() (it is back: the
+  // name is older than its return), nor one whose join it heard.
+  if (s == index_ || lost_[s] || named_[s] || restarted_[s]) return;
+  if (heard_direct_[s] && now - heard_at_[s] <= lost_after_s(*plan_)) return;
+  named_[s] = true;
+  relink(now);
+}
+
+NodeId ParallelSensorAgent::next_name() {
+  const size_t n = lost_.size();
+  for (size_t i = 0; i < n; ++i) {
+    const size_t s = (next_name_ + i) % n;
+    if (lost_[s] || named_[s]) {
+      next_name_ = s + 1;
+      return base_.sensor_id(s);
+    }
+  }
+  return 0;
 }
 
 void ParallelSensorAgent::give_waypoints_of(size_t from, size_t to) {
@@ -322,6 +351,11 @@ bool ParallelSensorAgent::valid(const Frame& f) const {
   if (const auto* u = std::get_if<DepthUpdate>(&f.payload)) {
     if (!plan_->sensor_index(f.src) || !parallel_phase(u->phase)) return false;
     if (u->iteration > plan_->max_wire_iteration()) return false;  // the loss count (the loss wave)
+    // A name of a lost sensor (an id, whole) or 0.
+    const float name = u->objective_partial;
+    if (name != 0.0f && !(name >= 1.0f && name <= 65535.0f && name == std::floor(name) &&
+                          plan_->sensor_index(static_cast<NodeId>(name))))
+      return false;
     const auto max_cm = depth_to_wire(plan_->objective->column().depth_m);
     for (const DepthEntry& e : u->entries) {
       if (e.depth_cm > max_cm) return false;
@@ -342,6 +376,11 @@ void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate&
   const size_t sender = *plan_->sensor_index(frame.src);
   const size_t n = plan_->sensor_count();
   heard_at_[sender] = now;
+  heard_direct_[sender] = true;
+  if (named_[sender]) {  // named lost, but here: it is back
+    named_[sender] = false;
+    relink(now);
+  }
   if (!heard_.empty()) heard_[sender] = true;  // a restarted sensor: it heard this one
   // A join (a restarted sensor names itself): it is back, owning no waypoints.
   const bool join = u.token_to == frame.src && !restarted_[sender];
@@ -358,7 +397,7 @@ void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate&
   }
   for (const DepthEntry& e : u.entries) {
     const size_t k = (e.node & kWaypointFlag) ? n + (e.node & ~kWaypointFlag) : *plan_->sensor_index(e.node);
-    if (k < n && lost_[k]) continue;  // relayed news of a sensor we re-linked round
+    if (k < n && (lost_[k] || named_[k])) continue;  // relayed news of a sensor we re-linked round
     const bool direct = k == sender || (k >= n && plan_->owners[k - n] == sender);
     if (!direct && direct_[k]) continue;  // first-hand news wins over relayed news
     logic_.learn_depth(k, depth_from_wire(e.depth_cm));
@@ -376,6 +415,7 @@ void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate&
     if (!adopt) restart_from_plan();
   }
   epoch_heard_ = true;
+  if (u.objective_partial != 0.0f) on_name(*plan_->sensor_index(static_cast<NodeId>(u.objective_partial)), now);
   // A Final neighbour that has not heard our Final names us: say it again.
   if (u.token_to == id() && logic_.state() == QuietState::kFinal) repeat_final_ = true;
 }

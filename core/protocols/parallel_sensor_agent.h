@@ -48,7 +48,9 @@
 /// chain adapts again without the lost sensor, as the missing-sensor run does (docs/faults.md).
 /// A sensor that knows which sensors are lost (it found them, was told, or heard them named) uses
 /// the live layout's normalization from then on; one restarted by a count alone keeps the plan's
-/// (the count names nobody). The count saturates at NetworkPlan::max_wire_iteration() (what the
+/// (the count names nobody); a sensor that knows of a loss names one lost sensor in each of its
+/// DepthUpdates (objective_partial, in rotation: 0 without faults), and who hears a name it did not
+/// know takes the live layout's normalization too. The count saturates at NetworkPlan::max_wire_iteration() (what the
 /// packed codec carries, so that both codecs agree); a frame with more is refused. A sensor that heard nobody for a
 /// while re-links without a wave (it is more likely the one cut off), and one without min_iterations + patience turns
 /// left does not restart.
@@ -131,6 +133,10 @@ class ParallelSensorAgent : public Agent {
   void on_notice(SimTime now);
   /// A frame that names a sensor the sender re-linked past on the robot's notice (`named`).
   void on_named(size_t sender, size_t named, SimTime now);
+  /// A frame's name of a lost sensor (objective_partial): one it did not know joins named_.
+  void on_name(size_t s, SimTime now);
+  /// The next sensor it knows lost (found or named), in rotation; 0: none.
+  NodeId next_name();
   /// The waypoints `from` owns in its plan now go to `to` in every later re-link (given_).
   void give_waypoints_of(size_t from, size_t to);
   /// A restarted sensor has heard each of its chain neighbours since its restart.
@@ -139,6 +145,10 @@ class ParallelSensorAgent : public Agent {
   const NetworkPlan& base_;
   RelinkablePlan plan_;  // base_, or re-linked once a sensor is lost or restarted
   std::vector<bool> lost_;
+  // Sensors it heard named lost (objective_partial, docs/faults.md "the names of the lost") and
+  // has not found so itself: they change its normalization only (the live layout's).
+  std::vector<bool> named_;
+  size_t next_name_ = 0;         // the rotation of the names its frames carry, one a frame
   std::vector<bool> restarted_;  // sensors whose join it heard (and itself, restarted): own no waypoints
   std::vector<bool> heard_;      // a restarted sensor: per sensor, heard since its restart
   // After the robot's notice (docs/faults.md, "after Final"): waypoints whose owner is decided
@@ -149,8 +159,9 @@ class ParallelSensorAgent : public Agent {
   bool handed_ = false;           // it handed its waypoints to the robot
   std::vector<size_t> marked_;    // the sensors lost_ marks, in the order it found them
   std::vector<std::pair<NodeId, SimTime>> lost_at_;
-  std::vector<SimTime> heard_at_;  // per sensor: its last frame heard, or when it became a neighbour
-  SimTime heard_any_at_ = 0.0;     // the last frame heard from anyone
+  std::vector<SimTime> heard_at_;   // per sensor: its last frame heard, or when it became a neighbour
+  std::vector<bool> heard_direct_;  // per sensor: a frame of its own heard (heard_at_ is then its last)
+  SimTime heard_any_at_ = 0.0;      // the last frame heard from anyone
   size_t index_;
   ParallelSensor logic_;
   std::vector<bool> direct_;  // per node: heard first-hand from its owner

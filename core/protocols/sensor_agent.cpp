@@ -30,6 +30,8 @@ SensorAgent::SensorAgent(const NetworkPlan& plan, size_t index)
       plan_(plan),
       lost_(plan.sensor_count(), false),
       restarted_(plan.sensor_count(), false),
+      named_(plan.sensor_count(), false),
+      norm_(plan.norm),
       index_(index),
       rule_(plan.params),
       rng_(detail::backoff_seed(plan.config.seed, plan.sensor_id(index))) {
@@ -94,7 +96,8 @@ bool SensorAgent::valid(const Frame& f) const {
   if (const auto* u = std::get_if<DepthUpdate>(&f.payload)) {
     if (!std::isfinite(u->objective_partial) || u->phase > wire(TokenPhase::kStopped)) return false;
     for (const DepthEntry& e : u->entries) {
-      if (e.depth_cm > max_cm) return false;
+      const bool name = e.depth_cm == kLostDepthCm && !(e.node & kWaypointFlag);  // a sensor named lost
+      if (e.depth_cm > max_cm && !name) return false;
       if (e.node & kWaypointFlag) {
         if ((e.node & ~kWaypointFlag) >= plan_->initial.waypoints.size()) return false;
       } else if (!plan_->sensor_index(e.node)) {
@@ -118,6 +121,7 @@ void SensorAgent::learn(const Frame& frame, const DepthUpdate& update) {
   if (!sender) return;
   const size_t n = plan_->sensor_count();
   for (const DepthEntry& e : update.entries) {
+    if (e.depth_cm == kLostDepthCm) continue;  // a name, no depth (learn_names)
     const size_t k = (e.node & kWaypointFlag) ? n + (e.node & ~kWaypointFlag) : *plan_->sensor_index(e.node);
     const bool mine = k == index_ || (k >= n && plan_->owners[k - n] == index_);
     if (mine) continue;
@@ -154,6 +158,10 @@ void SensorAgent::pass_token(size_t to, TokenPhase phase, float partial, AgentCo
   u.token_to = plan_->sensor_id(to);
   u.objective_partial = partial;
   u.entries = entries();
+  // The sweep that re-linked and the one that restarts from the plan name the lost, so that every
+  // sensor restarts under the live layout's normalization (docs/faults.md, "the names of the lost").
+  const bool restart = phase == TokenPhase::kSensorsMove && partial == kRestartFromPlan;
+  if (phase == TokenPhase::kWaypointsMoveRelinked || restart) append_names(u.entries);
   f.payload = u;
   ctx.send(f, Phase::kSetup);
   token_ = {f, u.token_to, 0};
@@ -183,7 +191,7 @@ void SensorAgent::move_node(size_t k, AgentContext& ctx) {
   for (size_t j : nb.known) known.push_back({plan_->initial.node(j).x_m, view(j)});
   for (size_t w : nb.chain_prev_next) chain.push_back({plan_->initial.waypoints[w].x_m, view(n + w)});
   const double step =
-      depth_step(obj, plan_->params, plan_->norm, known, nb.self_position, nb.x_lo_m, nb.x_hi_m, k >= n, chain);
+      depth_step(obj, plan_->params, norm_, known, nb.self_position, nb.x_lo_m, nb.x_hi_m, k >= n, chain);
   set_own(k, quantize_depth(obj.column().clamp_depth(view(k) + step)), ctx.now());
 }
 
@@ -201,7 +209,7 @@ void SensorAgent::take_turn(TokenPhase phase, float partial, AgentContext& ctx) 
       return stop(phase, ctx);
     case TokenPhase::kSensorsMove: {
       const bool restart = partial == kRestartFromPlan;
-      if (restart) restart_from_plan(/*waypoints=*/true, ctx.now());
+      if (restart) restart_from_plan(ctx.now());
       move_self(ctx);
       if (const auto next = live_after(index_)) {
         return pass_token(*next, TokenPhase::kSensorsMove, restart ? kRestartFromPlan : 0.0f, ctx);
@@ -230,8 +238,8 @@ void SensorAgent::turn_back(float partial, AgentContext& ctx) {
     }
   }
   const SensorShare& share = plan_->shares[index_];
-  partial = accumulate_objective(partial, local_objective(*plan_->objective, plan_->params, plan_->norm, hood,
-                                                          share.slab_lo_m, share.slab_hi_m, pairs));
+  partial = accumulate_objective(
+      partial, local_objective(*plan_->objective, plan_->params, norm_, hood, share.slab_lo_m, share.slab_hi_m, pairs));
   if (const auto prev = live_before(index_)) return pass_token(*prev, TokenPhase::kWaypointsMove, partial, ctx);
   close_sweep(partial, ctx);
 }
@@ -239,7 +247,7 @@ void SensorAgent::turn_back(float partial, AgentContext& ctx) {
 void SensorAgent::close_sweep(float partial, AgentContext& ctx) {
   // The first (live) sensor holds the whole sum and decides for the network.
   const auto next = live_after(index_);
-  const double objective = finish_objective(partial, plan_->params, plan_->norm);
+  const double objective = finish_objective(partial, plan_->params, norm_);
   objectives_.push_back(objective);
   bool judged = true;
   bool restart_next = false;
@@ -272,24 +280,30 @@ void SensorAgent::close_sweep(float partial, AgentContext& ctx) {
     return;
   }
   // The next sweep's first turn. After a re-opening before the stop the sweep restarts from the
-  // plan: its token says so to every other sensor. The first sensor goes back to its planned depth
-  // but keeps its waypoints where they are (docs/faults.md: restarting them too left the runs
-  // that lost sensor 1 worse than their reference).
-  if (restart_next) restart_from_plan(/*waypoints=*/false, ctx.now());
+  // plan: its token says so to every other sensor, and names the lost.
+  if (restart_next) restart_from_plan(ctx.now());
   move_self(ctx);
   pass_token(*next, TokenPhase::kSensorsMove, restart_next ? kRestartFromPlan : 0.0f, ctx);
 }
 
-void SensorAgent::restart_from_plan(bool waypoints, SimTime now) {
-  // The restart on the token chain (docs/faults.md): back at its planned depth (and its waypoints,
-  // those the robot has excepted), the sweep adapts from there, as the network without the lost
-  // sensor does from its deployment.
+void SensorAgent::restart_from_plan(SimTime now) {
+  // The restart on the token chain (docs/faults.md): back at its planned depth and its waypoints
+  // too (those the robot has excepted), the sweep adapts from there, as the network without the
+  // lost sensor does from its deployment.
   set_own(index_, plan_->initial.sensors[index_].z_m, now);
-  if (waypoints) {
-    const size_t n = plan_->sensor_count();
-    for (size_t w : plan_->shares[index_].owned) {
-      if (!frozen(w)) set_own(n + w, plan_->initial.waypoints[w].z_m, now);
-    }
+  const size_t n = plan_->sensor_count();
+  for (size_t w : plan_->shares[index_].owned) {
+    if (!frozen(w)) set_own(n + w, plan_->initial.waypoints[w].z_m, now);
+  }
+  // The sweep starts from the plan: that is every node's previous state (what the synchronous
+  // schedule steps from). The sensors after it restart after its step: it takes their nodes at
+  // their planned depths, as they will be; those before it have restarted, and their token brought
+  // their new depths. (A restart comes before the stop: the robot has no waypoint yet.)
+  for (size_t k : plan_->hoods[index_].known) {
+    const size_t owner = k < n ? k : plan_->owners[k - n];
+    Known& e = known_mut(k);
+    e.prev = plan_->initial.node(k).z_m;
+    if (owner > index_) e.cur = e.prev;
   }
   ++restarts_;
 }
@@ -462,12 +476,43 @@ void SensorAgent::mark_lost(size_t s, SimTime now) {
   if (plan_->run_controller && !controller_finished()) reopen_ = true;
 }
 
-void SensorAgent::relink() { plan_.relink(lost_, restarted_); }
+void SensorAgent::relink() {
+  // The plan and the objective's normalization are the live layout's, the lost sensors left out as
+  // if they had never been deployed (the missing-sensor run's): every sensor that knows the same
+  // losses has the same ones (reference mode's, run_adaptive). A named sensor's waypoints go to
+  // the nearest live sensor, which may be in its neighbourhood. The token goes by lost_ alone
+  // (live_after, live_before): a named sensor next to it is found by its own give-up.
+  std::vector<bool> gone(lost_.size(), false);
+  bool any = false;
+  for (size_t s = 0; s < gone.size(); ++s) any |= gone[s] = lost_[s] || named_[s];
+  plan_.relink(gone, restarted_);
+  norm_ = any ? make_normalization(*base_.objective, without_lost(base_.initial, gone)) : base_.norm;
+}
+
+void SensorAgent::learn_names(const Frame& frame, const DepthUpdate& u) {
+  bool fresh = false;
+  for (const DepthEntry& e : u.entries) {
+    if (e.depth_cm != kLostDepthCm || e.node == frame.src) continue;
+    const auto s = plan_->sensor_index(e.node);
+    // Not itself, nor a sensor it found lost or heard rejoin.
+    if (!s || *s == index_ || lost_[*s] || named_[*s] || restarted_[*s]) continue;
+    named_[*s] = true;
+    fresh = true;
+  }
+  if (fresh) relink();
+}
+
+void SensorAgent::append_names(std::vector<DepthEntry>& entries) const {
+  for (size_t s = 0; s < lost_.size(); ++s) {
+    if (lost_[s] || named_[s]) entries.push_back({base_.sensor_id(s), kLostDepthCm});
+  }
+}
 
 void SensorAgent::on_join(size_t s, AgentContext& ctx) {
   if (s == index_) return;
-  const bool fresh = !restarted_[s] || lost_[s];
+  const bool fresh = !restarted_[s] || lost_[s] || named_[s];
   lost_[s] = false;
+  named_[s] = false;
   restarted_[s] = true;
   if (fresh) relink();
   // It knows nothing of the run: once the network has stopped, one neighbour hands it the stop
@@ -526,6 +571,7 @@ void SensorAgent::on_answer(const Frame& frame, AgentContext& ctx) {
 
 void SensorAgent::on_depth_update(const Frame& frame, const DepthUpdate& u, AgentContext& ctx) {
   learn(frame, u);
+  learn_names(frame, u);
   if (is_join(frame, u)) return on_join(*plan_->sensor_index(frame.src), ctx);
   if (u.token_to != id() || !plan_->run_controller) return;
   if (!expected_token(frame, u, ctx.now())) {

@@ -37,6 +37,12 @@
 /// fresh token after the stop (only a misbehaving neighbour sends one) still runs its turn, and
 /// the sensor stays stopped. Beside the controller: the sensor's winch (moving until the motion
 /// timer), and in VORONOI the position report in flight (resent until its Ack).
+///
+/// After a loss found before the stop, the sweep that re-linked (phase 2) is not judged and the
+/// next restarts from the plan (its outward token marked kRestartFromPlan); the tokens of both
+/// name the sensors their sender knows lost (kLostDepthCm entries), and a sensor that hears a
+/// name takes the live layout's plan and normalization, so that the chain re-adapts as the
+/// missing-sensor run does (docs/faults.md, "the names of the lost").
 
 #include <memory>
 #include <optional>
@@ -102,6 +108,9 @@ class SensorAgent : public Agent {
   const std::vector<std::pair<NodeId, SimTime>>& lost() const { return lost_at_; }
   /// Times this sensor, as the first, re-opened its convergence test after a loss (docs/faults.md).
   int reopened() const { return reopened_; }
+  /// The objective's normalization it steps and sums with: the live layout's once it knows of a
+  /// loss (found, or named in a token: docs/faults.md, "the names of the lost").
+  const Normalization& normalization() const { return norm_; }
   /// Sweeps in which it went back to its planned depths (the restart on the token chain).
   int restarts() const { return restarts_; }
   /// It is a restarted sensor (see restarted()).
@@ -128,8 +137,8 @@ class SensorAgent : public Agent {
   void take_turn(TokenPhase phase, float partial, AgentContext& ctx);
   void move_self(AgentContext& ctx);
   /// The restart on the token chain, before its outward step: back to its planned depth, and its
-  /// waypoints too if `waypoints` (the first sensor keeps them: docs/faults.md).
-  void restart_from_plan(bool waypoints, SimTime now);
+  /// waypoints too but those the robot has (docs/faults.md).
+  void restart_from_plan(SimTime now);
   void turn_back(float partial, AgentContext& ctx);
   void close_sweep(float partial, AgentContext& ctx);
   void stop(TokenPhase phase, AgentContext& ctx);
@@ -160,8 +169,13 @@ class SensorAgent : public Agent {
   std::optional<size_t> live_before(size_t s) const;
   /// Sensor s is gone: re-link the chain around it (NetworkPlan::relinked).
   void mark_lost(size_t s, SimTime now);
-  /// Recomputes plan_ from lost_ and restarted_.
+  /// Recomputes plan_ from lost_ and restarted_, and norm_ from lost_ and named_.
   void relink();
+  /// The names of the lost (kLostDepthCm entries) in a DepthUpdate heard: sensors it has not
+  /// found lost itself join named_ (they change its normalization only).
+  void learn_names(const Frame& frame, const DepthUpdate& update);
+  /// Appends a kLostDepthCm entry for every sensor it knows lost (found or named).
+  void append_names(std::vector<DepthEntry>& entries) const;
   /// A join from sensor s (it restarted): take it back into the chain; a stopped sensor next to
   /// it hands it the stop.
   void on_join(size_t s, AgentContext& ctx);
@@ -176,6 +190,11 @@ class SensorAgent : public Agent {
   std::vector<bool> lost_;
   std::vector<bool> restarted_;  // sensors known to have restarted (in the chain, owning no waypoints)
   std::vector<std::pair<NodeId, SimTime>> lost_at_;
+  // Sensors named lost in a token it heard (docs/faults.md, "the names of the lost") and not
+  // found so by itself: the chain round them is its neighbours' business, but the objective's
+  // normalization is the live layout's for every sensor that knows of a loss.
+  std::vector<bool> named_;
+  Normalization norm_;  // the live layout's as far as it knows (lost_ and named_), else the plan's
   size_t index_;
   // What it knows of each node's depth, kept only for the nodes it has heard of or moved: a node
   // it never heard of is at the plan's initial depth (Known's defaults). A dense table of every

@@ -359,6 +359,13 @@ TEST(WireValidate, RejectsDepthsAndPositionsOutOfRange) {
   auto at_max = depth_update(2);
   at_max.entries[1].depth_cm = core::depth_to_wire(30.0);
   EXPECT_EQ(validate(frame(3, core::kBroadcast, 1, at_max), scenario_limits()), std::nullopt);
+  // kLostDepthCm on a sensor entry is no depth but a name (a sensor the sender knows lost); on a
+  // waypoint it is a depth beyond the column.
+  auto named = depth_update(2);
+  named.entries.push_back({7, core::kLostDepthCm});
+  EXPECT_EQ(validate(frame(3, core::kBroadcast, 1, named), scenario_limits()), std::nullopt);
+  named.entries.back().node = core::kWaypointFlag | 7;
+  expect_rejected(frame(3, core::kBroadcast, 1, named), "entries[2].depth_cm");
 
   expect_rejected(frame(4, core::kRobotId, 1, core::NextSensor{5, at(75.0, 31.0)}), "NextSensor.position.z_cm");
   expect_rejected(frame(core::kRobotId, 3, 1, core::RobotQuery{0, at(170.0, 5.0)}), "RobotQuery.position.x_dm");

@@ -89,7 +89,12 @@ class Generator {
         u.iteration = static_cast<std::uint16_t>(in(0, 311));
         u.phase = static_cast<std::uint8_t>(in(0, 7));
         u.token_to = static_cast<NodeId>(in(0, 10));
-        u.objective_partial = in(0, 1) ? 0.0f : static_cast<float>(in(0, 1000000)) * 1e-3f - 17.0f;
+        // A token's sum; on the parallel schedule (phases 5-7) the name of a lost sensor, or 0.
+        if (u.phase >= 5) {
+          u.objective_partial = in(0, 1) ? 0.0f : static_cast<float>(in(1, 10));
+        } else {
+          u.objective_partial = in(0, 1) ? 0.0f : static_cast<float>(in(0, 1000000)) * 1e-3f - 17.0f;
+        }
         if (in(0, 1)) {  // the sender's own block first, as the sensors send it
           u.entries.push_back({f.src, static_cast<std::uint16_t>(in(0, 3000))});
           for (std::uint16_t w : bounds_.owned[f.src])
@@ -180,6 +185,72 @@ TEST(PackedCodec, SizesAreTheBitsOfTheLayout) {
   EXPECT_EQ(bits_for(1), 1);
   EXPECT_EQ(bits_for(13), 4);
   EXPECT_EQ(bits_for(3000), 12);
+}
+
+// A sensor named lost (DepthEntry depth kLostDepthCm, docs/faults.md "the names of the lost")
+// travels as the depth code one past the deepest depth: the same 12 bits for a 30 m column, so
+// frames without a name keep their size. Only a sensor entry can be a name; a waypoint entry with
+// the mark saturates as any depth beyond the column does.
+TEST(PackedCodec, ALostSensorsNameIsTheCodeOnePastTheDeepestDepth) {
+  const PackedCodec codec(bounds());
+  DepthUpdate u;
+  u.phase = 1;
+  u.token_to = 3;
+  u.entries = {{4, 1000}, {kWaypointFlag | 9, 1}, {kWaypointFlag | 10, 2}, {kWaypointFlag | 11, 3}};
+  const Frame plain{4, kBroadcast, 1, u};
+  u.entries.push_back({7, kLostDepthCm});
+  u.entries.push_back({kWaypointFlag | 12, kLostDepthCm});
+  const Frame named{4, kBroadcast, 1, u};
+  const Frame got = codec.carry(named);
+  const auto& v = std::get<DepthUpdate>(got.payload);
+  ASSERT_EQ(v.entries.size(), 6u);
+  EXPECT_EQ(v.entries[4].node, 7);
+  EXPECT_EQ(v.entries[4].depth_cm, kLostDepthCm);
+  EXPECT_EQ(v.entries[5].depth_cm, 3000);  // no name: the deepest depth
+  // Each extra entry costs 1 + 5 + 12 bits (36 for the two; the count field is there in both).
+  EXPECT_GE(codec.size_bytes(named), codec.size_bytes(plain) + 4);
+  EXPECT_LE(codec.size_bytes(named), codec.size_bytes(plain) + 5);
+  CodecBounds deep = bounds();
+  deep.max_depth_cm = 4095;  // 40.95 m: the one depth past it needs a 13th bit
+  const PackedCodec wide(deep);
+  const Frame got_wide = wide.carry(named);
+  const auto& w = std::get<DepthUpdate>(got_wide.payload);
+  EXPECT_EQ(w.entries[4].depth_cm, kLostDepthCm);
+  EXPECT_EQ(w.entries[3].depth_cm, 3);
+}
+
+// On the parallel schedule (phases 5-7) objective_partial carries no sum but the name of a lost
+// sensor (docs/faults.md): it travels as a node id, 1 + 4 bits here instead of 1 + 32, so that a
+// frame with a name still fits the TDMA slot sized without one. A value that is no sensor id
+// travels as 0; a name code beyond the sensors is refused.
+TEST(PackedCodec, AParallelFramesNameIsANodeId) {
+  const PackedCodec codec(bounds());
+  DepthUpdate u;
+  u.phase = 6;
+  u.entries = {{4, 1000}, {kWaypointFlag | 9, 1}, {kWaypointFlag | 10, 2}, {kWaypointFlag | 11, 3}};
+  const Frame plain{4, kBroadcast, 1, u};
+  u.objective_partial = 7.0f;
+  const Frame named{4, kBroadcast, 1, u};
+  EXPECT_TRUE(same(codec.carry(named), named));
+  EXPECT_EQ(codec.size_bytes(plain), 11u);  // 88 bits (SizesAreTheBitsOfTheLayout)
+  EXPECT_EQ(codec.size_bytes(named), 12u);  // 92 bits
+  for (const float none : {2.5f, 11.0f, -3.0f}) {
+    u.objective_partial = none;
+    const Frame got = codec.carry(Frame{4, kBroadcast, 1, u});
+    EXPECT_EQ(std::get<DepthUpdate>(got.payload).objective_partial, 0.0f) << none;
+  }
+  // Bit 32 is the name's flag (header 27, iteration flag 1, phase 3, token_to flag 1), bits
+  // 33-36 its node code, MSB first: 7 is 0111. Code 0 or the robot's (11) is no sensor: refused.
+  u.objective_partial = 7.0f;
+  const std::vector<std::uint8_t> bytes = codec.encode(Frame{4, kBroadcast, 1, u});
+  ASSERT_EQ(bytes[4] & 0xF8, 0x80 | (7 << 3));
+  for (const int code : {0, 11}) {
+    std::vector<std::uint8_t> bad = bytes;
+    bad[4] = static_cast<std::uint8_t>((bad[4] & 0x87) | (code << 3));
+    std::string error;
+    EXPECT_FALSE(codec.decode(bad, &error).has_value()) << code;
+    EXPECT_NE(error.find("no sensor id"), std::string::npos) << error;
+  }
 }
 
 TEST(PackedCodec, OutOfBoundValuesSaturate) {

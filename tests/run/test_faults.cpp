@@ -232,15 +232,16 @@ TEST(Faults, NetworkCrashAtAnIterationIsTheSweepsTurnAndMatchesTheReferenceLayou
   ASSERT_GT(r.history.size(), 6u);
   for (size_t i = 0; i < 5; ++i) EXPECT_EQ(r.history[i].objective, clean.history[i].objective) << i;
   // The reference run that drops sensor 4 at iteration 6 ends with the same live sensor layout
-  // within 5 cm (the network's sensor 3 moved once more with sensor 4 in its neighbourhood), the
-  // same number of iterations within 2, and a posterior error without the robot within 0.001.
+  // and the same number of iterations: both restart from the plan after sweep 6, with the live
+  // layout's normalization and plan at every sensor (the restart's token names sensor 4), so what
+  // the network's sensor 3 did in sweep 6 before it found the loss is undone.
   const RunRecord ref = run_reference(network(fault), Algorithm::kAdaptive).runs[0];
   for (size_t s = 0; s < r.sensors.size(); ++s) {
     if (r.sensor_ids[s] == 4) continue;
-    EXPECT_NEAR(r.sensors[s].z_m, ref.sensors[s].z_m, 0.05) << "sensor " << s + 1;
+    EXPECT_EQ(r.sensors[s].z_m, ref.sensors[s].z_m) << "sensor " << s + 1;
   }
-  EXPECT_NEAR(r.iterations, ref.iterations, 2);
-  EXPECT_NEAR(r.posterior_final_without_robot, ref.posterior_final_without_robot, 1e-3);
+  EXPECT_EQ(r.iterations, ref.iterations);
+  EXPECT_EQ(r.posterior_final_without_robot, ref.posterior_final_without_robot);
 }
 
 TEST(Faults, TheSweepThatFindsALossIsNotJudgedByTheReopenedTest) {
@@ -708,6 +709,34 @@ std::string kills(const std::vector<int>& killed, int at_s) {
   return faults;
 }
 
+// A loss at a later iteration re-adapts as if the sensor had never been deployed (docs/faults.md,
+// "the restart on the token chain"): after the sweep that re-links, every node goes back to its
+// planned depth (the first sensor's waypoints too) and the controller steps with the live layout's
+// normalization, so the rest of the run is the missing-sensor run's, N sweeps later, to the bit.
+// Before, 25 of 190 such runs ended worse than their missing-sensor reference, by up to 0.0011
+// (sensor 2; sensor 1 by 0.0040 with the restart alone).
+TEST(Faults, ReferenceCrashAtAnIterationReAdaptsAsIfItHadNeverBeenThere) {
+  for (const int killed : {1, 2, 5, 10}) {
+    const RunRecord never = run_reference(network(kills({killed}, 0)), Algorithm::kAdaptive).runs[0];
+    for (const int at : {2, 9, 20}) {
+      const std::string fault =
+          "  - {kind: crash, sensor: " + std::to_string(killed) + ", at_iteration: " + std::to_string(at) + "}";
+      const RunRecord r = run_reference(network(fault), Algorithm::kAdaptive).runs[0];
+      const std::string what = "sensor " + std::to_string(killed) + " at iteration " + std::to_string(at);
+      ASSERT_EQ(r.status, "degraded") << what;
+      EXPECT_EQ(r.iterations, at + never.iterations) << what;
+      EXPECT_EQ(r.posterior_final, never.posterior_final) << what;
+      EXPECT_EQ(r.sensing_points, never.sensing_points) << what;
+      size_t live = 0;
+      for (size_t k = 0; k < r.sensors.size(); ++k) {
+        if (r.sensor_ids[k] == killed) continue;
+        ASSERT_LT(live, never.sensors.size());
+        EXPECT_EQ(r.sensors[k].z_m, never.sensors[live++].z_m) << what << ", sensor " << r.sensor_ids[k];
+      }
+    }
+  }
+}
+
 // A loss found while the network adapts re-opens the convergence test (docs/faults.md,
 // "re-opening the adaptation"): the sweeps go on under the re-linked chain until the test holds
 // again, and the run ends within 0.002 of its missing-sensor reference (measured: 0.0025, 0.0044
@@ -881,6 +910,14 @@ TEST(Faults, ParallelNeighboursOfALossReOpen) {
 // that hears a higher count restarts too and passes it on. Measured: 0.0055 to 0.0068 below the
 // reference; asserted: no worse than it. Every live sensor took the count (1) and re-opened.
 TEST(Faults, ParallelASensorDeadFromTheStartIsNoWorseThanItsMissingSensorReference) {
+  // Sensor 1, the first: within 0.001 of its reference (measured +0.0005; +0.0024 before the
+  // names of the lost travelled: the sensors the count restarted kept the plan's normalization
+  // and plan). The rest of the gap is the TDMA colouring (docs/faults.md).
+  {
+    const auto r = run_parallel_network(kills({1}, 0));
+    ASSERT_EQ(r->record.status, "degraded") << r->record.message;
+    EXPECT_LE(r->record.posterior_final, missing_reference({1}, "parallel") + 0.001);
+  }
   for (int killed : {4, 5, 6, 7, 8}) {
     const auto r = run_parallel_network(kills({killed}, 0));
     ASSERT_EQ(r->record.status, "degraded") << r->record.message;
@@ -1067,7 +1104,6 @@ TEST(Faults, ParallelTheRobotsNoticeTravelsInTokenTo) {
 // count it hears as it is (it starts from where its winch stopped).
 TEST(Faults, ParallelTheLossWaveTravelsInIteration) {
   const PlanOf p(parallel(""));
-  const Scenario& s = p.scenario;
   const NetworkPlan& plan = p.plan;
   // Sensor 3 after a few rounds: it has moved.
   KeepingContext ctx;
@@ -1118,6 +1154,63 @@ TEST(Faults, ParallelTheLossWaveTravelsInIteration) {
   EXPECT_EQ(back->logic().reopened(), 0);
 }
 
+// The names of the lost on this schedule (docs/faults.md): a sensor that knows of a loss names one
+// lost sensor in each DepthUpdate's objective_partial (its id; 0 otherwise, and always without
+// faults), in rotation. Who hears a name it did not know takes the live layout's normalization
+// (not a loss of its own: it re-links past nobody, starts no wave) and names it on.
+// A name that is no sensor of the plan, or not a whole number, is refused.
+TEST(Faults, ParallelTheLossWaveNamesTheLost) {
+  const PlanOf p(parallel(""));
+  const NetworkPlan& plan = p.plan;
+  KeepingContext ctx;
+  ParallelSensorAgent a(plan, 2);  // sensor 3
+  a.on_start(ctx);
+  const auto round = [&](int r) {
+    ctx.t = plan.tdma.round_start(r);
+    a.on_timer(1, ctx);
+    a.on_timer(2, ctx);
+  };
+  for (int r = 0; r < 6; ++r) round(2 * r);
+  for (const Frame& f : ctx.sent) {
+    if (const auto* u = std::get_if<DepthUpdate>(&f.payload)) {
+      EXPECT_EQ(u->objective_partial, 0.0f);
+    }
+  }
+  DepthUpdate named;
+  named.phase = static_cast<std::uint8_t>(TokenPhase::kActive);
+  named.entries = {{5, 1000}};
+  named.iteration = 1;
+  named.objective_partial = 1.5f;  // not a whole number
+  a.on_frame(Frame{5, kBroadcast, 7, named}, ctx);
+  named.objective_partial = 11.0f;  // no such sensor
+  a.on_frame(Frame{5, kBroadcast, 8, named}, ctx);
+  EXPECT_EQ(a.rejected(), 2);
+  EXPECT_EQ(a.logic().normalization().h_max, plan.norm.h_max);
+  named.objective_partial = 8.0f;
+  a.on_frame(Frame{5, kBroadcast, 9, named}, ctx);
+  EXPECT_EQ(a.rejected(), 2);
+  std::vector<bool> eight(plan.sensor_count(), false);
+  eight[7] = true;
+  const Normalization live = make_normalization(*plan.objective, without_lost(plan.initial, eight));
+  EXPECT_EQ(a.logic().normalization().h_max, live.h_max);
+  EXPECT_EQ(a.plan().owners, plan.owners);  // the chain round sensor 8 is its neighbours' business
+  EXPECT_TRUE(a.lost().empty());
+  EXPECT_EQ(a.logic().reopened(), 1);  // the count's restart, once
+  ctx.sent.clear();
+  round(12);
+  ASSERT_FALSE(ctx.sent.empty());
+  const auto* out = std::get_if<DepthUpdate>(&ctx.sent.back().payload);
+  ASSERT_NE(out, nullptr);
+  EXPECT_EQ(out->objective_partial, 8.0f);
+  EXPECT_EQ(out->iteration, 1);
+  // Sensor 8 heard again (its own frame): it is back, and the name is dropped.
+  DepthUpdate own;
+  own.phase = static_cast<std::uint8_t>(TokenPhase::kActive);
+  own.entries = {{8, 1000}};
+  a.on_frame(Frame{8, kBroadcast, 3, own}, ctx);
+  EXPECT_EQ(a.logic().normalization().h_max, plan.norm.h_max);
+}
+
 // The restart on the token chain (docs/faults.md): after the sweep that re-linked, the next
 // sweep's outward token carries kRestartFromPlan and every live sensor goes back to its planned
 // depth (its waypoints too, but the first sensor's) before it moves. The kills before the stop
@@ -1141,23 +1234,26 @@ TEST(Faults, AfterALossBeforeTheStopTheChainRestartsFromThePlan) {
   for (int s = 1; s <= 10; ++s) EXPECT_EQ(clean->chain_sensor(s).restarts(), 0) << "sensor " << s;
 }
 
+/// A token of the chain from sensor `from` (at 10 m) to `to`, with `partial` and, after the
+/// sender's entry, `names` (sensors named lost).
+Frame token(NodeId from, NodeId to, TokenPhase phase, std::uint16_t iteration, std::uint16_t seq, float partial,
+            const std::vector<DepthEntry>& names = {}) {
+  DepthUpdate u;
+  u.iteration = iteration;
+  u.phase = static_cast<std::uint8_t>(phase);
+  u.token_to = to;
+  u.objective_partial = partial;
+  u.entries = {{from, depth_to_wire(10.0)}};
+  u.entries.insert(u.entries.end(), names.begin(), names.end());
+  return Frame{from, kBroadcast, seq, u};
+}
+
 // On the wire: an outward token with kRestartFromPlan in objective_partial sends its receiver back
 // to its planned depth before its step, and the receiver passes the mark on; any other value
 // there changes nothing.
 TEST(Faults, TheRestartTravelsInTheOutwardTokensPartial) {
   const PlanOf p(network(""));
-  const Scenario& s = p.scenario;
   const NetworkPlan& plan = p.plan;
-  const auto token = [](NodeId from, NodeId to, TokenPhase phase, std::uint16_t iteration, std::uint16_t seq,
-                        float partial) {
-    DepthUpdate u;
-    u.iteration = iteration;
-    u.phase = static_cast<std::uint8_t>(phase);
-    u.token_to = to;
-    u.objective_partial = partial;
-    u.entries = {{from, depth_to_wire(10.0)}};
-    return Frame{from, kBroadcast, seq, u};
-  };
   // The last token sensor 4 handed to `to`.
   const auto handed = [](const KeepingContext& ctx, NodeId to) -> const DepthUpdate* {
     for (auto f = ctx.sent.rbegin(); f != ctx.sent.rend(); ++f) {
@@ -1194,7 +1290,51 @@ TEST(Faults, TheRestartTravelsInTheOutwardTokensPartial) {
       EXPECT_EQ(out->objective_partial, 0.0f) << partial;
       EXPECT_EQ(a.restarts(), 0) << partial;
     }
+    for (const DepthEntry& e : out->entries) EXPECT_NE(e.depth_cm, kLostDepthCm) << partial;  // nobody lost
   }
+}
+
+// The names of the lost (docs/faults.md): the tokens of the sweep that re-linked and of the
+// restart list the sensors their sender knows lost (a sensor entry with kLostDepthCm). A sensor
+// that hears a name takes the live layout's plan and normalization, as the missing-sensor run
+// has them, and its restart token names the sensor on; a token naming nobody changes nothing.
+TEST(Faults, TheRestartTokensNameTheLost) {
+  const PlanOf p(network(""));
+  const NetworkPlan& plan = p.plan;
+  std::vector<bool> seven(plan.sensor_count(), false);
+  seven[6] = true;
+  const Normalization live = make_normalization(*plan.objective, without_lost(plan.initial, seven));
+  ASSERT_NE(live.h_max, plan.norm.h_max);
+  KeepingContext ctx;
+  SensorAgent a(plan, 3);  // sensor 4
+  a.on_start(ctx);
+  a.on_frame(token(3, 4, TokenPhase::kSensorsMove, 1, 1, 0.0f, {}), ctx);
+  EXPECT_EQ(a.normalization().h_max, plan.norm.h_max);
+  a.on_frame(token(5, 4, TokenPhase::kWaypointsMove, 1, 3, 0.5f, {}), ctx);
+  ctx.sent.clear();
+  a.on_frame(token(3, 4, TokenPhase::kSensorsMove, 2, 5, kRestartFromPlan, {{7, kLostDepthCm}}), ctx);
+  EXPECT_EQ(a.normalization().h_max, live.h_max);
+  EXPECT_EQ(a.normalization().h_min, live.h_min);
+  EXPECT_EQ(a.plan().owners, plan.relinked(seven).owners);  // sensor 7's waypoints: to 6 and 8
+  EXPECT_TRUE(a.lost().empty());                            // named, not found: it re-linked past nobody
+  ASSERT_FALSE(ctx.sent.empty());
+  const auto* out = std::get_if<DepthUpdate>(&ctx.sent.back().payload);
+  ASSERT_NE(out, nullptr);
+  EXPECT_EQ(out->token_to, 5);
+  ASSERT_FALSE(out->entries.empty());
+  EXPECT_EQ(out->entries.back().node, 7);
+  EXPECT_EQ(out->entries.back().depth_cm, kLostDepthCm);
+  // A name of itself or of no sensor of the plan is no depth and no loss; a waypoint entry with
+  // the mark is no name (it is deeper than the column: the frame is refused).
+  SensorAgent b(plan, 3);
+  b.on_start(ctx);
+  b.on_frame(token(3, 4, TokenPhase::kSensorsMove, 1, 1, kRestartFromPlan, {{4, kLostDepthCm}}), ctx);
+  EXPECT_EQ(b.normalization().h_max, plan.norm.h_max);
+  EXPECT_EQ(b.rejected(), 0);
+  b.on_frame(token(3, 4, TokenPhase::kSensorsMove, 1, 2, kRestartFromPlan,
+                   {{static_cast<std::uint16_t>(kWaypointFlag | 2), kLostDepthCm}}),
+             ctx);
+  EXPECT_EQ(b.rejected(), 1);
 }
 
 // The loss count is bounded: a frame with more than the packed codec carries (max_iterations +
