@@ -206,17 +206,23 @@ bool gone_at_end(const RunRecord& rec, int id) {
 
 /// Every node's final depth as its owner reports it; a node whose owner did not report keeps its
 /// initial depth (`reported` says which did; the run is then marked failed). `decider`: the
-/// first sensor's report, which closes each sweep and decides.
+/// first reporting sensor's report, which closed the last sweeps and decided (the first sensor's,
+/// or its successor's once it was lost).
 Layout final_layout_of(const NetworkPlan& plan, const std::vector<SensorReport>& sensors, std::vector<bool>& reported,
                        const SensorReport*& decider) {
   Layout layout = plan.initial;
   reported.assign(plan.sensor_count(), false);
   decider = nullptr;
+  size_t first = plan.sensor_count();
   for (const SensorReport& r : sensors) {
     const auto s = plan.sensor_index(r.id);
     if (!s) continue;
     reported[*s] = true;
-    if (*s == 0) decider = &r;
+    // The first sensor that reports decided last: after a loss of the first one, its successor.
+    if (*s < first) {
+      first = *s;
+      decider = &r;
+    }
     for (const auto& [k, z] : r.depths) {
       if (k < layout.node_count()) layout.node(k).z_m = z;
     }

@@ -79,6 +79,16 @@ TEST(Faults, TheFirstSensorLostAtTheStartIsReplacedByTheNext) {
   ASSERT_EQ(r.status, "degraded") << r.message;
   EXPECT_EQ(r.robot_path.back().x_m, 165.0);
   EXPECT_LT(r.posterior_final, r.posterior_initial);
+  // The report takes the sweeps, the convergence and its time from sensor 2, which decided (it
+  // said 0 iterations, not converged, before). Lost later (300 s), the same.
+  for (const int at_s : {0, 300}) {
+    const RunRecord q = run_network_one(network("  - {kind: crash, sensor: 1, at_s: " + std::to_string(at_s) + "}"),
+                                        Algorithm::kAdaptive, {}, wire::cdr_size);
+    EXPECT_GT(q.iterations, 20) << at_s;  // at least min_iterations
+    EXPECT_TRUE(q.converged) << at_s;
+    EXPECT_GT(q.sim_time_converged_s, static_cast<double>(at_s)) << at_s;
+    EXPECT_LT(q.sim_time_converged_s, q.sim_time_end_s) << at_s;
+  }
 }
 
 TEST(Faults, TwoSensorsLostAtOnceStillComplete) {
