@@ -346,6 +346,13 @@ needs sensor && participants=$((participants + (${#ids[@]} + per_process - 1) / 
 needs planner && participants=$((participants + 1))
 needs robot && participants=$((participants + 1))
 ((participants <= 256)) || participants=256
+# On domains 231 and 232 Fast DDS's default ports (7400 + 250·domain + 11 + 2·id) end at 65535
+# before participant id 255: a process past them exits at once (dds/initial_peers.h). Refuse a run
+# that would put more participants on this host than the domain has ports for.
+reach=$(( (65535 - (7400 + 250 * domain + 11)) / 2 + 1 ))
+if [[ -z "$hosts_file" ]] && ((participants > reach)); then
+  bad "--domain $domain has UDP ports for $reach participants on one host, and this run starts $participants: use a domain up to 230, a larger --per-process, or --hosts"
+fi
 export AQUAPATH_PARTICIPANTS="$participants"
 kDiscoveryServerAbove=8  # processes (issue 10: peer-to-peer discovery is quadratic in them)
 if [[ $discovery_server == auto ]]; then

@@ -921,8 +921,8 @@ TEST(Faults, ParallelNeighboursOfALossReOpen) {
 // reference; asserted: no worse than it. Every live sensor took the count (1) and re-opened.
 TEST(Faults, ParallelASensorDeadFromTheStartIsNoWorseThanItsMissingSensorReference) {
   // Sensor 1, the first: within 0.001 of its reference (measured +0.0005; +0.0024 before the
-  // names of the lost travelled: the sensors the count restarted kept the plan's normalization
-  // and plan). The rest of the gap is the TDMA colouring (docs/faults.md).
+  // names of the lost travelled: the sensors the count restarted kept the plan's normalization).
+  // The rest of the gap is in the waypoints the robot gets (docs/faults.md).
   {
     const auto r = run_parallel_network(kills({1}, 0));
     ASSERT_EQ(r->record.status, "degraded") << r->record.message;

@@ -241,6 +241,9 @@ case "$case_name" in
     expect_bad "--domain" "$s" --out "$work/o" --domain 233
     expect_bad "--domain" "$s" --out "$work/o" --domain -1
     expect_bad "--domain" "$s" --out "$work/o" --domain x
+    # 70 sensors, one process each, on domain 232 (ports for 63 participants on one host).
+    { echo "sensors: {spacing_m: 5, depths_m: [$(printf '10, %.0s' $(seq 69))10]}"; echo "algorithm: adaptive"; } >"$work/seventy.yaml"
+    expect_bad "ports for 63 participants" "$work/seventy.yaml" --out "$work/o" --domain 232
     expect_bad "--step-timeout" "$s" --out "$work/o" --step-timeout 0
     expect_bad "--step-timeout" "$s" --out "$work/o" --step-timeout abc
     expect_bad "--real-time" "$s" --out "$work/o" --real-time -1
