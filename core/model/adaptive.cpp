@@ -246,8 +246,9 @@ AdaptiveResult run_adaptive(const SensingObjective& objective, const Layout& ini
     // A lost sensor senses nothing (the network's report leaves it out the same way).
     const Layout live = controller.lost().empty() ? Layout{} : without_lost(controller.layout(), controller.lost());
     const Layout& layout = controller.lost().empty() ? controller.layout() : live;
-    r.objective =
-        combined_objective(objective, controller.normalization(), params.alpha, layout, &r.sensing, &r.path_cost_m);
+    // The recorded objective keeps the deployment's normalization, as the network's report does
+    // (the controller steps with the live layout's after a loss).
+    r.objective = combined_objective(objective, norm, params.alpha, layout, &r.sensing, &r.path_cost_m);
     r.largest_move_m = largest;
     if (posterior) r.posterior = posterior->mean(layout.nodes());
     result.history.push_back(r);

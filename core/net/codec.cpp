@@ -73,9 +73,7 @@ PackedCodec::PackedCodec(const CodecBounds& b) : bounds_(b) {
   iteration_bits_ = bits_for(b.max_iteration);
   waypoint_bits_ = bits_for(b.waypoints > 0 ? b.waypoints - 1 : 0);
   entry_index_bits_ = std::max(bits_for(b.max_sensor_id), waypoint_bits_);
-  // One code past the deepest depth: kLostDepthCm, a sensor named lost (the same width unless
-  // max_depth_cm + 1 is a power of two).
-  depth_bits_ = bits_for(std::uint64_t{b.max_depth_cm} + 1);
+  depth_bits_ = bits_for(b.max_depth_cm);
   x_bits_ = bits_for(b.max_x_dm);
   count_bits_ = bits_for(std::max<std::size_t>(b.max_entries, 1));
 }
@@ -112,12 +110,13 @@ std::vector<std::uint8_t> PackedCodec::encode(const Frame& f) const {
     if (u->token_to != 0) node(u->token_to);
     if (saturate(u->phase, 7) >= static_cast<std::uint8_t>(TokenPhase::kActive)) {  // the phase as written
       // The parallel schedule carries no sum: objective_partial names a lost sensor (an id) or
-      // is 0 (docs/faults.md, "the names of the lost"), so it travels as a node id. A value that
-      // is no sensor id travels as 0.
+      // is 0 (docs/faults.md, "the names of the lost"), so it travels as a node id.
+      // A value that is no sensor id is written as name 0, which the decoder refuses (as the
+      // agents refuse it under CDR).
       const float f = u->objective_partial;
       const bool id = f >= 1.0f && f <= static_cast<float>(max_id) && f == std::floor(f);
-      w.put(id, 1);
-      if (id) node(static_cast<NodeId>(f));
+      w.put(f != 0.0f, 1);
+      if (f != 0.0f) node(id ? static_cast<NodeId>(f) : NodeId{0});
     } else {
       std::uint32_t raw = 0;
       std::memcpy(&raw, &u->objective_partial, sizeof raw);
@@ -140,9 +139,15 @@ std::vector<std::uint8_t> PackedCodec::encode(const Frame& f) const {
       w.put(waypoint, 1);
       const std::uint64_t index = waypoint ? e.node & ~kWaypointFlag : e.node;
       const std::uint64_t max_index = waypoint ? (bounds_.waypoints > 0 ? bounds_.waypoints - 1 : 0) : max_id;
+      if (!waypoint && (e.depth_cm == kLostDepthCm || index == 0)) {
+        // A sensor named lost: sensor code 0 (no sensor has id 0), then the id in the same width.
+        // An id beyond the sensors, or a depth for sensor 0, is written as name 0: refused.
+        w.put(0, entry_index_bits_);
+        w.put(e.depth_cm == kLostDepthCm && index <= max_id ? index : 0, entry_index_bits_);
+        continue;
+      }
       w.put(saturate(index, max_index), entry_index_bits_);
-      const bool lost = !waypoint && e.depth_cm == kLostDepthCm;
-      w.put(lost ? std::uint64_t{bounds_.max_depth_cm} + 1 : saturate(e.depth_cm, bounds_.max_depth_cm), depth_bits_);
+      w.put(saturate(e.depth_cm, bounds_.max_depth_cm), depth_bits_);
     }
   } else if (const auto* r = std::get_if<PositionReport>(&f.payload)) {
     node(r->relay_to);
@@ -258,10 +263,17 @@ std::optional<Frame> PackedCodec::decode(const std::vector<std::uint8_t>& bytes,
         const bool waypoint = r.get(1) != 0;
         const std::uint64_t index = bounded(entry_index_bits_, waypoint ? max_w : max_id, "entry node");
         e.node = static_cast<std::uint16_t>(waypoint ? (kWaypointFlag | index) : index);
-        // A sensor entry one past the deepest depth names a lost sensor (kLostDepthCm).
-        const std::uint64_t max_code = std::uint64_t{bounds_.max_depth_cm} + (waypoint ? 0 : 1);
-        const std::uint64_t depth = bounded(depth_bits_, max_code, "depth");
-        e.depth_cm = depth > bounds_.max_depth_cm ? kLostDepthCm : static_cast<std::uint16_t>(depth);
+        if (!waypoint && index == 0) {  // a sensor named lost (kLostDepthCm): its id follows
+          const std::uint64_t named = bounded(entry_index_bits_, max_id, "named sensor");
+          if (named == 0 && !r.bad) {
+            why = "a name that is no sensor id";
+            r.bad = true;
+          }
+          e.node = static_cast<std::uint16_t>(named);
+          e.depth_cm = kLostDepthCm;
+        } else {
+          e.depth_cm = static_cast<std::uint16_t>(bounded(depth_bits_, bounds_.max_depth_cm, "depth"));
+        }
         u.entries.push_back(e);
       }
       f.payload = std::move(u);

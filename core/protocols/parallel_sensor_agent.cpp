@@ -98,6 +98,7 @@ Frame ParallelSensorAgent::handoff_frame() {
     h.waypoints.push_back(plan_->to_wire({plan_->initial.waypoints[w].x_m, logic_.depth(n + w)}));
   }
   handoff_due_ = false;
+  query_seq_.reset();  // answered
   handed_ = true;
   logic_.freeze_waypoints();  // they are where the robot goes now
   return Frame{id(), kRobotId, ++seq_, h};
@@ -152,7 +153,11 @@ void ParallelSensorAgent::set_lost(size_t s, bool lost, SimTime now, bool wave) 
 void ParallelSensorAgent::restart_from_plan() {
   logic_.restart_from_plan();
   // A hand-off not sent yet waits for its Final again: the robot gets the re-adapted waypoints.
-  if (!handed_ && logic_.state() != QuietState::kFinal) handoff_due_ = false;
+  if (!handed_ && logic_.state() != QuietState::kFinal && handoff_due_) {
+    handoff_due_ = false;
+    // The robot's query it was due to answer gets an Ack instead: not settled, ask again.
+    if (query_seq_) ack_due_ = query_seq_;
+  }
 }
 
 void ParallelSensorAgent::relink(SimTime now) {
@@ -318,6 +323,7 @@ void ParallelSensorAgent::take_round(AgentContext& ctx) {
   } else if (ack_due_) {
     out.emplace(Frame{id(), kRobotId, ++seq_, Ack{*ack_due_}}, Phase::kTraversal);
     ack_due_.reset();
+    query_seq_.reset();  // answered
     ++silent_turns_;
   } else if (!settled() && ++silent_turns_ >= plan_->params.heartbeat_rounds) {
     out.emplace(state_frame(), Phase::kSetup);
@@ -433,6 +439,7 @@ void ParallelSensorAgent::on_frame(const Frame& frame, AgentContext& ctx) {
   // loss (kWantWaypointsAfterLoss) tells this sensor that the one before it is gone.
   if (frame.dst != id() || q.want == kWantNextSensor || plan_->protocol != Protocol::kAdaptive) return;
   if (q.want == kWantWaypointsAfterLoss) on_notice(ctx.now());
+  query_seq_ = frame.seq;
   if (logic_.state() == QuietState::kFinal) {
     handoff_due_ = true;
   } else {

@@ -47,13 +47,12 @@
 /// hears a higher count than its own restarts from the plan too and takes that count, so the whole
 /// chain adapts again without the lost sensor, as the missing-sensor run does (docs/faults.md).
 /// A sensor that knows which sensors are lost (it found them, was told, or heard them named) uses
-/// the live layout's normalization from then on; one restarted by a count alone keeps the plan's
-/// (the count names nobody); a sensor that knows of a loss names one lost sensor in each of its
-/// DepthUpdates (objective_partial, in rotation: 0 without faults), and who hears a name it did not
-/// know takes the live layout's normalization too. The count saturates at NetworkPlan::max_wire_iteration() (what the
-/// packed codec carries, so that both codecs agree); a frame with more is refused. A sensor that heard nobody for a
-/// while re-links without a wave (it is more likely the one cut off), and one without min_iterations + patience turns
-/// left does not restart.
+/// the live layout's normalization from then on. A sensor that knows of a loss names one lost
+/// sensor in each of its DepthUpdates (objective_partial, in rotation: 0 without faults), and who
+/// hears a name it did not know takes the live layout's normalization too (its plan stays). The count saturates at
+/// NetworkPlan::max_wire_iteration() (what the packed codec carries, so that both codecs agree); a frame with more is
+/// refused. A sensor that heard nobody for a while re-links without a wave (it is more likely the one cut off), and one
+/// without min_iterations + patience turns left does not restart.
 
 #include <map>
 #include <memory>
@@ -181,8 +180,9 @@ class ParallelSensorAgent : public Agent {
   std::uint16_t epoch_sent_ = 0;
   bool epoch_heard_ = false;  // a restarted sensor: it has heard a frame since its restart
   bool handoff_due_ = false;
-  std::optional<std::uint16_t> ack_due_;  // the robot's query to acknowledge (not final yet)
-  std::optional<Frame> slot_frame_;       // to send at its slot
+  std::optional<std::uint16_t> ack_due_;    // the robot's query to acknowledge (not final yet)
+  std::optional<std::uint16_t> query_seq_;  // the robot's last query (a restart Acks it if its hand-off waits)
+  std::optional<Frame> slot_frame_;         // to send at its slot
   Phase slot_phase_ = Phase::kSetup;
   std::uint16_t seq_ = 0;
   // the winch

@@ -172,7 +172,7 @@ class SensorAgent : public Agent {
   /// Recomputes plan_ from lost_ and restarted_, and norm_ from lost_ and named_.
   void relink();
   /// The names of the lost (kLostDepthCm entries) in a DepthUpdate heard: sensors it has not
-  /// found lost itself join named_ (they change its normalization only).
+  /// found lost itself join named_ (they change its plan and normalization, not the token's way).
   void learn_names(const Frame& frame, const DepthUpdate& update);
   /// Appends a kLostDepthCm entry for every sensor it knows lost (found or named).
   void append_names(std::vector<DepthEntry>& entries) const;
@@ -191,8 +191,8 @@ class SensorAgent : public Agent {
   std::vector<bool> restarted_;  // sensors known to have restarted (in the chain, owning no waypoints)
   std::vector<std::pair<NodeId, SimTime>> lost_at_;
   // Sensors named lost in a token it heard (docs/faults.md, "the names of the lost") and not
-  // found so by itself: the chain round them is its neighbours' business, but the objective's
-  // normalization is the live layout's for every sensor that knows of a loss.
+  // found so by itself: its plan and the objective's normalization leave them out (the live
+  // layout's, as every sensor that knows of the loss has them); the token goes by lost_ alone.
   std::vector<bool> named_;
   Normalization norm_;  // the live layout's as far as it knows (lost_ and named_), else the plan's
   size_t index_;

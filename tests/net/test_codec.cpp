@@ -104,7 +104,9 @@ class Generator {
         for (auto n = in(0, 8); n > 0; --n) {
           const bool wp = in(0, 1);
           const auto node = static_cast<std::uint16_t>(wp ? (kWaypointFlag | in(0, 29)) : in(1, 10));
-          u.entries.push_back({node, static_cast<std::uint16_t>(in(0, 3000))});
+          // A sensor entry is now and then a name of a lost sensor (kLostDepthCm).
+          const bool name = !wp && in(0, 3) == 0;
+          u.entries.push_back({node, name ? kLostDepthCm : static_cast<std::uint16_t>(in(0, 3000))});
         }
         f.payload = u;
         break;
@@ -188,10 +190,11 @@ TEST(PackedCodec, SizesAreTheBitsOfTheLayout) {
 }
 
 // A sensor named lost (DepthEntry depth kLostDepthCm, docs/faults.md "the names of the lost")
-// travels as the depth code one past the deepest depth: the same 12 bits for a 30 m column, so
-// frames without a name keep their size. Only a sensor entry can be a name; a waypoint entry with
-// the mark saturates as any depth beyond the column does.
-TEST(PackedCodec, ALostSensorsNameIsTheCodeOnePastTheDeepestDepth) {
+// travels as sensor code 0 (no sensor has id 0) followed by its id in the same width: 1 + 5 + 5
+// bits here. No field is wider, so frames without a name keep their size for every column depth.
+// A waypoint entry with the mark saturates as any depth beyond the column does; a name beyond
+// the sensors is written as name 0, which the decoder refuses.
+TEST(PackedCodec, ALostSensorsNameIsSensorCodeZeroThenItsId) {
   const PackedCodec codec(bounds());
   DepthUpdate u;
   u.phase = 1;
@@ -207,22 +210,25 @@ TEST(PackedCodec, ALostSensorsNameIsTheCodeOnePastTheDeepestDepth) {
   EXPECT_EQ(v.entries[4].node, 7);
   EXPECT_EQ(v.entries[4].depth_cm, kLostDepthCm);
   EXPECT_EQ(v.entries[5].depth_cm, 3000);  // no name: the deepest depth
-  // Each extra entry costs 1 + 5 + 12 bits (36 for the two; the count field is there in both).
-  EXPECT_GE(codec.size_bytes(named), codec.size_bytes(plain) + 4);
-  EXPECT_LE(codec.size_bytes(named), codec.size_bytes(plain) + 5);
+  // The name costs 11 bits and the waypoint entry 18 (the count field is there in both).
+  EXPECT_GE(codec.size_bytes(named) * 8, codec.size_bytes(plain) * 8 + 29 - 7);
+  EXPECT_LE(codec.size_bytes(named) * 8, codec.size_bytes(plain) * 8 + 29 + 7);
+  // The depth field is 12 bits for 30 m and for 40.95 m (4095 cm) alike: a column whose deepest
+  // centimetre is 2^k - 1 keeps its frames' sizes.
   CodecBounds deep = bounds();
-  deep.max_depth_cm = 4095;  // 40.95 m: the one depth past it needs a 13th bit
-  const PackedCodec wide(deep);
-  const Frame got_wide = wide.carry(named);
-  const auto& w = std::get<DepthUpdate>(got_wide.payload);
-  EXPECT_EQ(w.entries[4].depth_cm, kLostDepthCm);
-  EXPECT_EQ(w.entries[3].depth_cm, 3);
+  deep.max_depth_cm = 4095;
+  EXPECT_EQ(PackedCodec(deep).size_bytes(plain), codec.size_bytes(plain));
+  // A name beyond the sensors: refused, not saturated to the last sensor.
+  u.entries.back() = {77, kLostDepthCm};
+  std::string error;
+  EXPECT_FALSE(codec.decode(codec.encode(Frame{4, kBroadcast, 1, u}), &error).has_value());
+  EXPECT_NE(error.find("no sensor id"), std::string::npos) << error;
 }
 
 // On the parallel schedule (phases 5-7) objective_partial carries no sum but the name of a lost
 // sensor (docs/faults.md): it travels as a node id, 1 + 4 bits here instead of 1 + 32, so that a
-// frame with a name still fits the TDMA slot sized without one. A value that is no sensor id
-// travels as 0; a name code beyond the sensors is refused.
+// frame with a name still fits the TDMA slot sized without one. A value that is no sensor id, and
+// a name code beyond the sensors, are refused.
 TEST(PackedCodec, AParallelFramesNameIsANodeId) {
   const PackedCodec codec(bounds());
   DepthUpdate u;
@@ -234,10 +240,12 @@ TEST(PackedCodec, AParallelFramesNameIsANodeId) {
   EXPECT_TRUE(same(codec.carry(named), named));
   EXPECT_EQ(codec.size_bytes(plain), 11u);  // 88 bits (SizesAreTheBitsOfTheLayout)
   EXPECT_EQ(codec.size_bytes(named), 12u);  // 92 bits
+  // A value that is no sensor id is written as name 0: the decoder refuses it, as the sensors
+  // refuse it under CDR.
   for (const float none : {2.5f, 11.0f, -3.0f}) {
     u.objective_partial = none;
-    const Frame got = codec.carry(Frame{4, kBroadcast, 1, u});
-    EXPECT_EQ(std::get<DepthUpdate>(got.payload).objective_partial, 0.0f) << none;
+    std::string error;
+    EXPECT_FALSE(codec.decode(codec.encode(Frame{4, kBroadcast, 1, u}), &error).has_value()) << none;
   }
   // Bit 32 is the name's flag (header 27, iteration flag 1, phase 3, token_to flag 1), bits
   // 33-36 its node code, MSB first: 7 is 0111. Code 0 or the robot's (11) is no sensor: refused.

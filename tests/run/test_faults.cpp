@@ -1164,6 +1164,52 @@ TEST(Faults, ParallelTheLossWaveTravelsInIteration) {
   EXPECT_EQ(back->logic().reopened(), 0);
 }
 
+// A loss wave that restarts a Final sensor whose hand-off to the robot was due (the robot had
+// asked) answers that query with an Ack instead: not settled, ask again. Before, the query went
+// unanswered and the robot waited for its resend.
+TEST(Faults, ParallelARestartAcksTheQueryItsHandOffWasDueFor) {
+  const PlanOf p(parallel(""));
+  const NetworkPlan& plan = p.plan;
+  KeepingContext ctx;
+  ParallelSensorAgent a(plan, 4);  // sensor 5, colour 0
+  a.on_start(ctx);
+  DepthUpdate quiet;
+  quiet.phase = static_cast<std::uint8_t>(TokenPhase::kQuiet);
+  int r = 0;
+  const auto round = [&]() {
+    ctx.t = plan.tdma.round_start(2 * r++);
+    for (const NodeId nb : {NodeId{4}, NodeId{6}}) {
+      quiet.entries = {{nb, 1000}};
+      a.on_frame(Frame{nb, kBroadcast, static_cast<std::uint16_t>(r), quiet}, ctx);
+    }
+    a.on_timer(1, ctx);
+    a.on_timer(2, ctx);
+  };
+  while (a.logic().state() != QuietState::kFinal && r < 60) round();
+  ASSERT_EQ(a.logic().state(), QuietState::kFinal);
+  ASSERT_LE(a.logic().turns() + plan.params.min_iterations + plan.params.patience, plan.params.max_iterations);
+  a.on_frame(Frame{kRobotId, 5, 42, RobotQuery{kWantWaypoints, {}}}, ctx);
+  DepthUpdate wave = quiet;
+  wave.phase = static_cast<std::uint8_t>(TokenPhase::kActive);
+  wave.entries = {{6, 1000}};
+  wave.iteration = 1;
+  a.on_frame(Frame{6, kBroadcast, 99, wave}, ctx);
+  ASSERT_EQ(a.logic().state(), QuietState::kActive);
+  // Its news goes first (it moves again); the Ack in the first round without news, at the latest
+  // once it is Final again. No hand-off: the robot has not asked again.
+  ctx.sent.clear();
+  bool acked = false, handed = false;
+  for (int more = 0; more < 80 && !acked; ++more) {
+    round();
+    for (const Frame& f : ctx.sent) {
+      if (const auto* k = std::get_if<Ack>(&f.payload)) acked = acked || (f.dst == kRobotId && k->seq == 42);
+      handed = handed || std::holds_alternative<WaypointHandoff>(f.payload);
+    }
+  }
+  EXPECT_TRUE(acked);
+  EXPECT_FALSE(handed);
+}
+
 // The names of the lost on this schedule (docs/faults.md): a sensor that knows of a loss names one
 // lost sensor in each DepthUpdate's objective_partial (its id; 0 otherwise, and always without
 // faults), in rotation. Who hears a name it did not know takes the live layout's normalization
@@ -1334,8 +1380,8 @@ TEST(Faults, TheRestartTokensNameTheLost) {
   ASSERT_FALSE(out->entries.empty());
   EXPECT_EQ(out->entries.back().node, 7);
   EXPECT_EQ(out->entries.back().depth_cm, kLostDepthCm);
-  // A name of itself or of no sensor of the plan is no depth and no loss; a waypoint entry with
-  // the mark is no name (it is deeper than the column: the frame is refused).
+  // A name of itself is no depth and no loss; a waypoint entry with the mark is no name (it is
+  // deeper than the column: the frame is refused), nor is a name of no sensor of the plan.
   SensorAgent b(plan, 3);
   b.on_start(ctx);
   b.on_frame(token(3, 4, TokenPhase::kSensorsMove, 1, 1, kRestartFromPlan, {{4, kLostDepthCm}}), ctx);
@@ -1345,6 +1391,8 @@ TEST(Faults, TheRestartTokensNameTheLost) {
                    {{static_cast<std::uint16_t>(kWaypointFlag | 2), kLostDepthCm}}),
              ctx);
   EXPECT_EQ(b.rejected(), 1);
+  b.on_frame(token(3, 4, TokenPhase::kSensorsMove, 1, 3, kRestartFromPlan, {{11, kLostDepthCm}}), ctx);
+  EXPECT_EQ(b.rejected(), 2);
 }
 
 // The loss count is bounded: a frame with more than the packed codec carries (max_iterations +
