@@ -1290,54 +1290,66 @@ TEST(Faults, AfterALossBeforeTheStopTheChainRestartsFromThePlan) {
   for (int s = 1; s <= 10; ++s) EXPECT_EQ(clean->chain_sensor(s).restarts(), 0) << "sensor " << s;
 }
 
-/// A token of the chain from sensor `from` (at 10 m) to `to`, with `partial` and, after the
+/// A token of the chain from sensor `from` (at `depth_m`) to `to`, with `partial` and, after the
 /// sender's entry, `names` (sensors named lost).
 Frame token(NodeId from, NodeId to, TokenPhase phase, std::uint16_t iteration, std::uint16_t seq, float partial,
-            const std::vector<DepthEntry>& names = {}) {
+            const std::vector<DepthEntry>& names = {}, double depth_m = 10.0) {
   DepthUpdate u;
   u.iteration = iteration;
   u.phase = static_cast<std::uint8_t>(phase);
   u.token_to = to;
   u.objective_partial = partial;
-  u.entries = {{from, depth_to_wire(10.0)}};
+  u.entries = {{from, depth_to_wire(depth_m)}};
   u.entries.insert(u.entries.end(), names.begin(), names.end());
   return Frame{from, kBroadcast, seq, u};
+}
+
+/// The last token in `ctx.sent` handed to `to`, or null.
+const DepthUpdate* last_token_to(const KeepingContext& ctx, NodeId to) {
+  for (auto f = ctx.sent.rbegin(); f != ctx.sent.rend(); ++f) {
+    const auto* u = std::get_if<DepthUpdate>(&f->payload);
+    if (u && u->token_to == to) return u;
+  }
+  return nullptr;
 }
 
 // On the wire: an outward token with kRestartFromPlan in objective_partial sends its receiver back
 // to its planned depth before its step, and the receiver passes the mark on; any other value
 // there changes nothing.
 TEST(Faults, TheRestartTravelsInTheOutwardTokensPartial) {
-  const PlanOf p(network(""));
+  // Small steps, neither capped nor clamped at the bottom (k 20, max_step_m 50), so that a step
+  // shows the depths it was taken from.
+  const PlanOf p(parse_scenario(R"(
+seed: 1
+sensors: {spacing_m: 15, depths_m: [10, 10, 10, 10, 10, 10, 10, 10, 10, 10]}
+robot_waypoints: {per_gap: 3, depths_m: 10}
+adaptive: {alpha: 0.1, k: 20, hops: 1, max_iterations: 100, max_step_m: 50}
+robot: {start: {x_m: 0, z_m: 10}, end: {x_m: 165, z_m: 10}}
+)" + std::string(kModem) + "\n",
+                                "uncapped"));
   const NetworkPlan& plan = p.plan;
-  // The last token sensor 4 handed to `to`.
-  const auto handed = [](const KeepingContext& ctx, NodeId to) -> const DepthUpdate* {
-    for (auto f = ctx.sent.rbegin(); f != ctx.sent.rend(); ++f) {
-      const auto* u = std::get_if<DepthUpdate>(&f->payload);
-      if (u && u->token_to == to) return u;
-    }
-    return nullptr;
-  };
   for (const float partial : {0.0f, 0.5f, kRestartFromPlan}) {
     KeepingContext ctx;
     SensorAgent a(plan, 3);  // sensor 4
     a.on_start(ctx);
     // Sweep 1: out from sensor 3, back from sensor 5.
     a.on_frame(token(3, 4, TokenPhase::kSensorsMove, 1, 1, 0.0f), ctx);
-    const DepthUpdate* first = handed(ctx, 5);
+    const DepthUpdate* first = last_token_to(ctx, 5);
     ASSERT_NE(first, nullptr);
     const double after_one = depth_from_wire(first->entries[0].depth_cm);
     ASSERT_NE(after_one, plan.initial.sensors[3].z_m);
-    a.on_frame(token(5, 4, TokenPhase::kWaypointsMove, 1, 3, 0.5f), ctx);  // seq: one past its own token's
-    ASSERT_NE(handed(ctx, 3), nullptr);
+    // Sensor 5 moved to 14 m in sweep 1 (seq: one past sensor 4's own token's).
+    a.on_frame(token(5, 4, TokenPhase::kWaypointsMove, 1, 3, 0.5f, {}, 14.0), ctx);
+    ASSERT_NE(last_token_to(ctx, 3), nullptr);
     // Sweep 2's outward token, with `partial`.
     ctx.sent.clear();
     a.on_frame(token(3, 4, TokenPhase::kSensorsMove, 2, 5, partial), ctx);
-    const DepthUpdate* out = handed(ctx, 5);
+    const DepthUpdate* out = last_token_to(ctx, 5);
     ASSERT_NE(out, nullptr) << partial;
     const double z = depth_from_wire(out->entries[0].depth_cm);
     if (partial == kRestartFromPlan) {
-      // One step from the plan with the same neighbours: where its first turn took it.
+      // One step from the plan with its neighbours at the plan too (sensor 5 restarts after it):
+      // where its first turn took it, not a step with sensor 5 at 14 m.
       EXPECT_EQ(z, after_one);
       EXPECT_EQ(out->objective_partial, kRestartFromPlan);
       EXPECT_EQ(a.restarts(), 1);
@@ -1348,6 +1360,36 @@ TEST(Faults, TheRestartTravelsInTheOutwardTokensPartial) {
     }
     for (const DepthEntry& e : out->entries) EXPECT_NE(e.depth_cm, kLostDepthCm) << partial;  // nobody lost
   }
+}
+
+// The sweep that re-linked names the lost on its way back: sensor 4 gives up on sensor 5, hands
+// the token on to sensor 6, and its back token of that sweep (phase 2, kWaypointsMoveRelinked)
+// lists sensor 5, so that the sensors before it, the first one included, know whom the restart is
+// for. The outward token routed round the loss carries no name (the restart's does).
+TEST(Faults, TheSweepThatReLinkedNamesTheLostOnItsWayBack) {
+  const PlanOf p(network(""));
+  const NetworkPlan& plan = p.plan;
+  KeepingContext ctx;
+  SensorAgent a(plan, 3);  // sensor 4
+  a.on_start(ctx);
+  a.on_frame(token(3, 4, TokenPhase::kSensorsMove, 1, 1, 0.0f), ctx);
+  const auto to = [&](NodeId who) { return last_token_to(ctx, who); };
+  // Sensor 5 never answers: the resends, then the give-up.
+  for (int i = 0; i < 200 && !to(6); ++i) {
+    ctx.t += 100.0;
+    a.on_timer(1, ctx);
+  }
+  const DepthUpdate* around = to(6);
+  ASSERT_NE(around, nullptr);
+  ASSERT_EQ(a.lost().size(), 1u);
+  for (const DepthEntry& e : around->entries) EXPECT_NE(e.depth_cm, kLostDepthCm);
+  a.on_frame(token(6, 4, TokenPhase::kWaypointsMove, 1, 40, 0.5f), ctx);
+  const DepthUpdate* back = to(3);
+  ASSERT_NE(back, nullptr);
+  EXPECT_EQ(back->phase, static_cast<std::uint8_t>(TokenPhase::kWaypointsMoveRelinked));
+  ASSERT_FALSE(back->entries.empty());
+  EXPECT_EQ(back->entries.back().node, 5);
+  EXPECT_EQ(back->entries.back().depth_cm, kLostDepthCm);
 }
 
 // The names of the lost (docs/faults.md): the tokens of the sweep that re-linked and of the
