@@ -259,8 +259,7 @@ Error check(const core::DepthUpdate& p, const Limits& l) {
       return bad_id((field + ".node").c_str(), e.node, sensor_range(l) + " nor a waypoint");
     }
     // A sensor entry of kLostDepthCm is no depth: it names a sensor the sender knows lost.
-    const bool name = e.depth_cm == core::kLostDepthCm && !(e.node & core::kWaypointFlag);
-    if (e.depth_cm > max_cm && !name) {
+    if (e.depth_cm > max_cm && !core::names_lost(e)) {
       return field + ".depth_cm = " + std::to_string(e.depth_cm) + " (" + metres(core::depth_from_wire(e.depth_cm)) +
              ") exceeds max_depth_m " + metres(l.max_depth_m);
     }

@@ -1,7 +1,6 @@
 #include "core/net/codec.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -113,10 +112,9 @@ std::vector<std::uint8_t> PackedCodec::encode(const Frame& f) const {
       // is 0 (docs/faults.md, "the names of the lost"), so it travels as a node id.
       // A value that is no sensor id is written as name 0, which the decoder refuses (as the
       // agents refuse it under CDR).
-      const float f = u->objective_partial;
-      const bool id = f >= 1.0f && f <= static_cast<float>(max_id) && f == std::floor(f);
-      w.put(f != 0.0f, 1);
-      if (f != 0.0f) node(id ? static_cast<NodeId>(f) : NodeId{0});
+      const NodeId name = lost_name(u->objective_partial);
+      w.put(u->objective_partial != 0.0f, 1);
+      if (u->objective_partial != 0.0f) node(name <= max_id ? name : NodeId{0});
     } else {
       std::uint32_t raw = 0;
       std::memcpy(&raw, &u->objective_partial, sizeof raw);
@@ -139,11 +137,11 @@ std::vector<std::uint8_t> PackedCodec::encode(const Frame& f) const {
       w.put(waypoint, 1);
       const std::uint64_t index = waypoint ? e.node & ~kWaypointFlag : e.node;
       const std::uint64_t max_index = waypoint ? (bounds_.waypoints > 0 ? bounds_.waypoints - 1 : 0) : max_id;
-      if (!waypoint && (e.depth_cm == kLostDepthCm || index == 0)) {
+      if (names_lost(e) || (!waypoint && index == 0)) {
         // A sensor named lost: sensor code 0 (no sensor has id 0), then the id in the same width.
         // An id beyond the sensors, or a depth for sensor 0, is written as name 0: refused.
         w.put(0, entry_index_bits_);
-        w.put(e.depth_cm == kLostDepthCm && index <= max_id ? index : 0, entry_index_bits_);
+        w.put(names_lost(e) && index <= max_id ? index : 0, entry_index_bits_);
         continue;
       }
       w.put(saturate(index, max_index), entry_index_bits_);

@@ -124,6 +124,17 @@ static_assert(std::size(kPayloadNames) == std::variant_size_v<Payload>, "one nam
 /// The name of the payload's message type, for the ledger.
 inline const char* payload_name(const Payload& p) { return kPayloadNames[p.index()]; }
 
+/// The entry names a lost sensor (a sensor entry of kLostDepthCm), no depth.
+inline bool names_lost(const DepthEntry& e) { return e.depth_cm == kLostDepthCm && !(e.node & kWaypointFlag); }
+
+/// The sensor a parallel DepthUpdate's objective_partial names lost (docs/faults.md, "the names of
+/// the lost"): the id if it is a whole number 1 … 65535, else 0 (none, or no id).
+inline NodeId lost_name(float partial) {
+  return partial >= 1.0f && partial <= 65535.0f && partial == static_cast<float>(static_cast<NodeId>(partial))
+             ? static_cast<NodeId>(partial)
+             : NodeId{0};
+}
+
 /// One frame on the medium.
 struct Frame {
   NodeId src = 0;

@@ -186,6 +186,11 @@ std::uint16_t NetworkPlan::max_wire_iteration() const {
   return static_cast<std::uint16_t>(std::min<long long>(turns, 65535));
 }
 
+Normalization NetworkPlan::norm_without(const std::vector<bool>& gone) const {
+  if (std::find(gone.begin(), gone.end(), true) == gone.end()) return norm;
+  return make_normalization(*objective, without_lost(initial, gone));
+}
+
 NetworkPlan NetworkPlan::relinked(const std::vector<bool>& lost, const std::vector<bool>& restarted) const {
   NetworkPlan p = *this;
   const size_t n = sensor_count();

@@ -100,6 +100,9 @@ struct NetworkPlan {
   /// The largest DepthUpdate.iteration a frame carries: a sweep number (max_iterations), on the
   /// parallel schedule the sender's turns with the Final wave, or its loss count (ParallelSensorAgent).
   std::uint16_t max_wire_iteration() const;
+  /// The objective's normalization of the live layout, the sensors `gone` marks left out as if
+  /// they had never been deployed (the missing-sensor run's); `norm` when none is.
+  Normalization norm_without(const std::vector<bool>& gone) const;
   /// The run's x quantum (`channel.x_quantum_m`): every position an agent sends or decodes.
   double x_quantum_m() const { return config.channel.x_quantum_m; }
   /// A position as the wire carries it, and back, with the run's x quantum.

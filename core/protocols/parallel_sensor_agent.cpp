@@ -175,8 +175,7 @@ void ParallelSensorAgent::relink(SimTime now) {
   // The objective's normalization is the live layout's as far as this sensor knows it (the
   // sensors it found lost or heard named), as if the lost sensors had never been deployed
   // (reference mode's missing sensors): every sensor that knows the same losses has the same.
-  logic_.set_normalization(set(gone) ? make_normalization(*base_.objective, without_lost(base_.initial, gone))
-                                     : base_.norm);
+  logic_.set_normalization(base_.norm_without(gone));
   logic_.relink(plan_->hoods, plan_->shares, lost_);
   // A new chain neighbour gets a full lost_after_s() from now before it can be lost in turn.
   if (const auto p = logic_.live_prev()) heard_at_[*p] = std::max(heard_at_[*p], now);
@@ -357,11 +356,8 @@ bool ParallelSensorAgent::valid(const Frame& f) const {
   if (const auto* u = std::get_if<DepthUpdate>(&f.payload)) {
     if (!plan_->sensor_index(f.src) || !parallel_phase(u->phase)) return false;
     if (u->iteration > plan_->max_wire_iteration()) return false;  // the loss count (the loss wave)
-    // A name of a lost sensor (an id, whole) or 0.
-    const float name = u->objective_partial;
-    if (name != 0.0f && !(name >= 1.0f && name <= 65535.0f && name == std::floor(name) &&
-                          plan_->sensor_index(static_cast<NodeId>(name))))
-      return false;
+    // A name of a lost sensor (a sensor's id) or 0.
+    if (u->objective_partial != 0.0f && !plan_->sensor_index(lost_name(u->objective_partial))) return false;
     const auto max_cm = depth_to_wire(plan_->objective->column().depth_m);
     for (const DepthEntry& e : u->entries) {
       if (e.depth_cm > max_cm) return false;
@@ -383,17 +379,15 @@ void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate&
   const size_t n = plan_->sensor_count();
   heard_at_[sender] = now;
   heard_direct_[sender] = true;
-  if (named_[sender]) {  // named lost, but here: it is back
-    named_[sender] = false;
-    relink(now);
-  }
+  const bool was_named = named_[sender];  // named lost, but here: it is back
+  named_[sender] = false;
   if (!heard_.empty()) heard_[sender] = true;  // a restarted sensor: it heard this one
   // A join (a restarted sensor names itself): it is back, owning no waypoints.
   const bool join = u.token_to == frame.src && !restarted_[sender];
   if (join) restarted_[sender] = true;
   if (lost_[sender]) {
     set_lost(sender, false, now);  // it was silent, or it restarted: it rejoins
-  } else if (join) {
+  } else if (join || was_named) {
     relink(now);
   }
   // A sensor not Final that names another: the robot gave up on that one (docs/faults.md).
@@ -421,7 +415,7 @@ void ParallelSensorAgent::on_depth_update(const Frame& frame, const DepthUpdate&
     if (!adopt) restart_from_plan();
   }
   epoch_heard_ = true;
-  if (u.objective_partial != 0.0f) on_name(*plan_->sensor_index(static_cast<NodeId>(u.objective_partial)), now);
+  if (const NodeId name = lost_name(u.objective_partial)) on_name(*plan_->sensor_index(name), now);
   // A Final neighbour that has not heard our Final names us: say it again.
   if (u.token_to == id() && logic_.state() == QuietState::kFinal) repeat_final_ = true;
 }

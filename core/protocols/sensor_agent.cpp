@@ -96,8 +96,7 @@ bool SensorAgent::valid(const Frame& f) const {
   if (const auto* u = std::get_if<DepthUpdate>(&f.payload)) {
     if (!std::isfinite(u->objective_partial) || u->phase > wire(TokenPhase::kStopped)) return false;
     for (const DepthEntry& e : u->entries) {
-      const bool name = e.depth_cm == kLostDepthCm && !(e.node & kWaypointFlag);  // a sensor named lost
-      if (e.depth_cm > max_cm && !name) return false;
+      if (e.depth_cm > max_cm && !names_lost(e)) return false;
       if (e.node & kWaypointFlag) {
         if ((e.node & ~kWaypointFlag) >= plan_->initial.waypoints.size()) return false;
       } else if (!plan_->sensor_index(e.node)) {
@@ -121,7 +120,7 @@ void SensorAgent::learn(const Frame& frame, const DepthUpdate& update) {
   if (!sender) return;
   const size_t n = plan_->sensor_count();
   for (const DepthEntry& e : update.entries) {
-    if (e.depth_cm == kLostDepthCm) continue;  // a name, no depth (learn_names)
+    if (names_lost(e)) continue;  // a name, no depth (learn_names)
     const size_t k = (e.node & kWaypointFlag) ? n + (e.node & ~kWaypointFlag) : *plan_->sensor_index(e.node);
     const bool mine = k == index_ || (k >= n && plan_->owners[k - n] == index_);
     if (mine) continue;
@@ -483,16 +482,15 @@ void SensorAgent::relink() {
   // the nearest live sensor, which may be in its neighbourhood. The token goes by lost_ alone
   // (live_after, live_before): a named sensor next to it is found by its own give-up.
   std::vector<bool> gone(lost_.size(), false);
-  bool any = false;
-  for (size_t s = 0; s < gone.size(); ++s) any |= gone[s] = lost_[s] || named_[s];
+  for (size_t s = 0; s < gone.size(); ++s) gone[s] = lost_[s] || named_[s];
   plan_.relink(gone, restarted_);
-  norm_ = any ? make_normalization(*base_.objective, without_lost(base_.initial, gone)) : base_.norm;
+  norm_ = base_.norm_without(gone);
 }
 
 void SensorAgent::learn_names(const Frame& frame, const DepthUpdate& u) {
   bool fresh = false;
   for (const DepthEntry& e : u.entries) {
-    if (e.depth_cm != kLostDepthCm || e.node == frame.src) continue;
+    if (!names_lost(e) || e.node == frame.src) continue;
     const auto s = plan_->sensor_index(e.node);
     // Not itself, nor a sensor it found lost or heard rejoin.
     if (!s || *s == index_ || lost_[*s] || named_[*s] || restarted_[*s]) continue;
